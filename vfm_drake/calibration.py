@@ -1,0 +1,119 @@
+"""Calibrates the averaged model's dimensionless drift law from the cycle-resolved law.
+
+Run as ``vfm-drake calibrate-averaged [--scenario FILE] [--output FILE]``; the shipped table
+``vfm_drake/data/averaged_calibration.yaml`` was written by it with the default scenario.
+See vfm_drake/physics/averaged.py for what the table means.
+
+Each grid point a = m l w^2 / F_0 is simulated in the similarity units of the cycle law
+(M = 1 kg, F_0 = 1 N, w = 2 pi rad/s, so one cycle lasts 1 s), for an object translating
+over the contact with its COM at O (no tilt change, no lever arm), from rest, with the shaft
+along +x and the rotor at constant speed:
+
+- the drift run gives the mean velocity along +x over the second half;
+- the probe run adds a constant force of probe_force_ratio * F_0 along +y at the COM and
+  gives the mean lateral velocity over the second half, hence b = dF / v_y.
+
+Both runs use the kernels the cycle model uses (vfm_drake.physics.contact.solve_friction
+and vfm_drake.physics.erm.vibration_forces) with the same stick/slip bookkeeping.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+
+import numpy as np
+
+from vfm_drake.physics.averaged import AveragedCalibration, slip_threshold_ratio
+from vfm_drake.physics.contact import solve_friction
+from vfm_drake.physics.erm import TWO_PI, vibration_forces
+
+# Torsional radius and inertia of the calibration body: irrelevant for a non-spinning body
+# at O (the torsional slip stays zero), but the solver needs finite values.
+_PROBE_RHO_M = 0.005
+_PROBE_INERTIA_KG_M2 = 1.0
+
+
+def mean_velocity_in_similarity_units(amplitude_ratio: float, contact, erm, *,
+                                      lateral_force: float, cycles: int,
+                                      steps_per_cycle: int) -> tuple[float, float]:
+    """Mean (v_x, v_y) over the second half of a run, in units of F_0 / (M w) * 2 pi
+    (M = 1 kg, F_0 = 1 N, w = 2 pi rad/s)."""
+    h = 1.0 / steps_per_cycle
+    speed = TWO_PI
+    moment = amplitude_ratio / (speed * speed)  # m l, so that m l w^2 = a F_0
+    mu_s, mu_k = contact.static_friction, contact.kinetic_friction
+    vx = vy = 0.0
+    px = py = 0.0
+    stuck = True
+    phase = 0.0
+    n = cycles * steps_per_cycle
+    half = n // 2
+    px_half = py_half = 0.0
+    for i in range(n):
+        f_v, f_n = vibration_forces(moment, erm.normal_force_ratio, speed, phase)
+        load = max(0.0, 1.0 + f_n)
+        if load > 0.0:
+            fx, fy = f_v, lateral_force
+            ux, uy = vx + h * fx, vy + h * fy
+            mu_stick = mu_s if stuck else mu_k
+            lx, ly, _, stuck = solve_friction(ux, uy, 0.0, 0.0, 0.0, 1.0,
+                                              _PROBE_INERTIA_KG_M2, _PROBE_RHO_M,
+                                              mu_stick * load * h, mu_k * load * h)
+            vx, vy = ux + lx, uy + ly
+        else:
+            stuck = False
+            vy += h * lateral_force
+        px += h * vx
+        py += h * vy
+        phase = math.fmod(phase + speed * h, TWO_PI)
+        if i + 1 == half:
+            px_half, py_half = px, py
+    duration = (n - half) * h
+    return (px - px_half) / duration, (py - py_half) / duration
+
+
+def amplitude_grid(contact, erm, points: int = 40, largest: float = 10.0) -> np.ndarray:
+    """Grid of amplitude ratios from the slip threshold to ``largest``, denser near the
+    threshold where the drift law bends most."""
+    start = slip_threshold_ratio(contact.static_friction, erm.normal_force_ratio)
+    u = np.linspace(0.0, 1.0, points)
+    return start + (largest - start) * u ** 2
+
+
+def calibrate_averaged(contact, erm, *, points: int = 40, cycles: int = 300,
+                       steps_per_cycle: int = 256, probe_force_ratio: float = 0.01,
+                       progress=None) -> AveragedCalibration:
+    """Runs the drift and probe runs over the grid; returns the table."""
+    grid = amplitude_grid(contact, erm, points)
+    drift, resistance = [], []
+    for i, a in enumerate(grid):
+        kwargs = dict(cycles=cycles, steps_per_cycle=steps_per_cycle)
+        vx, _ = mean_velocity_in_similarity_units(a, contact, erm, lateral_force=0.0,
+                                                  **kwargs)
+        _, vy = mean_velocity_in_similarity_units(a, contact, erm,
+                                                  lateral_force=probe_force_ratio, **kwargs)
+        # Similarity units: velocity in F_0/(M w) is v * w = v * 2 pi; b/(M w) = dF/(v w).
+        drift.append(vx * TWO_PI)
+        resistance.append(probe_force_ratio / (vy * TWO_PI) if vy > 0 else 0.0)
+        if progress:
+            progress(i + 1, len(grid))
+    return AveragedCalibration(
+        static_friction=contact.static_friction, kinetic_friction=contact.kinetic_friction,
+        normal_force_ratio=erm.normal_force_ratio, steps_per_cycle=steps_per_cycle,
+        cycles=cycles, probe_force_ratio=probe_force_ratio,
+        amplitude_ratio=[float(a) for a in grid], drift_speed_ratio=[float(v) for v in drift],
+        resistance_ratio=[float(b) for b in resistance])
+
+
+def calibration_yaml(calibration: AveragedCalibration) -> str:
+    """The table as YAML, with a header saying how it was made."""
+    lines = ["# Averaged-model drift law, written by 'vfm-drake calibrate-averaged'.",
+             "# See vfm_drake/physics/averaged.py; do not edit by hand."]
+    for f in dc.fields(calibration):
+        value = getattr(calibration, f.name)
+        if isinstance(value, list):
+            lines.append(f"{f.name}: [" + ", ".join(f"{v:.9g}" for v in value) + "]")
+        else:
+            lines.append(f"{f.name}: {value!r}")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,1 @@
+"""The object's planar plant."""

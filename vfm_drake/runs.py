@@ -1,0 +1,118 @@
+"""Library functions that build and run station diagrams; the command line is a thin layer
+over these, and the tests call them directly."""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import time
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder, EventStatus
+from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput
+
+from vfm_drake.objects import get_object
+from vfm_drake.physics.planar_body import cartesian_state
+from vfm_drake.scenario import Scenario
+from vfm_drake.station import make_simulation_station
+from vfm_drake.systems.steering_frame import SteeringFrame
+
+
+@dc.dataclass
+class RunResult:
+    """A logged run. ``states`` rows are object_state (r, phi, psi, rdot, phidot, psidot)."""
+
+    times: np.ndarray
+    states: np.ndarray
+    dropped: bool
+    sim_seconds: float
+    wall_seconds: float
+
+    def cartesian(self) -> np.ndarray:
+        """(x, y, psi, vx, vy, psidot) rows."""
+        return np.array([cartesian_state(*s) for s in self.states])
+
+
+def object_has_contact(thin_object, polar) -> bool:
+    """Whether the VFM contact lies inside the outline for object_state ``polar``."""
+    if polar[0] <= thin_object.inradius_m:
+        return True
+    x, y, psi = cartesian_state(*polar)[:3]
+    return thin_object.contains_B(*thin_object.contact_point_B(x, y, psi))
+
+
+def simulate_open_loop(*, scenario: Scenario, frequency_hz: float, duty_cycle: float = 1.0,
+                       pulse_period_s: float = 0.1, seconds: float,
+                       theta_rad: float | None = None, alpha_rad: float | None = None,
+                       log_period_s: float = 0.01, progress=None) -> RunResult:
+    """Runs the station open loop: the motor at a constant command, and the shaft either at
+    a fixed absolute angle ``alpha_rad`` or at a constant angle ``theta_rad`` relative to
+    the true r-hat (through SteeringFrame, sampled once per fused block: 10 ms by default).
+
+    Stops early when the object drops (the contact leaves its outline). ``progress``, if
+    given, is called with the fraction done.
+    """
+    if (theta_rad is None) == (alpha_rad is None):
+        raise ValueError("give exactly one of theta_rad and alpha_rad")
+    builder = DiagramBuilder()
+    station = builder.AddNamedSystem("station", make_simulation_station(scenario))
+    motor = builder.AddNamedSystem("motor_command", ConstantVectorSource(
+        [frequency_hz, duty_cycle, pulse_period_s]))
+    builder.Connect(motor.get_output_port(), station.GetInputPort("motor_command"))
+    if alpha_rad is not None:
+        steering = builder.AddNamedSystem("steering", ConstantVectorSource([alpha_rad]))
+        builder.Connect(steering.get_output_port(),
+                        station.GetInputPort("steering_angle_command"))
+    else:
+        frame = builder.AddNamedSystem("steering_frame",
+                                       SteeringFrame(scenario.simulation.fused_block_period_s))
+        theta = builder.AddNamedSystem("theta", ConstantVectorSource([theta_rad]))
+        pose = builder.AddNamedSystem("pose", Demultiplexer([3, 3]))
+        builder.Connect(station.GetOutputPort("object_state"), pose.get_input_port())
+        builder.Connect(pose.get_output_port(0), frame.GetInputPort("estimated_state"))
+        builder.Connect(theta.get_output_port(), frame.GetInputPort("theta"))
+        builder.Connect(frame.GetOutputPort("steering_angle_command"),
+                        station.GetInputPort("steering_angle_command"))
+    logger = LogVectorOutput(station.GetOutputPort("object_state"), builder, log_period_s)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    thin_object = get_object(scenario.object_name)
+    state_port = station.GetOutputPort("object_state")
+    dropped = [False]
+
+    def monitor(root_context):
+        polar = state_port.Eval(station.GetMyContextFromRoot(root_context))
+        if not object_has_contact(thin_object, polar):
+            dropped[0] = True
+            return EventStatus.ReachedTermination(station, "object dropped")
+        return EventStatus.Succeeded()
+
+    simulator.set_monitor(monitor)
+    wall_start = time.perf_counter()
+    simulator.Initialize()
+    advance_with_progress(simulator, seconds, progress)
+    wall = time.perf_counter() - wall_start
+    log = logger.FindLog(simulator.get_context())
+    return RunResult(times=log.sample_times().copy(), states=log.data().T.copy(),
+                     dropped=dropped[0], sim_seconds=simulator.get_context().get_time(),
+                     wall_seconds=wall)
+
+
+def advance_with_progress(simulator: Simulator, seconds: float, progress=None,
+                          chunks: int = 50) -> None:
+    """AdvanceTo(seconds) in chunks, reporting the fraction done; stops at a termination."""
+    context = simulator.get_context()
+    for k in range(1, chunks + 1):
+        status = simulator.AdvanceTo(seconds * k / chunks)
+        if progress:
+            progress(context.get_time() / seconds)
+        if status.reason() != status.ReturnReason.kReachedBoundaryTime:
+            return
+
+
+def drift_velocity_m_s(result: RunResult) -> float:
+    """Mean velocity along +x [m/s] over the second half of a run."""
+    x = result.cartesian()[:, 0]
+    t = result.times
+    half = np.searchsorted(t, t[-1] / 2.0)
+    return float((x[-1] - x[half]) / (t[-1] - t[half]))

@@ -1,0 +1,88 @@
+"""make_simulation_station: the simulated VFM behind the station ports of DESIGN.md
+section 2.
+
+Ports of the returned Diagram (the same names as the hardware station's):
+
+- input ``steering_angle_command`` (1): absolute shaft direction alpha in O [rad].
+- input ``motor_command`` (3): frequency_hz [Hz] (0 = off), duty_cycle in [0, 1],
+  pulse_period_s [s].
+- output ``steering_angle_measured`` (1): encoder reading [rad].
+- output ``object_state`` (6): ground truth (r, phi, psi, rdot, phidot, psidot) in O, SI
+  units; for evaluation only, never for the controller.
+
+(``camera_image`` arrives with the perception issue; until then it is absent rather than
+fake.)
+"""
+
+from __future__ import annotations
+
+from pydrake.systems.framework import Diagram, DiagramBuilder
+
+from vfm_drake.objects import ThinObject, get_object
+from vfm_drake.physics.averaged import AveragedContactLaw, load_calibration
+from vfm_drake.physics.contact import CycleContactLaw
+from vfm_drake.plants.polar_object_plant import PolarObjectPlant
+from vfm_drake.scenario import Scenario
+from vfm_drake.systems.averaged_contact import AveragedVibrationContact
+from vfm_drake.systems.erm_force_source import ErmForceSource
+from vfm_drake.systems.fused_dynamics import FusedVfmDynamics
+from vfm_drake.systems.steering_actuator import SteeringActuator
+from vfm_drake.systems.stick_slip_contact import StickSlipContact
+
+
+def make_contact_law(scenario: Scenario, thin_object: ThinObject):
+    """The contact law the scenario's fidelity asks for (CycleContactLaw or
+    AveragedContactLaw)."""
+    sim = scenario.simulation
+    if sim.fidelity == "cycle":
+        return CycleContactLaw(thin_object, scenario.contact, sim.cycle_time_step_s)
+    return AveragedContactLaw(thin_object, scenario.contact, scenario.erm,
+                              sim.averaged_time_step_s,
+                              load_calibration(sim.averaged_calibration_file),
+                              resistive=sim.averaged_resistance == "calibrated")
+
+
+def make_simulation_station(scenario: Scenario) -> Diagram:
+    """The simulated station for a validated scenario (vfm_drake.scenario.load_scenario)."""
+    thin_object = get_object(scenario.object_name)
+    law = make_contact_law(scenario, thin_object)
+    builder = DiagramBuilder()
+    if scenario.simulation.fused:
+        dynamics = builder.AddNamedSystem("vfm_dynamics", FusedVfmDynamics(
+            contact_law=law, erm=scenario.erm, steering=scenario.steering,
+            initial_state=scenario.initial_state,
+            block_period_s=scenario.simulation.fused_block_period_s))
+        steering_in = dynamics.GetInputPort("steering_angle_command")
+        motor_in = dynamics.GetInputPort("motor_command")
+        measured_out = dynamics.GetOutputPort("steering_angle_measured")
+        state_out = dynamics.GetOutputPort("object_state")
+    else:
+        erm = builder.AddNamedSystem("erm_force_source", ErmForceSource(scenario.erm, law.h))
+        shaft = builder.AddNamedSystem("steering_actuator", SteeringActuator(scenario.steering))
+        plant = builder.AddNamedSystem("object_plant", PolarObjectPlant(
+            thin_object, law.h, scenario.initial_state))
+        if scenario.simulation.fidelity == "cycle":
+            contact = builder.AddNamedSystem("stick_slip_contact", StickSlipContact(
+                thin_object, scenario.contact, law.h))
+            builder.Connect(erm.GetOutputPort("vibration_force"),
+                            contact.GetInputPort("vibration_force"))
+        else:
+            contact = builder.AddNamedSystem("averaged_contact", AveragedVibrationContact(law))
+            builder.Connect(erm.GetOutputPort("rotor_speed"),
+                            contact.GetInputPort("rotor_speed"))
+        builder.Connect(shaft.GetOutputPort("shaft_state"), contact.GetInputPort("shaft_state"))
+        builder.Connect(plant.GetOutputPort("object_cartesian_state"),
+                        contact.GetInputPort("object_cartesian_state"))
+        builder.Connect(contact.GetOutputPort("contact_wrench"),
+                        plant.GetInputPort("contact_wrench"))
+        steering_in = shaft.GetInputPort("steering_angle_command")
+        motor_in = erm.GetInputPort("motor_command")
+        measured_out = shaft.GetOutputPort("steering_angle_measured")
+        state_out = plant.GetOutputPort("object_state")
+    builder.ExportInput(steering_in, "steering_angle_command")
+    builder.ExportInput(motor_in, "motor_command")
+    builder.ExportOutput(measured_out, "steering_angle_measured")
+    builder.ExportOutput(state_out, "object_state")
+    diagram = builder.Build()
+    diagram.set_name("vfm_simulation_station")
+    return diagram

@@ -1,0 +1,1 @@
+"""Drake LeafSystems of the VFM station and its controller side."""
