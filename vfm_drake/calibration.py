@@ -14,7 +14,7 @@ along +x and the rotor at constant speed:
   gives the mean lateral velocity over the second half, hence b = dF / v_y.
 
 Both runs use the kernels the cycle model uses (vfm_drake.physics.contact.solve_friction
-and vfm_drake.physics.erm.vibration_forces) with the same stick/slip bookkeeping.
+and vfm_drake.physics.erm.vibration_forces) with the same stick test.
 """
 
 from __future__ import annotations
@@ -36,18 +36,19 @@ _PROBE_INERTIA_KG_M2 = 1.0
 
 def mean_velocity_in_similarity_units(amplitude_ratio: float, contact, erm, *,
                                       lateral_force: float, cycles: int,
-                                      steps_per_cycle: int) -> tuple[float, float]:
-    """Mean (v_x, v_y) over the second half of a run, in units of F_0 / (M w) * 2 pi
-    (M = 1 kg, F_0 = 1 N, w = 2 pi rad/s)."""
+                                      steps_per_cycle: float) -> tuple[float, float]:
+    """Mean (v_x, v_y) over the second half of a run of the cycle law in similarity units
+    (M = 1 kg, F_0 = 1 N, w = 2 pi rad/s: one cycle per second, velocity unit
+    F_0 / (M w) / (2 pi)). ``steps_per_cycle`` need not be whole, like the station's
+    fixed step against an arbitrary frequency."""
     h = 1.0 / steps_per_cycle
     speed = TWO_PI
     moment = amplitude_ratio / (speed * speed)  # m l, so that m l w^2 = a F_0
     mu_s, mu_k = contact.static_friction, contact.kinetic_friction
     vx = vy = 0.0
     px = py = 0.0
-    stuck = True
     phase = 0.0
-    n = cycles * steps_per_cycle
+    n = int(round(cycles * steps_per_cycle))
     half = n // 2
     px_half = py_half = 0.0
     for i in range(n):
@@ -56,13 +57,10 @@ def mean_velocity_in_similarity_units(amplitude_ratio: float, contact, erm, *,
         if load > 0.0:
             fx, fy = f_v, lateral_force
             ux, uy = vx + h * fx, vy + h * fy
-            mu_stick = mu_s if stuck else mu_k
-            lx, ly, _, stuck = solve_friction(ux, uy, 0.0, 0.0, 0.0, 1.0,
-                                              _PROBE_INERTIA_KG_M2, _PROBE_RHO_M,
-                                              mu_stick * load * h, mu_k * load * h)
+            lx, ly, _, _ = solve_friction(ux, uy, 0.0, 0.0, 0.0, 1.0, _PROBE_INERTIA_KG_M2,
+                                          _PROBE_RHO_M, mu_s * load * h, mu_k * load * h)
             vx, vy = ux + lx, uy + ly
         else:
-            stuck = False
             vy += h * lateral_force
         px += h * vx
         py += h * vy

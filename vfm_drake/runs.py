@@ -71,6 +71,8 @@ def simulate_open_loop(*, scenario: Scenario, frequency_hz: float, duty_cycle: f
         builder.Connect(station.GetOutputPort("object_state"), pose.get_input_port())
         builder.Connect(pose.get_output_port(0), frame.GetInputPort("estimated_state"))
         builder.Connect(theta.get_output_port(), frame.GetInputPort("theta"))
+        builder.Connect(station.GetOutputPort("steering_angle_measured"),
+                        frame.GetInputPort("steering_angle_measured"))
         builder.Connect(frame.GetOutputPort("steering_angle_command"),
                         station.GetInputPort("steering_angle_command"))
     logger = LogVectorOutput(station.GetOutputPort("object_state"), builder, log_period_s)

@@ -51,12 +51,15 @@ class ErmParams:
 class SteeringParams:
     """The geared DC motor turning the VFM shaft under the firmware's position loop."""
 
-    # From the public VFM firmware (DESIGN.md section 1).
+    # From the public VFM firmware (DESIGN.md section 1; its main.cpp and Controller.cpp):
+    # PI on encoder counts, output clipped to +-360 and mapped to PWM duty +-1.
     gear_ratio: float = 200.0
     encoder_lines_per_motor_rev: int = 14
     proportional_gain_per_count: float = 5.0
     integral_gain_per_count_s: float = 1.0
-    # Our choice: the firmware's loop tick is not documented; 1 kHz is typical for Mbed.
+    output_limit: float = 360.0
+    # The firmware's loop runs free (its PID's Ts is 10 us); 1 kHz is ours, far above the
+    # loop's bandwidth of about 10 Hz.
     control_period_s: float = 0.001
     # Output-shaft no-load speed [rad/s]: a 6 V micro metal gearmotor at about 200:1 runs
     # near 150 rpm = 15.7 rad/s.
@@ -64,6 +67,10 @@ class SteeringParams:
     # Mechanical time constant of the small DC motor with the shaft reflected through the
     # gearbox [s]; 10-30 ms is typical for micro gearmotors.
     motor_time_constant_s: float = 0.020
+    # PWM duty below which the gearmotor does not overcome its friction; micro gearmotors
+    # start at about 5 % of their rated voltage. It gives the loop a dead band of
+    # 0.05 * 360 / 5 = 3.6 counts, which the integral term then works off.
+    breakaway_duty: float = 0.05
 
     @property
     def counts_per_rev(self) -> float:
@@ -83,23 +90,31 @@ class ContactParams:
     # 0.5-0.8 and kinetic friction 10-20 % lower; DESIGN.md section 3 uses 0.6 / 0.5.
     static_friction: float = 0.6
     kinetic_friction: float = 0.5
-    # Radius r_d of the vibrating finger [m] (eq. 7), also the radius of the contact patch:
-    # the shaft houses a 10 mm ERM inside a PLA wall and a TPU sleeve, about 16 mm across.
+    # Radius r_d of the vibrating finger [m], the lever arm of the tilt couple (eq. 7): the
+    # shaft houses a 10 mm ERM inside a PLA wall and a TPU sleeve, about 16 mm across.
     finger_radius_m: float = 0.008
+    # Radius of the patch through which the sleeve rubs the object [m]; it sets the
+    # torsional friction (DESIGN.md section 3). The paper assumes torsional friction
+    # negligible and reports experiments that bear it out (section II-B-2): the soft
+    # sleeve's patch is much smaller than the finger. A Hertz contact of the rounded TPU
+    # tip (E ~ 26 MPa, radius r_d) under ~1.3 N is 0.6 mm in radius; we take 2 mm to allow
+    # for the sleeve's flattening.
+    contact_patch_radius_m: float = 0.002
 
     @property
     def torsion_radius_m(self) -> float:
         """Torsional radius rho of the patch's limit surface [m].
 
-        A uniformly loaded disk of radius r_d resists a pure spin with mu f_N (2/3) r_d, so
-        its ellipsoidal limit surface (Howe & Cutkosky 1996) scales torque by 2/3 r_d.
+        A uniformly loaded disk of radius a resists a pure spin with mu f_N (2/3) a, so its
+        ellipsoidal limit surface (Howe & Cutkosky 1996) scales torque by rho = 2/3 a.
         """
-        return 2.0 / 3.0 * self.finger_radius_m
+        return 2.0 / 3.0 * self.contact_patch_radius_m
 
 
 @dc.dataclass
 class InitialState:
-    """The object's initial state in frame O: polar COM coordinates and orientation."""
+    """The initial state: the object's polar COM coordinates and orientation in frame O,
+    and the shaft's angle (0 = homed, along O's +x axis)."""
 
     r_m: float = 0.0
     phi_rad: float = 0.0
@@ -107,6 +122,7 @@ class InitialState:
     rdot_m_s: float = 0.0
     phidot_rad_s: float = 0.0
     psidot_rad_s: float = 0.0
+    shaft_angle_rad: float = 0.0
 
 
 @dc.dataclass
@@ -116,12 +132,16 @@ class SimulationParams:
     # "cycle" resolves every vibration cycle; "averaged" is the paper's reduction with a
     # cycle-averaged resistance (DESIGN.md section 3).
     fidelity: str = "cycle"
-    # Step of the cycle model [s]: 20 kHz gives 66 steps per cycle at 300 Hz; the drift
-    # speed differs from a 5 us reference by less than 3 % (tests/test_cycle_convergence).
-    cycle_time_step_s: float = 5.0e-5
-    # Step of the averaged model [s], a whole multiple of the steering loop's tick: the
-    # averaged law has no time scale shorter than the ERM's 20 ms lag and the 50 ms pulses.
-    averaged_time_step_s: float = 5.0e-3
+    # Step of the cycle model [s]: 16 kHz, 53 steps per cycle at 300 Hz; the drift speed
+    # differs from a 4 us reference by under 2 % (tests/test_physics_acceptance.py). It is
+    # the steering tick over a power of two, so that the separate systems' update times
+    # coincide exactly in floating point and their updates are simultaneous, as the fused
+    # system assumes.
+    cycle_time_step_s: float = 6.25e-5
+    # Step of the averaged model [s], a whole multiple of the steering loop's tick. 1 ms:
+    # a rotating object's orbit drifts outward by an amount that scales with the step
+    # (1.3 mm/s at 5 ms, 0.2 mm/s at 1 ms for the disk spinning at 9 rad/s).
+    averaged_time_step_s: float = 1.0e-3
     # "calibrated": the resistance fitted from the cycle model; "none": exactly eqs. 11-13.
     averaged_resistance: str = "calibrated"
     # The averaged model's calibration table; empty = the one shipped in vfm_drake/data,
@@ -175,9 +195,11 @@ def validate_scenario(scenario: Scenario) -> Scenario:
     _require(math.isfinite(erm.normal_force_ratio) and 0 <= erm.normal_force_ratio <= 1,
              "erm.normal_force_ratio", "in [0, 1]", erm.normal_force_ratio)
     st = scenario.steering
-    for name in ("gear_ratio", "proportional_gain_per_count", "control_period_s",
+    for name in ("gear_ratio", "proportional_gain_per_count", "output_limit", "control_period_s",
                  "no_load_speed_rad_s", "motor_time_constant_s"):
         _positive(getattr(st, name), f"steering.{name}")
+    _require(math.isfinite(st.breakaway_duty) and 0 <= st.breakaway_duty < 1,
+             "steering.breakaway_duty", "in [0, 1)", st.breakaway_duty)
     _require(st.encoder_lines_per_motor_rev >= 1, "steering.encoder_lines_per_motor_rev",
              "an integer >= 1", st.encoder_lines_per_motor_rev)
     _require(math.isfinite(st.integral_gain_per_count_s) and st.integral_gain_per_count_s >= 0,
@@ -191,6 +213,7 @@ def validate_scenario(scenario: Scenario) -> Scenario:
     _require(c.kinetic_friction <= c.static_friction, "contact.kinetic_friction",
              f"<= contact.static_friction ({c.static_friction})", c.kinetic_friction)
     _positive(c.finger_radius_m, "contact.finger_radius_m")
+    _positive(c.contact_patch_radius_m, "contact.contact_patch_radius_m")
     for f in dc.fields(InitialState):
         _finite(getattr(scenario.initial_state, f.name), f"initial_state.{f.name}")
     _require(scenario.initial_state.r_m >= 0, "initial_state.r_m", ">= 0",

@@ -58,7 +58,8 @@ def make_simulation_station(scenario: Scenario) -> Diagram:
         state_out = dynamics.GetOutputPort("object_state")
     else:
         erm = builder.AddNamedSystem("erm_force_source", ErmForceSource(scenario.erm, law.h))
-        shaft = builder.AddNamedSystem("steering_actuator", SteeringActuator(scenario.steering))
+        shaft = builder.AddNamedSystem("steering_actuator", SteeringActuator(
+            scenario.steering, scenario.initial_state.shaft_angle_rad))
         plant = builder.AddNamedSystem("object_plant", PolarObjectPlant(
             thin_object, law.h, scenario.initial_state))
         if scenario.simulation.fidelity == "cycle":

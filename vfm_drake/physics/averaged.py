@@ -15,7 +15,11 @@ every object, position and frequency:
 The averaged law applies, over each step, the net drive force F = b v_drift along alpha at
 O and the linear resistance -b u on the contact's slip velocity u = (v_O, rho (psidot -
 alphadot)) (isotropic in the limit surface's scaled coordinates, like the dithered Coulomb
-patch it stands for), implicitly, so that any b is stable. Its steady drift speed is
+patch it stands for), implicitly, so that any b is stable. Both stand for a dithered
+Coulomb contact, whose cycle-averaged wrench can never exceed the kinetic cone mu_k F_0:
+when the linear law would (a slip much faster than the dither, such as a shaft slewing
+under the object) the contact is plain Coulomb friction under the mean load, the dither's
+push averaging out. Its steady drift speed is
 v_drift by construction. Below the slip threshold of eq. 9 (and with the vibration off) the
 contact sticks under the mean load F_0, exactly as the cycle law does. With resistance
 "none" the same drive force acts with no resistance at all: eqs. 11-13 (eq. 13 with the
@@ -30,8 +34,8 @@ from importlib import resources
 
 from pydrake.common.yaml import yaml_load_typed
 
-from vfm_drake.objects import STANDARD_GRAVITY_M_S2, ThinObject
-from vfm_drake.physics.contact import delassus_shifted_solve, solve_friction
+from vfm_drake.objects import ThinObject
+from vfm_drake.physics.contact import ContactLaw, delassus_shifted_solve, solve_friction
 
 CALIBRATION_RESOURCE = "averaged_calibration.yaml"
 
@@ -88,15 +92,10 @@ def load_calibration(filename: str = "") -> AveragedCalibration:
     return yaml_load_typed(schema=AveragedCalibration, data=text)
 
 
-class AveragedContactLaw:
-    """The averaged law of this module for one object and parameter set.
+class AveragedContactLaw(ContactLaw):
+    """The averaged law of this module; its drive is the ERM's rotor speed."""
 
-    ``wrench`` has the same contract as CycleContactLaw.wrench, with the rotor speed in place
-    of the instantaneous ERM force.
-    """
-
-    __slots__ = ("object", "h", "mass", "inertia", "rho", "mu_s", "mu_k", "base_load",
-                 "tilt_gain", "eccentric_moment", "threshold", "calibration", "resistive")
+    __slots__ = ("eccentric_moment", "threshold", "calibration", "resistive")
 
     def __init__(self, thin_object: ThinObject, contact, erm, time_step_s: float,
                  calibration: AveragedCalibration, resistive: bool = True):
@@ -108,28 +107,15 @@ class AveragedContactLaw:
                 f"{calibration.normal_force_ratio}; this scenario differs: run "
                 "'vfm-drake calibrate-averaged --scenario FILE --output TABLE.yaml' and set "
                 "simulation.averaged_calibration_file")
-        self.object = thin_object
-        self.h = time_step_s
-        self.mass = thin_object.mass_kg
-        self.inertia = thin_object.rotational_inertia_kg_m2
-        self.rho = contact.torsion_radius_m
-        self.mu_s = contact.static_friction
-        self.mu_k = contact.kinetic_friction
-        weight = self.mass * STANDARD_GRAVITY_M_S2
-        self.base_load = contact.grip_force_n + weight
-        self.tilt_gain = weight / contact.finger_radius_m
+        super().__init__(thin_object, contact, time_step_s)
         self.eccentric_moment = erm.eccentric_moment_kg_m
         self.threshold = slip_threshold_ratio(contact.static_friction, erm.normal_force_ratio)
         self.calibration = calibration
         self.resistive = resistive
 
-    def in_contact(self, x: float, y: float, psi: float) -> bool:
-        return self.object.contains_B(*self.object.contact_point_B(x, y, psi))
-
-    def drive_and_resistance(self, r: float, rotor_speed: float) -> tuple[float, float]:
-        """Net drive force [N] along the shaft and resistance b [N s/m] at COM distance r
-        [m] and rotor speed [rad/s]; (0, 0) below the slip threshold."""
-        load = self.base_load + self.tilt_gain * r
+    def drive_and_resistance(self, load: float, rotor_speed: float) -> tuple[float, float]:
+        """Net drive force [N] along the shaft and resistance b [N s/m] under the mean load
+        F_0 [N] at rotor speed [rad/s]; (0, 0) below the slip threshold."""
         a = self.eccentric_moment * rotor_speed * rotor_speed / load
         if a <= self.threshold:
             return 0.0, 0.0
@@ -137,14 +123,15 @@ class AveragedContactLaw:
         # F = b v_drift with b = M w beta and v_drift = drift_ratio F_0 / (M w).
         return resistance_ratio * drift_ratio * load, self.mass * rotor_speed * resistance_ratio
 
-    def wrench(self, x, y, psi, vx, vy, w, rotor_speed, alpha, alpha_rate, stuck):
-        """Mean contact wrench (F_x, F_y [N] in O, tau [N m] about the COM) over one step
-        and the new stick flag."""
+    def wrench(self, x, y, psi, vx, vy, w, rotor_speed, alpha, alpha_rate):
+        """Mean contact wrench (F_x, F_y [N] in O, tau [N m] about the COM) over one
+        step."""
         r = math.hypot(x, y)
         if r > self.object.inradius_m and not self.in_contact(x, y, psi):
-            return 0.0, 0.0, 0.0, False
+            return 0.0, 0.0, 0.0
         h, mass, inertia, rho = self.h, self.mass, self.inertia, self.rho
-        drive, resistance = self.drive_and_resistance(r, rotor_speed)
+        load = self.base_load + self.tilt_gain * r
+        drive, resistance = self.drive_and_resistance(load, rotor_speed)
         fx = drive * math.cos(alpha)
         fy = drive * math.sin(alpha)
         tau = y * fx - x * fy
@@ -156,18 +143,22 @@ class AveragedContactLaw:
         ut = rho * (w1 - alpha_rate)
         if drive == 0.0:
             # Below the threshold: the contact sticks under the mean load, if it can.
-            load = self.base_load + self.tilt_gain * r
-            mu_stick = self.mu_s if stuck else self.mu_k
-            lx, ly, lt, stuck = solve_friction(ux, uy, ut, x, y, mass, inertia, rho,
-                                               mu_stick * load * h, self.mu_k * load * h)
+            lx, ly, lt, _ = solve_friction(ux, uy, ut, x, y, mass, inertia, rho,
+                                           self.mu_s * load * h, self.mu_k * load * h)
         elif self.resistive:
             # Implicit linear resistance: lam = -h b u+, i.e. lam = -(W + 1/(h b))^-1 u*.
             m1, m2, m3 = delassus_shifted_solve(1.0 / (h * resistance), ux, uy, ut, x, y,
                                                 mass, inertia, rho)
-            lx, ly, lt, stuck = -m1, -m2, -m3, False
+            lx, ly, lt = -m1, -m2, -m3
+            cap = self.mu_k * load * h
+            tx, ty = h * fx + lx, h * fy + ly
+            if tx * tx + ty * ty + lt * lt > cap * cap:
+                fx = fy = tau = 0.0
+                lx, ly, lt, _ = solve_friction(vx + w * y, vy - w * x, rho * (w - alpha_rate),
+                                               x, y, mass, inertia, rho,
+                                               self.mu_s * load * h, cap)
         else:
             lx = ly = lt = 0.0
-            stuck = False
         inv_h = 1.0 / h
         return (fx + lx * inv_h, fy + ly * inv_h,
-                tau + (y * lx - x * ly + rho * lt) * inv_h, stuck)
+                tau + (y * lx - x * ly + rho * lt) * inv_h)

@@ -14,15 +14,16 @@ p = (x, y) in frame O, the contact at O's origin. Over one step h:
   friction impulses a disc lambda = (L_x, L_y, L_tau / rho), |lambda| <= mu f_N h.
 
 Stick is a constraint, not a force: each step first asks for the impulse that makes
-u = 0 at the end of the step. If it lies within the static cone (mu_s when the contact was
-stuck, mu_k when it was sliding, so that kinetic friction brings a sliding contact to rest
-and static friction holds it from then on) the contact sticks exactly; otherwise the
-contact slides and the impulse is the maximum-dissipation one on the mu_k cone, antiparallel
+u = 0 at the end of the step. If it lies within the static cone |lambda| <= mu_s f_N h the
+contact sticks exactly; otherwise it slides and the impulse is the maximum-dissipation one on the mu_k cone, antiparallel
 to the end-of-step slip velocity. With the Delassus operator W = P / M + g g^T / I,
 g = (y, -x, rho), the sliding impulse is lambda = -(W + k 1)^-1 u* with k > 0 chosen so
 |lambda| = mu_k f_N h (Newton's method on 1/|lambda|, bracketed). This is the discrete
 Coulomb law of Stewart-Trinkle/Anitescu-Potra time stepping for one contact; no
-regularisation, so a sub-threshold vibration leaves the object exactly still.
+regularisation, so a sub-threshold vibration leaves the object exactly still. As h -> 0
+this is Coulomb's law with static friction: a contact at rest stays at rest while the push
+is within mu_s f_N, and a sliding one is caught by static friction once it has slowed to
+within O(h) of rest.
 """
 
 from __future__ import annotations
@@ -93,12 +94,14 @@ def solve_friction(ux: float, uy: float, ut: float, x: float, y: float, mass: fl
     return -m1, -m2, -m3, False
 
 
-class CycleContactLaw:
-    """The cycle-resolved stick-slip law of this module for one object and parameter set.
+class ContactLaw:
+    """What every contact law of the VFM shares: the object, the step, the friction
+    coefficients, the mean normal load f_b + M g + f_d(r) of eqs. 6-7, and the drop test.
 
-    ``wrench`` maps the object's state at the start of a step, the ERM force and the shaft's
-    angle and rate to the mean contact wrench over the step, which the planar plant then
-    integrates with the same step (vfm_drake.physics.planar_body.step_planar_body).
+    A law's ``wrench(x, y, psi, vx, vy, w, <drive>, alpha, alpha_rate)`` maps the object's
+    state at the start of a step, the ERM's drive and the shaft's angle and rate to the
+    mean contact wrench over the step, which the planar plant then integrates with the
+    same step (vfm_drake.physics.planar_body.step_planar_body).
     """
 
     __slots__ = ("object", "h", "mass", "inertia", "rho", "mu_s", "mu_k", "base_load",
@@ -120,33 +123,42 @@ class CycleContactLaw:
         """Whether the contact point (O's origin) lies inside the object's outline."""
         return self.object.contains_B(*self.object.contact_point_B(x, y, psi))
 
+    def mean_load(self, r: float) -> float:
+        """f_b + M g + f_d(r) [N] (eqs. 6-7 without the vibration) at COM distance r [m]."""
+        return self.base_load + self.tilt_gain * r
+
+
+class CycleContactLaw(ContactLaw):
+    """The cycle-resolved stick-slip law of this module; its drive is the ERM's
+    instantaneous force (f_v, f_n)."""
+
+    __slots__ = ()
+
     def normal_load(self, r: float, f_n: float) -> float:
         """f_N of eq. 6 [N] at COM distance r [m], clipped at zero (a flight phase)."""
         return max(0.0, self.base_load + f_n + self.tilt_gain * r)
 
-    def wrench(self, x, y, psi, vx, vy, w, f_v, f_n, alpha, alpha_rate, stuck):
-        """Mean contact wrench over one step and the new stick flag.
+    def wrench(self, x, y, psi, vx, vy, w, f_v, f_n, alpha, alpha_rate):
+        """Mean contact wrench over one step.
 
         Args:
             x, y, psi, vx, vy, w: object state at the step's start (COM in O [m], [rad],
                 [m/s], [rad/s]).
             f_v, f_n: ERM forces [N] (eqs. 3-4) held over the step.
             alpha, alpha_rate: shaft direction in O [rad] and its rate [rad/s].
-            stuck: whether the contact stuck in the previous step.
 
         Returns:
-            (F_x, F_y, tau, stuck): force on the object [N] in O, torque about the COM
-            [N m], and whether the contact sticks over this step. All zero when the object
-            has left the contact (dropped) or in a flight phase.
+            (F_x, F_y, tau): force on the object [N] in O and torque about the COM [N m];
+            zero when the object has left the contact (dropped) or in a flight phase.
         """
         r = math.hypot(x, y)
         # The contact is at distance r from the COM: inside the inscribed circle there is
         # no need to locate it in the outline.
         if r > self.object.inradius_m and not self.in_contact(x, y, psi):
-            return 0.0, 0.0, 0.0, False
+            return 0.0, 0.0, 0.0
         f_normal = self.normal_load(r, f_n)
         if f_normal <= 0.0:
-            return 0.0, 0.0, 0.0, False
+            return 0.0, 0.0, 0.0
         h, mass, inertia, rho = self.h, self.mass, self.inertia, self.rho
         fx = f_v * math.cos(alpha)
         fy = f_v * math.sin(alpha)
@@ -158,10 +170,19 @@ class CycleContactLaw:
         ux = vx1 + w1 * y
         uy = vy1 - w1 * x
         ut = rho * (w1 - alpha_rate)
-        mu_stick = self.mu_s if stuck else self.mu_k
-        lx, ly, lt, stuck = solve_friction(
-            ux, uy, ut, x, y, mass, inertia, rho, mu_stick * f_normal * h,
-            self.mu_k * f_normal * h)
+        lx, ly, lt, _ = solve_friction(ux, uy, ut, x, y, mass, inertia, rho,
+                                       self.mu_s * f_normal * h, self.mu_k * f_normal * h)
         inv_h = 1.0 / h
         return (fx + lx * inv_h, fy + ly * inv_h,
-                tau + (y * lx - x * ly + rho * lt) * inv_h, stuck)
+                tau + (y * lx - x * ly + rho * lt) * inv_h)
+
+
+def slip_threshold_frequency_hz(thin_object: ThinObject, contact, erm, r_m: float = 0.0) -> float:
+    """The lowest motor frequency [Hz] at which eq. 9 holds at some instant of the cycle,
+    for the COM at distance r_m [m] from the contact:
+    m l w^2 sqrt(1 + (k_n mu_s)^2) = mu_s (f_b + M g + f_d(r))."""
+    weight = thin_object.mass_kg * STANDARD_GRAVITY_M_S2
+    load = contact.grip_force_n + weight + weight * r_m / contact.finger_radius_m
+    mu_s = contact.static_friction
+    gain = erm.eccentric_moment_kg_m * math.sqrt(1.0 + (erm.normal_force_ratio * mu_s) ** 2)
+    return math.sqrt(mu_s * load / gain) / (2.0 * math.pi)

@@ -1,15 +1,26 @@
 """The VFM's steering shaft: a geared DC motor under the firmware's encoder position loop.
 
-Each control tick (period h) the firmware reads the quadrature encoder, compares it with the
-commanded absolute angle converted to counts, and sets the PWM duty
+As in the public VFM firmware (Controller.cpp, PID.cpp, main.cpp of noamnh/VFM_Firmware):
+each control tick (period h) reads the quadrature encoder, compares it with the commanded
+absolute angle converted to counts, and runs a PI law whose output is clipped to +-L
+(L = 360) and mapped linearly to the motor's PWM duty in [-1, 1]:
 
-    u = clip(kp e + ki integral(e dt), -1, 1),   e = target_counts - measured_counts,
+    i = clip(i + ki e h, -L, L),   u = clip(kp e + i, -L, L),   duty = u / L,
 
-with the integral held while u saturates (anti-windup). The motor's output shaft follows the
-first-order model  tau_m alphaddot = u w_max - alphadot, integrated exactly over the tick with
-u held. With kp = 5 per count the loop saturates for any error of a count or more, so the
-shaft slews at w_max and then dithers within a count of the target, as a high-gain firmware
-loop on a 2800 count/rev encoder does.
+with e = target_counts - measured_counts (the target is a fractional count, the encoder a
+whole one). With kp = 5 the duty saturates beyond 72 counts (9 degrees) of error; inside
+that the loop is proportional with a velocity gain of w_max kp / L per count. The
+firmware's loop runs free with its PID's Ts = 10 us rolled into ki; we tick at 1 kHz with
+ki per second, which keeps the integral rate.
+
+The geared motor's output shaft follows the first-order model
+
+    tau_m alphaddot = w_max (|duty| - d_0) / (1 - d_0) sign(duty) - alphadot,
+
+zero drive for |duty| <= d_0: the gearbox's Coulomb friction, which a small gearmotor's PWM
+must exceed before it turns (the breakaway duty d_0), integrated exactly over the tick with
+the duty held. Without it, the fractional-count error would creep the shaft at a fraction
+of a degree per second forever, and with it any object stuck to the patch.
 
 The shaft turns without end stops: the absolute command is not wrapped, so a command that
 jumps by 2 pi turns the shaft a full turn (the controller's SteeringFrame keeps it
@@ -24,13 +35,16 @@ import math
 class SteeringLoop:
     """Encoder quantisation, firmware PI loop and geared motor, one tick at a time."""
 
-    __slots__ = ("h", "counts_per_rad", "kp", "ki", "w_max", "decay", "gain")
+    __slots__ = ("h", "counts_per_rad", "kp", "ki", "limit", "breakaway", "w_max", "decay",
+                 "gain")
 
     def __init__(self, steering):
         self.h = steering.control_period_s
         self.counts_per_rad = steering.counts_per_rev / (2.0 * math.pi)
         self.kp = steering.proportional_gain_per_count
         self.ki = steering.integral_gain_per_count_s
+        self.limit = steering.output_limit
+        self.breakaway = steering.breakaway_duty
         self.w_max = steering.no_load_speed_rad_s
         self.decay = math.exp(-self.h / steering.motor_time_constant_s)
         self.gain = steering.motor_time_constant_s * (1.0 - self.decay)
@@ -41,19 +55,32 @@ class SteeringLoop:
 
     def step(self, alpha, rate, integral, command, ticks=1):
         """``ticks`` control ticks with the command held. Args and returns: shaft angle
-        [rad], rate [rad/s], error integral [count s]; command is the absolute target angle
-        [rad]."""
-        counts_per_rad, kp, ki, h = self.counts_per_rad, self.kp, self.ki, self.h
-        w_max, gain, decay = self.w_max, self.gain, self.decay
-        target_counts = math.floor(command * counts_per_rad + 0.5)
+        [rad], rate [rad/s], integral term i [PID output units]; command is the absolute
+        target angle [rad]."""
+        counts_per_rad, kp, limit = self.counts_per_rad, self.kp, self.limit
+        ki_h = self.ki * self.h
+        h, w_max, gain, decay = self.h, self.w_max, self.gain, self.decay
+        dead = self.breakaway * limit
+        speed_per_output = w_max / (limit - dead)
+        target_counts = command * counts_per_rad
         for _ in range(ticks):
             error = target_counts - math.floor(alpha * counts_per_rad)
-            duty = kp * error + ki * integral
-            if -1.0 < duty < 1.0:
-                integral += error * h
+            integral += ki_h * error
+            if integral > limit:
+                integral = limit
+            elif integral < -limit:
+                integral = -limit
+            output = kp * error + integral
+            if output > limit:
+                output = limit
+            elif output < -limit:
+                output = -limit
+            if output > dead:
+                target_rate = (output - dead) * speed_per_output
+            elif output < -dead:
+                target_rate = (output + dead) * speed_per_output
             else:
-                duty = 1.0 if duty > 0 else -1.0
-            target_rate = duty * w_max
+                target_rate = 0.0
             delta = rate - target_rate
             alpha += target_rate * h + delta * gain
             rate = target_rate + delta * decay

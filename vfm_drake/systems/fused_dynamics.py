@@ -23,8 +23,7 @@ from vfm_drake.physics.steering import SteeringLoop
 # Layout of the discrete state vector.
 _OBJECT = slice(0, 6)       # x, y, psi, vx, vy, psidot
 _ROTOR_SPEED, _ROTOR_PHASE = 6, 7
-_SHAFT = slice(8, 11)       # alpha, alphadot, error integral
-_STUCK = 11
+_SHAFT = slice(8, 11)       # alpha, alphadot, integral term
 
 
 class FusedVfmDynamics(LeafSystem):
@@ -61,10 +60,10 @@ class FusedVfmDynamics(LeafSystem):
         self._steps_per_tick = max(1, int(round(steering.control_period_s / h)))
         self._ticks_per_step = max(1, int(round(h / steering.control_period_s)))
         s = initial_state
-        x0 = np.zeros(12)
+        x0 = np.zeros(11)
         x0[_OBJECT] = cartesian_state(s.r_m, s.phi_rad, s.psi_rad, s.rdot_m_s,
                                       s.phidot_rad_s, s.psidot_rad_s)
-        x0[_STUCK] = 1.0
+        x0[_SHAFT.start] = s.shaft_angle_rad
         self._state_index = self.DeclareDiscreteState(BasicVector(x0))
         self._steering_port = self.DeclareVectorInputPort("steering_angle_command", 1)
         self._motor_port = self.DeclareVectorInputPort("motor_command", 3)
@@ -80,9 +79,8 @@ class FusedVfmDynamics(LeafSystem):
         command = float(self._steering_port.Eval(context)[0])
         frequency_hz, duty, period = self._motor_port.Eval(context).tolist()
         check_motor_command(frequency_hz, duty, period)
-        (x, y, psi, vx, vy, w, speed, phase, alpha, rate, integral,
-         stuck) = context.get_discrete_state(self._state_index).value().tolist()
-        stuck = stuck > 0.5
+        (x, y, psi, vx, vy, w, speed, phase, alpha, rate,
+         integral) = context.get_discrete_state(self._state_index).value().tolist()
         law, lag, loop, h = self._law, self._lag, self._loop, self._h
         mass, inertia = law.mass, law.inertia
         moment, ratio = self._erm.eccentric_moment_kg_m, self._erm.normal_force_ratio
@@ -92,11 +90,9 @@ class FusedVfmDynamics(LeafSystem):
         for i in range(self._steps):
             if cycle_resolved:
                 f_v, f_n = vibration_forces(moment, ratio, speed, phase)
-                fx, fy, tau, stuck = law.wrench(x, y, psi, vx, vy, w, f_v, f_n, alpha, rate,
-                                                stuck)
+                fx, fy, tau = law.wrench(x, y, psi, vx, vy, w, f_v, f_n, alpha, rate)
             else:
-                fx, fy, tau, stuck = law.wrench(x, y, psi, vx, vy, w, speed, alpha, rate,
-                                                stuck)
+                fx, fy, tau = law.wrench(x, y, psi, vx, vy, w, speed, alpha, rate)
             x, y, psi, vx, vy, w = step_planar_body(x, y, psi, vx, vy, w, fx, fy, tau, h,
                                                     mass, inertia)
             target = target_rotor_speed(t0 + i * h, frequency_hz, duty, period)
@@ -105,7 +101,7 @@ class FusedVfmDynamics(LeafSystem):
                 alpha, rate, integral = loop.step(alpha, rate, integral, command,
                                                   ticks_per_step)
         discrete_state.set_value(self._state_index, [
-            x, y, psi, vx, vy, w, speed, phase, alpha, rate, integral, float(stuck)])
+            x, y, psi, vx, vy, w, speed, phase, alpha, rate, integral])
 
     def _calc_measured(self, context, output):
         alpha = context.get_discrete_state(self._state_index).GetAtIndex(_SHAFT.start)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from vfm_drake.objects import ThinObject
 from vfm_drake.physics.contact import CycleContactLaw
@@ -31,9 +31,11 @@ class StickSlipContact(LeafSystem):
 
     Choice (DESIGN.md section 3): the plant cannot be handed a stick force, so this system
     solves the discrete Coulomb problem of one step at the velocity level, with the
-    object's mass and inertia (vfm_drake.physics.contact), and keeps one bit of discrete
-    state, whether the contact stuck in the last step, which selects mu_s or mu_k for the
-    stick test. Zero wrench once the contact point has left the outline (a drop).
+    object's mass and inertia (vfm_drake.physics.contact): the wrench it outputs is the one
+    that, integrated by the plant over the step, makes the contact stick exactly or slide
+    with maximum dissipation. It has no state of its own; its output feeds through from
+    the other systems' states, which have no feedthrough, so there is no algebraic loop.
+    Zero wrench once the contact point has left the outline (a drop).
     """
 
     def __init__(self, thin_object: ThinObject, contact: ContactParams, time_step_s: float):
@@ -42,20 +44,11 @@ class StickSlipContact(LeafSystem):
         self._force_port = self.DeclareVectorInputPort("vibration_force", 2)
         self._shaft_port = self.DeclareVectorInputPort("shaft_state", 2)
         self._object_port = self.DeclareVectorInputPort("object_cartesian_state", 6)
-        self._stuck_index = self.DeclareDiscreteState(BasicVector([1.0]))
-        self.DeclarePeriodicDiscreteUpdateEvent(time_step_s, 0.0, self._update)
         self._wrench_port = self.DeclareVectorOutputPort("contact_wrench", 3,
                                                          self._calc_wrench)
 
-    def _solve(self, context):
+    def _calc_wrench(self, context, output):
         f_v, f_n = self._force_port.Eval(context).tolist()
         alpha, rate = self._shaft_port.Eval(context).tolist()
-        stuck = context.get_discrete_state(self._stuck_index).GetAtIndex(0) > 0.5
-        return self._law.wrench(*self._object_port.Eval(context).tolist(), f_v, f_n, alpha, rate,
-                                stuck)
-
-    def _update(self, context, discrete_state):
-        discrete_state.set_value(self._stuck_index, [float(self._solve(context)[3])])
-
-    def _calc_wrench(self, context, output):
-        output.SetFromVector(self._solve(context)[:3])
+        state = self._object_port.Eval(context).tolist()
+        output.SetFromVector(self._law.wrench(*state, f_v, f_n, alpha, rate))

@@ -1,0 +1,10 @@
+"""Shared fixtures: the default scenario, freshly loaded for each test."""
+
+import pytest
+
+from vfm_drake.scenario import load_scenario
+
+
+@pytest.fixture
+def scenario():
+    return load_scenario()

@@ -1,0 +1,78 @@
+"""The object catalogue: the paper's masses and sizes, mass properties from the outline,
+and the tilt force of eq. 7."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vfm_drake.objects import OBJECT_CATALOGUE, PLA_DENSITY_KG_M3, get_object
+from vfm_drake.errors import InputError
+
+
+def test_paper_masses_and_thicknesses():
+    # Table II of the paper.
+    assert OBJECT_CATALOGUE["card"].mass_kg == pytest.approx(0.014)
+    assert OBJECT_CATALOGUE["card"].thickness_m == pytest.approx(0.76e-3)
+    assert OBJECT_CATALOGUE["ruler"].mass_kg == pytest.approx(0.017)
+    assert OBJECT_CATALOGUE["ruler"].thickness_m == pytest.approx(0.60e-3)
+    assert OBJECT_CATALOGUE["phone"].mass_kg == pytest.approx(0.172)
+    assert OBJECT_CATALOGUE["phone"].thickness_m == pytest.approx(7.85e-3)
+    # The PLA disk: radius 100 mm, 2 mm thick.
+    disk = OBJECT_CATALOGUE["disk"]
+    assert disk.mass_kg == pytest.approx(PLA_DENSITY_KG_M3 * math.pi * 0.1 ** 2 * 0.002,
+                                         rel=1e-9)
+    assert disk.circumradius_m == pytest.approx(0.1, rel=1e-3)
+
+
+def test_rectangle_sizes():
+    rect = OBJECT_CATALOGUE["rectangle"]
+    extent = rect.outline_B.max(axis=0) - rect.outline_B.min(axis=0)
+    assert sorted(extent) == pytest.approx([0.080, 0.110])
+    card = OBJECT_CATALOGUE["card"]
+    extent = card.outline_B.max(axis=0) - card.outline_B.min(axis=0)
+    assert sorted(extent) == pytest.approx([0.05398, 0.08560])
+
+
+def test_rotational_inertia_matches_closed_forms():
+    disk = OBJECT_CATALOGUE["disk"]
+    assert disk.rotational_inertia_kg_m2 == pytest.approx(0.5 * disk.mass_kg * 0.1 ** 2,
+                                                          rel=1e-3)
+    for name, (a, b) in {"rectangle": (0.110, 0.080), "card": (0.0856, 0.05398),
+                         "ruler": (0.180, 0.020), "phone": (0.150, 0.075)}.items():
+        obj = OBJECT_CATALOGUE[name]
+        assert obj.rotational_inertia_kg_m2 == pytest.approx(
+            obj.mass_kg * (a * a + b * b) / 12.0, rel=1e-12), name
+
+
+@pytest.mark.parametrize("name", sorted(OBJECT_CATALOGUE))
+def test_tilt_first_moment_equals_mass_times_distance(name):
+    """Eq. 7: m1 r1 - m2 r2, from splitting the outline at the tilt axis, equals M r, so
+    f_d = M g r / r_d for any uniform shape (DESIGN.md section 3)."""
+    obj = OBJECT_CATALOGUE[name]
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        # A COM position whose contact point still lies inside the outline.
+        while True:
+            r = rng.uniform(0.0, obj.circumradius_m)
+            phi, psi = rng.uniform(-math.pi, math.pi, 2)
+            x, y = r * math.cos(phi), r * math.sin(phi)
+            if obj.contains_B(*obj.contact_point_B(x, y, psi)):
+                break
+        assert obj.tilt_first_moment_kg_m(x, y, psi) == pytest.approx(obj.mass_kg * r,
+                                                                       rel=1e-9, abs=1e-15)
+
+
+def test_contains_and_contact_point():
+    card = OBJECT_CATALOGUE["card"]
+    # COM 40 mm along -x of O, unrotated: the contact is 40 mm along +x of B, inside.
+    assert card.contact_point_B(-0.040, 0.0, 0.0) == pytest.approx((0.040, 0.0))
+    assert card.contains_B(0.040, 0.0)
+    assert not card.contains_B(0.0, 0.030)      # beyond the 27 mm half-width
+    # Turned by 90 degrees, the same COM offset puts the contact outside.
+    assert not card.contains_B(*card.contact_point_B(-0.040, 0.0, math.pi / 2))
+
+
+def test_unknown_object_names_the_choices():
+    with pytest.raises(InputError, match="disk, rectangle, card, ruler, phone"):
+        get_object("spoon")

@@ -1,0 +1,47 @@
+"""make_simulation_station: the ports of DESIGN.md section 2, and the fused fast path
+against the separate LeafSystems."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vfm_drake.runs import simulate_open_loop
+from vfm_drake.station import make_simulation_station
+
+
+@pytest.mark.parametrize("fidelity", ["cycle", "averaged"])
+@pytest.mark.parametrize("fused", [True, False])
+def test_ports_are_exactly_the_station_boundary(scenario, fidelity, fused):
+    scenario.simulation.fidelity = fidelity
+    scenario.simulation.fused = fused
+    station = make_simulation_station(scenario)
+    inputs = {station.get_input_port(i).get_name(): station.get_input_port(i).size()
+              for i in range(station.num_input_ports())}
+    outputs = {station.get_output_port(i).get_name(): station.get_output_port(i).size()
+               for i in range(station.num_output_ports())}
+    assert inputs == {"steering_angle_command": 1, "motor_command": 3}
+    assert outputs == {"steering_angle_measured": 1, "object_state": 6}
+
+
+@pytest.mark.parametrize("fidelity, seconds", [("cycle", 0.3), ("averaged", 1.0)])
+def test_fused_and_separate_systems_give_the_same_trajectory(scenario, fidelity, seconds):
+    """The fused system runs the same kernels in the same order as the separate systems'
+    simultaneous discrete updates: the trajectories agree to rounding. The run steers the
+    shaft through a quarter turn while the card slides, spins and pulses."""
+    scenario.object_name = "card"
+    scenario.simulation.fidelity = fidelity
+    scenario.initial_state.r_m = 0.005
+    scenario.initial_state.psidot_rad_s = 0.5
+    runs = []
+    for fused in (True, False):
+        scenario.simulation.fused = fused
+        runs.append(simulate_open_loop(scenario=scenario, frequency_hz=220.0, duty_cycle=0.5,
+                                       pulse_period_s=0.1, seconds=seconds,
+                                       alpha_rad=math.pi / 2))
+    fused_run, separate_run = runs
+    assert fused_run.times == pytest.approx(separate_run.times)
+    moved = np.ptp(fused_run.cartesian()[:, :2], axis=0).max()
+    assert moved > 1e-3
+    assert fused_run.cartesian() == pytest.approx(separate_run.cartesian(), rel=1e-9,
+                                                  abs=1e-12)
