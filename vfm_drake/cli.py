@@ -150,7 +150,8 @@ def cmd_simulate(args) -> int:
     scenario.initial_state = InitialState(
         r_m=args.r0_mm * 1e-3, phi_rad=math.radians(args.phi0_deg),
         psi_rad=math.radians(args.psi0_deg), phidot_rad_s=math.radians(args.phidot0_deg_s),
-        psidot_rad_s=math.radians(args.psidot0_deg_s))
+        psidot_rad_s=math.radians(args.psidot0_deg_s),
+        shaft_angle_rad=math.radians(args.phi0_deg + args.theta_deg))
     validate_scenario(scenario)
     result = simulate_open_loop(scenario=scenario, frequency_hz=args.frequency_hz,
                                 duty_cycle=args.duty, pulse_period_s=args.pulse_period_s,
@@ -260,9 +261,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_drift)
 
     p = sub.add_parser("simulate", help="open-loop run at a constant relative steering angle",
-                       description="Open loop: the shaft is kept at theta relative to the "
-                                   "true r-hat (alpha = phi + theta, sampled every steering "
-                                   "tick) and the motor at a constant command.")
+                       description="Open loop: the shaft starts at phi0 + theta and is kept "
+                                   "at theta relative to the true r-hat (alpha = phi + theta, "
+                                   "sampled every 10 ms) with the motor at a constant "
+                                   "command.")
     _add_motor(p)
     p.add_argument("--theta-deg", type=float, required=True,
                    help="steering angle relative to r-hat [deg]")

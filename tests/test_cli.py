@@ -1,0 +1,107 @@
+"""The vfm-drake command line: JSON outputs with their fixed keys, and bad input."""
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from vfm_drake.cli import main
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "vfm_drake.cli", *args], capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_drift_writes_the_fixed_keys(tmp_path, capsys):
+    out = tmp_path / "drift.json"
+    assert main(["drift", "--object", "card", "--frequency-hz", "200", "--seconds", "0.3",
+                 "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert {"object", "frequency_hz", "duty_cycle", "fidelity", "drift_velocity_mm_s",
+            "params"} <= set(data)
+    assert data["object"] == "card" and data["fidelity"] == "cycle"
+    assert data["drift_velocity_mm_s"] > 1.0
+    assert data["params"]["contact"]["static_friction"] == pytest.approx(0.6)
+    assert "drift" in capsys.readouterr().out
+
+
+def test_simulate_writes_the_fixed_keys(tmp_path):
+    out = tmp_path / "simulate.json"
+    assert main(["simulate", "--object", "card", "--theta-deg", "0", "--frequency-hz", "220",
+                 "--r0-mm", "5", "--phi0-deg", "30", "--seconds", "0.3", "--fidelity",
+                 "averaged", "--json", str(out), "--quiet"]) == 0
+    data = json.loads(out.read_text())
+    assert {"final_state", "dropped", "sim_seconds", "wall_seconds", "params"} <= set(data)
+    assert set(data["final_state"]) == {"r_mm", "phi_deg", "psi_deg"}
+    assert data["final_state"]["r_mm"] > 5.0
+    assert data["final_state"]["phi_deg"] == pytest.approx(30.0, abs=0.5)
+    assert data["dropped"] is False
+    assert data["sim_seconds"] == pytest.approx(0.3)
+
+
+def test_bench_writes_both_factors_and_the_machine(tmp_path, monkeypatch):
+    import vfm_drake.benchmark as benchmark
+
+    monkeypatch.setattr(benchmark, "CYCLE_SECONDS", 0.1)
+    monkeypatch.setattr(benchmark, "AVERAGED_SECONDS", 1.0)
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--json", str(out), "--quiet"]) == 0
+    data = json.loads(out.read_text())
+    assert data["cycle_realtime_factor"] > 0 and data["averaged_realtime_factor"] > 0
+    assert {"processor", "cpus", "python", "drake"} <= set(data["machine"])
+
+
+@pytest.mark.parametrize("args, field", [
+    (["drift", "--object", "spoon", "--frequency-hz", "200"], "--object"),
+    (["drift", "--frequency-hz", "-5"], "--frequency-hz"),
+    (["drift", "--frequency-hz", "nan"], "--frequency-hz"),
+    (["drift", "--frequency-hz", "200", "--duty", "1.5"], "--duty"),
+    (["drift", "--frequency-hz", "200", "--seconds", "0"], "--seconds"),
+    (["simulate", "--theta-deg", "inf", "--frequency-hz", "200"], "--theta-deg"),
+    (["simulate", "--theta-deg", "0", "--frequency-hz", "200", "--r0-mm", "-1"], "--r0-mm"),
+    (["drift", "--frequency-hz", "abc"], "--frequency-hz"),
+    (["drift", "--frequency-hz", "200", "--scenario", "/no/such/file.yaml"], "/no/such"),
+    (["drift", "--frequency-hz", "200", "--json", "/no/such/dir/out.json"], "--json"),
+])
+def test_bad_input_is_one_line_and_exit_2(args, field):
+    result = run_cli(*args)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert field in lines[0]
+    assert "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize("yaml_text, field", [
+    ("contact:\n  static_fricton: 0.6\n", "static_fricton"),
+    ("contact:\n  static_friction: lots\n", "lots"),
+    ("contact:\n  kinetic_friction: 0.9\n", "contact.kinetic_friction"),
+    ("simulation:\n  fidelity: exact\n", "simulation.fidelity"),
+    ("object_name: spoon\n", "object_name"),
+])
+def test_bad_scenario_names_the_field(tmp_path, yaml_text, field):
+    scenario = tmp_path / "bad.yaml"
+    scenario.write_text(yaml_text)
+    result = run_cli("drift", "--frequency-hz", "200", "--scenario", str(scenario))
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and field in lines[0], result.stderr
+
+
+def test_an_existing_json_survives_a_failed_run(tmp_path):
+    out = tmp_path / "keep.json"
+    out.write_text('{"kept": true}\n')
+    result = run_cli("drift", "--frequency-hz", "-1", "--json", str(out))
+    assert result.returncode == 2
+    assert json.loads(out.read_text()) == {"kept": True}
+
+
+@pytest.mark.parametrize("command", [[], ["drift"], ["simulate"], ["bench"],
+                                     ["calibrate-averaged"]])
+def test_help_exits_0(command):
+    result = run_cli(*command, "--help")
+    assert result.returncode == 0
+    assert "usage" in result.stdout
