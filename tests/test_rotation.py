@@ -143,3 +143,51 @@ def test_friction_locks_the_orbit_to_the_spin(scenario):
     assert stuck.sum() >= 3
     # Stick zeroes v_O at the step's start position; the lever arm then moves by h v.
     assert phidot[stuck] == pytest.approx(psidot[stuck], rel=1e-6)
+
+
+def eq_17_rate(scenario, name, r_c, frequency_hz):
+    """phidot of eq. 17 with the averaged model's net drive force at r_c."""
+    thin_object = OBJECT_CATALOGUE[name]
+    law = AveragedContactLaw(thin_object, scenario.contact, scenario.erm,
+                             scenario.simulation.averaged_time_step_s, load_calibration())
+    drive, _ = law.drive_and_resistance(law.mean_load(r_c), 2 * math.pi * frequency_hz)
+    return math.sqrt(drive / (thin_object.mass_kg * r_c))
+
+
+def station_rotation(scenario, fidelity, w0, seconds, r_c=0.00775, frequency_hz=168.0):
+    """The paper's cyclic-motion example (the disk at 168 Hz, r_c = 7.75 mm) on the full
+    station: theta = pi relative to the true r-hat through the firmware steering loop,
+    from a rigid rotation about O at w0 (the state friction locks any spin into)."""
+    scenario.simulation.fidelity = fidelity
+    scenario.initial_state = InitialState(r_m=r_c, phidot_rad_s=w0, psidot_rad_s=w0,
+                                          shaft_angle_rad=math.pi)
+    result = simulate_open_loop(scenario=scenario, frequency_hz=frequency_hz,
+                                seconds=seconds, theta_rad=math.pi)
+    turns = (np.unwrap(result.states[:, 1]) - result.states[0, 1]) / (2 * math.pi)
+    return result, turns
+
+
+@pytest.mark.parametrize("fidelity", ["cycle", "averaged"])
+def test_the_paper_circle_holds_for_three_turns_at_the_eq_17_rate(scenario, fidelity):
+    """Spinning at the rate eq. 17 gives for r_c, the COM circles O within 15 % of r_c for
+    three turns and psi advances monotonically, in both fidelities."""
+    w17 = eq_17_rate(scenario, "disk", 0.00775, 168.0)
+    result, turns = station_rotation(scenario, fidelity, w17, 3.2 * 2 * math.pi / w17)
+    assert not result.dropped
+    within = turns <= 3.0
+    assert turns[-1] >= 3.0
+    assert np.max(np.abs(result.states[within, 0] / 0.00775 - 1)) < 0.15
+    assert np.all(np.diff(result.states[:, 2]) > 0)
+
+
+@pytest.mark.parametrize("fidelity", ["cycle", "averaged"])
+def test_the_circle_is_an_unstable_equilibrium(scenario, fidelity):
+    """With friction the orbit is locked to the spin and L_O is (nearly) conserved, so
+    r_c = F / (M w^2) is unstable: 50 % faster, the centrifugal demand beats the inward drive
+    and r leaves the 15 % band within three turns; even at the eq. 17 rate it leaves within
+    eight seconds."""
+    w17 = eq_17_rate(scenario, "disk", 0.00775, 168.0)
+    result, turns = station_rotation(scenario, fidelity, 1.5 * w17, 3 * 2 * math.pi / w17)
+    assert np.max(result.states[turns <= 3.0, 0]) > 1.15 * 0.00775
+    result, _ = station_rotation(scenario, fidelity, w17, 8.0)
+    assert np.max(np.abs(result.states[:, 0] / 0.00775 - 1)) > 0.15

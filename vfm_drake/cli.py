@@ -159,6 +159,7 @@ def cmd_simulate(args) -> int:
                                 progress=_progress_printer(args))
     r, phi, psi = result.states[-1][:3]
     final = {"r_mm": 1e3 * r, "phi_deg": math.degrees(phi), "psi_deg": math.degrees(psi)}
+    shown = {k: round(v, 6) + 0.0 for k, v in final.items()}  # no "-0.00" from noise
     out = {
         "object": scenario.object_name,
         "theta_deg": args.theta_deg,
@@ -174,8 +175,8 @@ def cmd_simulate(args) -> int:
     }
     _say(args, f"{scenario.object_name}, theta {args.theta_deg:g} deg, "
                f"{args.frequency_hz:g} Hz, {scenario.simulation.fidelity}: after "
-               f"{result.sim_seconds:.3f} s r = {final['r_mm']:.2f} mm, phi = "
-               f"{final['phi_deg']:.2f} deg, psi = {final['psi_deg']:.2f} deg"
+               f"{result.sim_seconds:.3f} s r = {shown['r_mm']:.2f} mm, phi = "
+               f"{shown['phi_deg']:.2f} deg, psi = {shown['psi_deg']:.2f} deg"
                + (", DROPPED" if result.dropped else "")
                + f" ({result.wall_seconds:.2f} s wall)")
     if args.json:

@@ -82,23 +82,23 @@ class FusedVfmDynamics(LeafSystem):
         (x, y, psi, vx, vy, w, speed, phase, alpha, rate,
          integral) = context.get_discrete_state(self._state_index).value().tolist()
         law, lag, loop, h = self._law, self._lag, self._loop, self._h
+        wrench, lag_step, loop_step = law.wrench, lag.step, loop.step
         mass, inertia = law.mass, law.inertia
         moment, ratio = self._erm.eccentric_moment_kg_m, self._erm.normal_force_ratio
-        cycle_resolved = self._cycle_resolved
         steps_per_tick, ticks_per_step = self._steps_per_tick, self._ticks_per_step
         t0 = context.get_time()
         for i in range(self._steps):
-            if cycle_resolved:
+            if self._cycle_resolved:
                 f_v, f_n = vibration_forces(moment, ratio, speed, phase)
-                fx, fy, tau = law.wrench(x, y, psi, vx, vy, w, f_v, f_n, alpha, rate)
+                fx, fy, tau = wrench(x, y, psi, vx, vy, w, f_v, f_n, alpha, rate)
             else:
-                fx, fy, tau = law.wrench(x, y, psi, vx, vy, w, speed, alpha, rate)
+                fx, fy, tau = wrench(x, y, psi, vx, vy, w, speed, alpha, rate)
             x, y, psi, vx, vy, w = step_planar_body(x, y, psi, vx, vy, w, fx, fy, tau, h,
                                                     mass, inertia)
-            target = target_rotor_speed(t0 + i * h, frequency_hz, duty, period)
-            speed, phase = lag.step(speed, phase, target)
+            speed, phase = lag_step(speed, phase, target_rotor_speed(
+                t0 + i * h, frequency_hz, duty, period))
             if i % steps_per_tick == 0:
-                alpha, rate, integral = loop.step(alpha, rate, integral, command,
+                alpha, rate, integral = loop_step(alpha, rate, integral, command,
                                                   ticks_per_step)
         discrete_state.set_value(self._state_index, [
             x, y, psi, vx, vy, w, speed, phase, alpha, rate, integral])
