@@ -29,7 +29,7 @@ def main():
     args = parser.parse_args()
     r_c = args.r_c_mm * 1e-3
     scenario = load_scenario()
-    scenario.object_name = args.object
+    scenario.object.name = args.object
     thin_object = get_object(args.object)
     law = AveragedContactLaw(thin_object, scenario.contact, scenario.erm, 1e-3,
                              load_calibration())

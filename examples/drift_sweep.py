@@ -20,7 +20,7 @@ def main():
     parser.add_argument("--seconds", type=float, default=1.0)
     args = parser.parse_args()
     scenario = load_scenario()
-    scenario.object_name = args.object
+    scenario.object.name = args.object
     threshold = slip_threshold_frequency_hz(get_object(args.object), scenario.contact,
                                             scenario.erm)
     print(f"{args.object}: slip threshold (eq. 9) at the COM {threshold:.1f} Hz")

@@ -80,7 +80,10 @@ def test_bad_input_is_one_line_and_exit_2(args, field):
     ("contact:\n  static_friction: lots\n", "lots"),
     ("contact:\n  kinetic_friction: 0.9\n", "contact.kinetic_friction"),
     ("simulation:\n  fidelity: exact\n", "simulation.fidelity"),
-    ("object_name: spoon\n", "object_name"),
+    ("object:\n  name: spoon\n", "object.name"),
+    ("object:\n  outline_m: [[0, 0], [1, 0]]\n  thickness_m: 0.001\n  mass_kg: 0.01\n",
+     "object.outline_m"),
+    ("object:\n  outline_m: [[0, 0], [0.05, 0], [0, 0.05]]\n", "object.thickness_m"),
 ])
 def test_bad_scenario_names_the_field(tmp_path, yaml_text, field):
     scenario = tmp_path / "bad.yaml"

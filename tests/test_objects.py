@@ -76,3 +76,37 @@ def test_contains_and_contact_point():
 def test_unknown_object_names_the_choices():
     with pytest.raises(InputError, match="disk, rectangle, card, ruler, phone"):
         get_object("spoon")
+
+
+def test_a_custom_object_from_a_scenario(tmp_path):
+    """A scenario may describe its own lamina: the outline is shifted to its centroid and
+    gets the same mass properties and tilt force as the catalogue's."""
+    from vfm_drake.objects import thin_object_from_params
+    from vfm_drake.runs import drift_velocity_m_s, simulate_open_loop
+    from vfm_drake.scenario import load_scenario
+
+    path = tmp_path / "tag.yaml"
+    path.write_text("object:\n  name: tag\n  outline_m: [[0, 0], [0.06, 0], [0.06, 0.04], "
+                    "[0, 0.04]]\n  thickness_m: 0.001\n  mass_kg: 0.008\n")
+    scenario = load_scenario(str(path))
+    tag = thin_object_from_params(scenario.object)
+    assert tag.outline_B.mean(axis=0) == pytest.approx([0.0, 0.0])
+    assert tag.rotational_inertia_kg_m2 == pytest.approx(0.008 * (0.06 ** 2 + 0.04 ** 2) / 12)
+    assert tag.tilt_first_moment_kg_m(0.01, 0.005, 0.3) == pytest.approx(
+        0.008 * math.hypot(0.01, 0.005))
+    result = simulate_open_loop(scenario=scenario, frequency_hz=200.0, seconds=0.2,
+                                alpha_rad=0.0)
+    assert drift_velocity_m_s(result) > 0
+
+
+@pytest.mark.parametrize("outline, message", [
+    ([[0, 0], [0.05, 0]], "3 or more"),
+    ([[0, 0], [0, 0.05], [0.05, 0]], "counter-clockwise"),
+    ([[0, 0], [0.05, 0], [0.01, 0.01], [0, 0.05]], "convex"),
+])
+def test_bad_custom_outlines_are_refused(outline, message):
+    from vfm_drake.objects import thin_object_from_params
+    from vfm_drake.scenario import ObjectParams
+
+    with pytest.raises(ValueError, match=message):
+        thin_object_from_params(ObjectParams("bad", outline, 0.001, 0.01))

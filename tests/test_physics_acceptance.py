@@ -43,7 +43,7 @@ def test_above_the_slip_threshold_the_object_moves(scenario, fidelity):
 def test_the_object_drifts_along_the_shaft_direction(scenario, fidelity, alpha):
     """Our spin-sense convention (DESIGN.md section 3): the object moves along +theta-hat,
     i.e. along the shaft's direction alpha, not against it."""
-    scenario.object_name = "card"
+    scenario.object.name = "card"
     scenario.simulation.fidelity = fidelity
     scenario.initial_state.shaft_angle_rad = alpha
     result = simulate_open_loop(scenario=scenario, frequency_hz=200.0, seconds=0.3,
@@ -60,7 +60,7 @@ def test_the_object_drifts_along_the_shaft_direction(scenario, fidelity, alpha):
 def test_radial_drive_moves_without_rotating(scenario, fidelity, theta, r0, phi0, psi0):
     """Eq. 15: with theta = 0 or pi from rest the force passes through the COM, so the
     card moves along r-hat only: |delta psi| < 0.05 deg over 30 mm, phi unchanged."""
-    scenario.object_name = "card"
+    scenario.object.name = "card"
     scenario.simulation.fidelity = fidelity
     scenario.initial_state.r_m = r0
     scenario.initial_state.phi_rad = phi0
@@ -98,7 +98,7 @@ def test_averaged_drift_speed_matches_the_cycle_model(scenario):
         for frequency in (150.0, 200.0, 250.0, 300.0):
             speeds = {}
             for fidelity in FIDELITIES:
-                scenario.object_name = name
+                scenario.object.name = name
                 scenario.simulation.fidelity = fidelity
                 result = simulate_open_loop(scenario=scenario, frequency_hz=frequency,
                                             seconds=0.6, alpha_rad=0.0)
@@ -143,7 +143,7 @@ def test_leaving_the_outline_is_a_drop(scenario, fidelity):
     """The 20 mm ruler driven across its width: once the contact passes its edge, 10 mm
     from the COM, the run ends, reported as dropped. The drop is seen at the end of the
     fused block in which it happens, so the COM is at most one block's travel beyond."""
-    scenario.object_name = "ruler"
+    scenario.object.name = "ruler"
     scenario.simulation.fidelity = fidelity
     scenario.initial_state.shaft_angle_rad = math.pi / 2
     result = simulate_open_loop(scenario=scenario, frequency_hz=240.0, seconds=5.0,

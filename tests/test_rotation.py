@@ -109,7 +109,7 @@ def test_off_the_eq_17_rate_the_radius_varies_periodically(scenario):
 def test_a_force_at_o_conserves_angular_momentum_about_o_in_the_cycle_model(scenario):
     """With the patch's torsion made negligible, nothing acting at O can change
     L_O = I psidot + M r^2 phidot, however the contact sticks and slips."""
-    scenario.object_name = "disk"
+    scenario.object.name = "disk"
     scenario.contact.contact_patch_radius_m = 1e-7
     omega = 3.0
     scenario.initial_state = InitialState(r_m=0.008, phidot_rad_s=omega, psidot_rad_s=omega,
@@ -127,7 +127,7 @@ def test_friction_locks_the_orbit_to_the_spin(scenario):
     friction removes that slip within a few vibration cycles, leaving a rotation about O at
     the spin L_O / (I + M r^2) that the two laws above predict: whenever the contact
     sticks (rdot = 0) the object turns rigidly about O, phidot = psidot."""
-    scenario.object_name = "disk"
+    scenario.object.name = "disk"
     scenario.contact.contact_patch_radius_m = 1e-7
     r0, phidot0 = 0.008, 4.0
     scenario.initial_state = InitialState(r_m=r0, phidot_rad_s=phidot0,

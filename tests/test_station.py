@@ -29,7 +29,7 @@ def test_fused_and_separate_systems_give_the_same_trajectory(scenario, fidelity,
     """The fused system runs the same kernels in the same order as the separate systems'
     simultaneous discrete updates: the trajectories agree to rounding. The run steers the
     shaft through a quarter turn while the card slides, spins and pulses."""
-    scenario.object_name = "card"
+    scenario.object.name = "card"
     scenario.simulation.fidelity = fidelity
     scenario.initial_state.r_m = 0.005
     scenario.initial_state.psidot_rad_s = 0.5

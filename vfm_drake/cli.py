@@ -70,12 +70,12 @@ def _motor_args(args) -> None:
 
 def _scenario_for(args):
     from vfm_drake.objects import get_object
-    from vfm_drake.scenario import load_scenario
+    from vfm_drake.scenario import ObjectParams, load_scenario
 
     scenario = load_scenario(args.scenario)
     if args.object is not None:
         get_object(args.object)
-        scenario.object_name = args.object
+        scenario.object = ObjectParams(name=args.object)
     if args.fidelity is not None:
         scenario.simulation.fidelity = args.fidelity
     if getattr(args, "resistance", None) is not None:
@@ -118,7 +118,7 @@ def cmd_drift(args) -> int:
                                 progress=_progress_printer(args))
     velocity_mm_s = 1e3 * drift_velocity_m_s(result)
     out = {
-        "object": scenario.object_name,
+        "object": scenario.object.name,
         "frequency_hz": args.frequency_hz,
         "duty_cycle": args.duty,
         "pulse_period_s": args.pulse_period_s,
@@ -129,7 +129,7 @@ def cmd_drift(args) -> int:
         "wall_seconds": result.wall_seconds,
         "params": scenario_as_dict(scenario),
     }
-    _say(args, f"{scenario.object_name} at {args.frequency_hz:g} Hz, duty {args.duty:g}, "
+    _say(args, f"{scenario.object.name} at {args.frequency_hz:g} Hz, duty {args.duty:g}, "
                f"{scenario.simulation.fidelity}: drift {velocity_mm_s:.3f} mm/s along +x"
                + (" (dropped)" if result.dropped else ""))
     if args.json:
@@ -161,7 +161,7 @@ def cmd_simulate(args) -> int:
     final = {"r_mm": 1e3 * r, "phi_deg": math.degrees(phi), "psi_deg": math.degrees(psi)}
     shown = {k: round(v, 6) + 0.0 for k, v in final.items()}  # no "-0.00" from noise
     out = {
-        "object": scenario.object_name,
+        "object": scenario.object.name,
         "theta_deg": args.theta_deg,
         "frequency_hz": args.frequency_hz,
         "duty_cycle": args.duty,
@@ -173,7 +173,7 @@ def cmd_simulate(args) -> int:
         "wall_seconds": result.wall_seconds,
         "params": scenario_as_dict(scenario),
     }
-    _say(args, f"{scenario.object_name}, theta {args.theta_deg:g} deg, "
+    _say(args, f"{scenario.object.name}, theta {args.theta_deg:g} deg, "
                f"{args.frequency_hz:g} Hz, {scenario.simulation.fidelity}: after "
                f"{result.sim_seconds:.3f} s r = {shown['r_mm']:.2f} mm, phi = "
                f"{shown['phi_deg']:.2f} deg, psi = {shown['psi_deg']:.2f} deg"

@@ -110,11 +110,18 @@ class ThinObject:
 
     def __post_init__(self):
         outline = np.asarray(self.outline_B, dtype=float)
+        if outline.ndim != 2 or outline.shape[1] != 2 or len(outline) < 3:
+            raise ValueError(f"object {self.name}: outline must be 3 or more (x, y) vertices")
         area, centroid = polygon_area_centroid(outline)
         if area <= 0:
             raise ValueError(f"object {self.name}: outline must be counter-clockwise")
         if np.linalg.norm(centroid) > 1e-9:
             raise ValueError(f"object {self.name}: outline centroid must be at the origin")
+        e1 = np.roll(outline, -1, axis=0) - outline  # each edge and the next one
+        e2 = np.roll(e1, -1, axis=0)
+        turns = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+        if np.any(turns < -1e-15):
+            raise ValueError(f"object {self.name}: outline must be convex")
         object.__setattr__(self, "outline_B", outline)
         edges = []
         for i in range(len(outline)):
@@ -193,6 +200,19 @@ OBJECT_CATALOGUE: dict[str, ThinObject] = {
     "ruler": ThinObject("ruler", rectangle_outline(0.180, 0.020), 0.00060, 0.017),
     "phone": ThinObject("phone", rectangle_outline(0.150, 0.075), 0.00785, 0.172),
 }
+
+
+def thin_object_from_params(params) -> ThinObject:
+    """The ThinObject a scenario's ObjectParams describes: the catalogue entry, or the custom
+    outline shifted to put its centroid at the origin. Raises ValueError for a bad
+    outline."""
+    if not params.outline_m:
+        return get_object(params.name)
+    outline = np.asarray(params.outline_m, dtype=float)
+    if outline.ndim != 2 or outline.shape[1] != 2 or len(outline) < 3:
+        raise ValueError("needs 3 or more [x, y] vertices")
+    _, centroid = polygon_area_centroid(outline)
+    return ThinObject(params.name, outline - centroid, params.thickness_m, params.mass_kg)
 
 
 def get_object(name: str) -> ThinObject:

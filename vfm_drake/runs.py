@@ -11,7 +11,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput
 
-from vfm_drake.objects import get_object
+from vfm_drake.objects import thin_object_from_params
 from vfm_drake.physics.planar_body import cartesian_state
 from vfm_drake.scenario import Scenario
 from vfm_drake.station import make_simulation_station
@@ -78,7 +78,7 @@ def simulate_open_loop(*, scenario: Scenario, frequency_hz: float, duty_cycle: f
     logger = LogVectorOutput(station.GetOutputPort("object_state"), builder, log_period_s)
     diagram = builder.Build()
     simulator = Simulator(diagram)
-    thin_object = get_object(scenario.object_name)
+    thin_object = thin_object_from_params(scenario.object)
     state_port = station.GetOutputPort("object_state")
     dropped = [False]
 

@@ -26,6 +26,20 @@ AVERAGED_RESISTANCES = ("calibrated", "none")
 
 
 @dc.dataclass
+class ObjectParams:
+    """The grasped object: a catalogue entry (vfm_drake/objects.py: disk, rectangle, card,
+    ruler, phone), or a custom uniform lamina when ``outline_m`` is given."""
+
+    name: str = "disk"
+    # Custom outline [m]: convex, counter-clockwise (x, y) vertices in the body frame; it
+    # is shifted so that its centroid (the COM) is the origin. Empty: the catalogue's.
+    outline_m: list[list[float]] = dc.field(default_factory=list)
+    # For a custom outline: thickness [m] and mass [kg].
+    thickness_m: float = 0.0
+    mass_kg: float = 0.0
+
+
+@dc.dataclass
 class ErmParams:
     """The eccentric-rotating-mass vibration motor inside the VFM shaft (eqs. 3-4)."""
 
@@ -159,7 +173,7 @@ class SimulationParams:
 class Scenario:
     """Everything a simulation run needs; see the dataclasses above for units."""
 
-    object_name: str = "disk"
+    object: ObjectParams = dc.field(default_factory=ObjectParams)
     erm: ErmParams = dc.field(default_factory=ErmParams)
     steering: SteeringParams = dc.field(default_factory=SteeringParams)
     contact: ContactParams = dc.field(default_factory=ContactParams)
@@ -184,10 +198,20 @@ def _finite(value, field):
 
 def validate_scenario(scenario: Scenario) -> Scenario:
     """Checks every field's range; raises InputError naming the first bad field."""
-    from vfm_drake.objects import OBJECT_CATALOGUE
+    from vfm_drake.objects import OBJECT_CATALOGUE, thin_object_from_params
 
-    _require(scenario.object_name in OBJECT_CATALOGUE, "object_name",
-             "one of " + ", ".join(OBJECT_CATALOGUE), scenario.object_name)
+    obj = scenario.object
+    if obj.outline_m:
+        _positive(obj.thickness_m, "object.thickness_m")
+        _positive(obj.mass_kg, "object.mass_kg")
+        try:
+            thin_object_from_params(obj)
+        except ValueError as e:
+            raise InputError(f"object.outline_m is not allowed: {e}") from None
+    else:
+        _require(obj.name in OBJECT_CATALOGUE, "object.name",
+                 "one of " + ", ".join(OBJECT_CATALOGUE) + " (or give object.outline_m)",
+                 obj.name)
     erm = scenario.erm
     _positive(erm.eccentric_moment_kg_m, "erm.eccentric_moment_kg_m")
     _positive(erm.spin_up_time_constant_s, "erm.spin_up_time_constant_s")

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
-from vfm_drake.objects import ThinObject, get_object
+from vfm_drake.objects import ThinObject, thin_object_from_params
 from vfm_drake.physics.averaged import AveragedContactLaw, load_calibration
 from vfm_drake.physics.contact import CycleContactLaw
 from vfm_drake.plants.polar_object_plant import PolarObjectPlant
@@ -44,7 +44,7 @@ def make_contact_law(scenario: Scenario, thin_object: ThinObject):
 
 def make_simulation_station(scenario: Scenario) -> Diagram:
     """The simulated station for a validated scenario (vfm_drake.scenario.load_scenario)."""
-    thin_object = get_object(scenario.object_name)
+    thin_object = thin_object_from_params(scenario.object)
     law = make_contact_law(scenario, thin_object)
     builder = DiagramBuilder()
     if scenario.simulation.fused:

@@ -1,5 +1,6 @@
 # The default scenario. Every field and its source is documented in vfm_drake/scenario.py;
 # a user's --scenario file overrides only what it names.
-object_name: disk
+object:
+  name: disk
 simulation:
   fidelity: cycle
