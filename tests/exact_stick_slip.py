@@ -31,8 +31,11 @@ def _bisect(f, lo, hi, tol=1e-13):
 
 def mean_drift_velocity(a, mu_s, mu_k, k_n=1.0, cycles=60, grid=4000):
     """Mean velocity over the second half of ``cycles`` cycles from rest at t = 0."""
-    f_v = lambda t: a * math.cos(TWO_PI * t)
-    load = lambda t: 1.0 - k_n * a * math.sin(TWO_PI * t)  # unclipped f_N
+    def f_v(t):
+        return a * math.cos(TWO_PI * t)
+
+    def load(t):  # f_N before clipping
+        return 1.0 - k_n * a * math.sin(TWO_PI * t)
 
     def vel_integral(t, s):  # antiderivative of f_v - s mu_k f_N (in contact)
         return (a * math.sin(TWO_PI * t) / TWO_PI

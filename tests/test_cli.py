@@ -1,7 +1,6 @@
 """The vfm-drake command line: JSON outputs with their fixed keys, and bad input."""
 
 import json
-import math
 import subprocess
 import sys
 

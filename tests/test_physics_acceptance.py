@@ -134,7 +134,9 @@ def test_with_the_vibration_off_a_spin_stops_under_patch_torsion(scenario, fidel
     stopped = np.abs(spin) < 1e-12
     stopped_at = result.times[np.argmax(stopped)]
     assert np.all(stopped[np.argmax(stopped):])
-    assert stopped_at == pytest.approx(stop_time, abs=0.011 + 2 * scenario.simulation.averaged_time_step_s)
+    # Logged every 10 ms; the averaged model's step adds its own resolution.
+    resolution = 0.01 + 2 * scenario.simulation.averaged_time_step_s
+    assert stopped_at == pytest.approx(stop_time, abs=resolution)
     assert np.all(np.hypot(*result.cartesian()[:, :2].T) < 1e-9)
 
 

@@ -134,13 +134,7 @@ class AveragedContactLaw(ContactLaw):
         drive, resistance = self.drive_and_resistance(load, rotor_speed)
         fx = drive * math.cos(alpha)
         fy = drive * math.sin(alpha)
-        tau = y * fx - x * fy
-        vx1 = vx + h * fx / mass
-        vy1 = vy + h * fy / mass
-        w1 = w + h * tau / inertia
-        ux = vx1 + w1 * y
-        uy = vy1 - w1 * x
-        ut = rho * (w1 - alpha_rate)
+        tau, ux, uy, ut = self.free_slip(x, y, vx, vy, w, fx, fy, alpha_rate)
         if drive == 0.0:
             # Below the threshold: the contact sticks under the mean load, if it can.
             lx, ly, lt, _ = solve_friction(ux, uy, ut, x, y, mass, inertia, rho,
@@ -159,6 +153,4 @@ class AveragedContactLaw(ContactLaw):
                                                self.mu_s * load * h, cap)
         else:
             lx = ly = lt = 0.0
-        inv_h = 1.0 / h
-        return (fx + lx * inv_h, fy + ly * inv_h,
-                tau + (y * lx - x * ly + rho * lt) * inv_h)
+        return self.mean_wrench(x, y, fx, fy, tau, lx, ly, lt)

@@ -15,9 +15,9 @@ p = (x, y) in frame O, the contact at O's origin. Over one step h:
 
 Stick is a constraint, not a force: each step first asks for the impulse that makes
 u = 0 at the end of the step. If it lies within the static cone |lambda| <= mu_s f_N h the
-contact sticks exactly; otherwise it slides and the impulse is the maximum-dissipation one on the mu_k cone, antiparallel
-to the end-of-step slip velocity. With the Delassus operator W = P / M + g g^T / I,
-g = (y, -x, rho), the sliding impulse is lambda = -(W + k 1)^-1 u* with k > 0 chosen so
+contact sticks exactly; otherwise it slides and the impulse is the maximum-dissipation one
+on the mu_k cone, antiparallel to the end-of-step slip velocity. With the Delassus operator
+W = P / M + g g^T / I, g = (y, -x, rho), the sliding impulse is lambda = -(W + k 1)^-1 u* with k > 0 chosen so
 |lambda| = mu_k f_N h (Newton's method on 1/|lambda|, bracketed). This is the discrete
 Coulomb law of Stewart-Trinkle/Anitescu-Potra time stepping for one contact; no
 regularisation, so a sub-threshold vibration leaves the object exactly still. As h -> 0
@@ -127,6 +127,23 @@ class ContactLaw:
         """f_b + M g + f_d(r) [N] (eqs. 6-7 without the vibration) at COM distance r [m]."""
         return self.base_load + self.tilt_gain * r
 
+    def free_slip(self, x, y, vx, vy, w, fx, fy, alpha_rate):
+        """The contact's slip velocity u* = (v_O, rho (psidot - alphadot)) at the end of the
+        step if only the push (fx, fy) [N] at O acted, and that push's torque about the
+        COM, (p_O - p_Com) x F. Returns (tau, ux, uy, ut)."""
+        h = self.h
+        tau = y * fx - x * fy
+        w1 = w + h * tau / self.inertia
+        return (tau, vx + h * fx / self.mass + w1 * y, vy + h * fy / self.mass - w1 * x,
+                self.rho * (w1 - alpha_rate))
+
+    def mean_wrench(self, x, y, fx, fy, tau, lx, ly, lt):
+        """The step's mean wrench (F_x, F_y [N], tau [N m] about the COM) from the push at O
+        and the friction impulse (lx, ly [N s] at O, lt = torque impulse / rho)."""
+        inv_h = 1.0 / self.h
+        return (fx + lx * inv_h, fy + ly * inv_h,
+                tau + (y * lx - x * ly + self.rho * lt) * inv_h)
+
 
 class CycleContactLaw(ContactLaw):
     """The cycle-resolved stick-slip law of this module; its drive is the ERM's
@@ -159,22 +176,13 @@ class CycleContactLaw(ContactLaw):
         f_normal = self.normal_load(r, f_n)
         if f_normal <= 0.0:
             return 0.0, 0.0, 0.0
-        h, mass, inertia, rho = self.h, self.mass, self.inertia, self.rho
         fx = f_v * math.cos(alpha)
         fy = f_v * math.sin(alpha)
-        tau = y * fx - x * fy  # (p_O - p_Com) x F
-        vx1 = vx + h * fx / mass
-        vy1 = vy + h * fy / mass
-        w1 = w + h * tau / inertia
-        # Slip velocity of the material point over O, and spin relative to the patch.
-        ux = vx1 + w1 * y
-        uy = vy1 - w1 * x
-        ut = rho * (w1 - alpha_rate)
-        lx, ly, lt, _ = solve_friction(ux, uy, ut, x, y, mass, inertia, rho,
-                                       self.mu_s * f_normal * h, self.mu_k * f_normal * h)
-        inv_h = 1.0 / h
-        return (fx + lx * inv_h, fy + ly * inv_h,
-                tau + (y * lx - x * ly + rho * lt) * inv_h)
+        tau, ux, uy, ut = self.free_slip(x, y, vx, vy, w, fx, fy, alpha_rate)
+        limit = f_normal * self.h
+        lx, ly, lt, _ = solve_friction(ux, uy, ut, x, y, self.mass, self.inertia, self.rho,
+                                       self.mu_s * limit, self.mu_k * limit)
+        return self.mean_wrench(x, y, fx, fy, tau, lx, ly, lt)
 
 
 def slip_threshold_frequency_hz(thin_object: ThinObject, contact, erm, r_m: float = 0.0) -> float:
