@@ -18,9 +18,9 @@ u = 0 at the end of the step. If it lies within the static cone |lambda| <= mu_s
 contact sticks exactly; otherwise it slides and the impulse is the maximum-dissipation one
 on the mu_k cone, antiparallel to the end-of-step slip velocity. With the Delassus operator
 W = P / M + g g^T / I, g = (y, -x, rho), the sliding impulse is lambda = -(W + k 1)^-1 u*
-with k > 0 chosen so |lambda| = mu_k f_N h (Newton's method on 1/|lambda|, bracketed). This is the discrete
-Coulomb law of Stewart-Trinkle/Anitescu-Potra time stepping for one contact; no
-regularisation, so a sub-threshold vibration leaves the object exactly still. As h -> 0
+with k > 0 chosen so |lambda| = mu_k f_N h (Newton's method on 1/|lambda|, bracketed).
+This is the discrete Coulomb law of Stewart-Trinkle/Anitescu-Potra time stepping for one
+contact; no regularisation, so a sub-threshold vibration leaves the object exactly still. As h -> 0
 this is Coulomb's law with static friction: a contact at rest stays at rest while the push
 is within mu_s f_N, and a sliding one is caught by static friction once it has slowed to
 within O(h) of rest.
