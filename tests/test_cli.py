@@ -41,6 +41,18 @@ def test_simulate_writes_the_fixed_keys(tmp_path):
     assert data["sim_seconds"] == pytest.approx(0.3)
 
 
+def test_manipulate_writes_the_fixed_keys(tmp_path):
+    out = tmp_path / "manipulate.json"
+    assert main(["manipulate", "--fidelity", "averaged", "--timeout-s", "2", "--json",
+                 str(out), "--quiet"]) == 0
+    data = json.loads(out.read_text())
+    assert {"goal", "final_state", "final_estimate", "position_error_mm",
+            "orientation_error_deg", "success", "dropped", "reason", "phase_durations_s",
+            "sim_seconds", "wall_seconds", "params"} <= set(data)
+    assert data["goal"] == pytest.approx({"r_mm": 15.0, "phi_deg": 60.0, "psi_deg": 45.0})
+    assert data["success"] is False and data["reason"] == "timeout"
+
+
 def test_bench_writes_both_factors_and_the_machine(tmp_path, monkeypatch):
     import vfm_drake.benchmark as benchmark
 
@@ -64,6 +76,11 @@ def test_bench_writes_both_factors_and_the_machine(tmp_path, monkeypatch):
     (["drift", "--frequency-hz", "abc"], "--frequency-hz"),
     (["drift", "--frequency-hz", "200", "--scenario", "/no/such/file.yaml"], "/no/such"),
     (["drift", "--frequency-hz", "200", "--json", "/no/such/dir/out.json"], "--json"),
+    (["manipulate", "--goal", "nan", "0", "0"], "--goal"),
+    (["manipulate", "--goal", "500", "0", "0"], "--goal r"),
+    (["manipulate", "--start", "-3", "0", "0"], "--start r"),
+    (["manipulate", "--object", "spoon"], "--object"),
+    (["campaign", "--trials", "0"], "--trials"),
 ])
 def test_bad_input_is_one_line_and_exit_2(args, field):
     result = run_cli(*args)
@@ -102,7 +119,7 @@ def test_an_existing_json_survives_a_failed_run(tmp_path):
 
 
 @pytest.mark.parametrize("command", [[], ["drift"], ["simulate"], ["bench"],
-                                     ["calibrate-averaged"]])
+                                     ["calibrate-averaged"], ["manipulate"], ["campaign"]])
 def test_help_exits_0(command):
     result = run_cli(*command, "--help")
     assert result.returncode == 0

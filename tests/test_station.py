@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from pydrake.systems.sensors import ImageRgba8U
 
 from vfm_drake.runs import simulate_open_loop
 from vfm_drake.station import make_simulation_station
@@ -15,13 +16,17 @@ from vfm_drake.station import make_simulation_station
 def test_ports_are_exactly_the_station_boundary(scenario, fidelity, fused):
     scenario.simulation.fidelity = fidelity
     scenario.simulation.fused = fused
+    scenario.camera.mode = "rendered"
     station = make_simulation_station(scenario)
     inputs = {station.get_input_port(i).get_name(): station.get_input_port(i).size()
               for i in range(station.num_input_ports())}
     outputs = {station.get_output_port(i).get_name(): station.get_output_port(i).size()
                for i in range(station.num_output_ports())}
     assert inputs == {"steering_angle_command": 1, "motor_command": 3}
-    assert outputs == {"steering_angle_measured": 1, "object_state": 6}
+    assert outputs == {"steering_angle_measured": 1, "object_state": 6, "camera_image": 0}
+    image = station.GetOutputPort("camera_image").Eval(station.CreateDefaultContext())
+    assert isinstance(image, ImageRgba8U)
+    assert (image.width(), image.height()) == (640, 480)
 
 
 @pytest.mark.parametrize("fidelity, seconds", [("cycle", 0.3), ("averaged", 1.0)])

@@ -103,6 +103,59 @@ def _say(args, text: str) -> None:
         print(text)
 
 
+def _verbose(args, text: str) -> None:
+    """Diagnostics (parameters, timing) on stderr, with --verbose only."""
+    if getattr(args, "verbose", False):
+        sys.stderr.write(text.rstrip("\n") + "\n")
+
+
+def _verbose_params(args, scenario) -> None:
+    if getattr(args, "verbose", False):
+        from vfm_drake.scenario import scenario_as_dict
+
+        _verbose(args, "parameters: " + json.dumps(scenario_as_dict(scenario), indent=2))
+
+
+def _visual_start(args):
+    """The Meshcat a run draws on, or None: --meshcat's live server (its URL printed even
+    with --quiet, since it was asked for) or, for --html alone, a silent one."""
+    from vfm_drake.visualization.outputs import open_meshcat
+
+    _check_output_path(args.html, "--html")
+    _check_output_path(args.plot, "--plot")
+    if args.meshcat:
+        meshcat = open_meshcat(args.meshcat_port)
+        print(f"Meshcat: {meshcat.web_url()}", flush=True)
+        return meshcat
+    if args.html:
+        return open_meshcat(0)
+    return None
+
+
+def _visual_finish(args, meshcat, *, times, states, scenario, title, goal=None,
+                   phases=()) -> None:
+    """--html and --plot files, then, with --meshcat, serve the scene until Ctrl+C."""
+    if args.html:
+        from vfm_drake.visualization.outputs import write_html_atomic
+
+        write_html_atomic(meshcat, args.html)
+        _say(args, f"wrote {args.html}")
+    if args.plot:
+        from vfm_drake.objects import thin_object_from_params
+        from vfm_drake.visualization.plots import plot_state_trajectory, save_figure
+
+        save_figure(plot_state_trajectory(
+            times, states, goal=goal, phases=phases, title=title,
+            outline_B=thin_object_from_params(scenario.object).outline_B), args.plot)
+        _say(args, f"wrote {args.plot}")
+    if args.meshcat:
+        from vfm_drake.visualization.outputs import serve_until_interrupted
+
+        print(f"Meshcat is serving the run at {meshcat.web_url()} (replay it from the "
+              "Animation controls); press Ctrl+C to quit", flush=True)
+        serve_until_interrupted()
+
+
 def cmd_drift(args) -> int:
     from vfm_drake.runs import drift_velocity_m_s, simulate_open_loop
     from vfm_drake.scenario import InitialState, scenario_as_dict, validate_scenario
@@ -112,10 +165,14 @@ def cmd_drift(args) -> int:
     scenario = _scenario_for(args)
     scenario.initial_state = InitialState()
     validate_scenario(scenario)
+    _verbose_params(args, scenario)
+    meshcat = _visual_start(args)
     result = simulate_open_loop(scenario=scenario, frequency_hz=args.frequency_hz,
                                 duty_cycle=args.duty, pulse_period_s=args.pulse_period_s,
                                 seconds=args.seconds, alpha_rad=0.0,
-                                progress=_progress_printer(args))
+                                progress=_progress_printer(args), meshcat=meshcat)
+    _verbose(args, f"{result.sim_seconds:.3f} s simulated in {result.wall_seconds:.3f} s "
+                   f"wall ({result.sim_seconds / result.wall_seconds:.1f} x real time)")
     velocity_mm_s = 1e3 * drift_velocity_m_s(result)
     out = {
         "object": scenario.object.name,
@@ -134,6 +191,9 @@ def cmd_drift(args) -> int:
                + (" (dropped)" if result.dropped else ""))
     if args.json:
         write_json_atomic(args.json, out)
+    _visual_finish(args, meshcat, times=result.times, states=result.states, scenario=scenario,
+                   title=f"drift: {scenario.object.name}, {args.frequency_hz:g} Hz, "
+                         f"duty {args.duty:g}, {scenario.simulation.fidelity}")
     return 0
 
 
@@ -153,10 +213,14 @@ def cmd_simulate(args) -> int:
         psidot_rad_s=math.radians(args.psidot0_deg_s),
         shaft_angle_rad=math.radians(args.phi0_deg + args.theta_deg))
     validate_scenario(scenario)
+    _verbose_params(args, scenario)
+    meshcat = _visual_start(args)
     result = simulate_open_loop(scenario=scenario, frequency_hz=args.frequency_hz,
                                 duty_cycle=args.duty, pulse_period_s=args.pulse_period_s,
                                 seconds=args.seconds, theta_rad=math.radians(args.theta_deg),
-                                progress=_progress_printer(args))
+                                progress=_progress_printer(args), meshcat=meshcat)
+    _verbose(args, f"{result.sim_seconds:.3f} s simulated in {result.wall_seconds:.3f} s "
+                   f"wall ({result.sim_seconds / result.wall_seconds:.1f} x real time)")
     r, phi, psi = result.states[-1][:3]
     final = {"r_mm": 1e3 * r, "phi_deg": math.degrees(phi), "psi_deg": math.degrees(psi)}
     shown = {k: round(v, 6) + 0.0 for k, v in final.items()}  # no "-0.00" from noise
@@ -181,6 +245,9 @@ def cmd_simulate(args) -> int:
                + f" ({result.wall_seconds:.2f} s wall)")
     if args.json:
         write_json_atomic(args.json, out)
+    _visual_finish(args, meshcat, times=result.times, states=result.states, scenario=scenario,
+                   title=f"simulate: {scenario.object.name}, theta {args.theta_deg:g} deg, "
+                         f"{args.frequency_hz:g} Hz, {scenario.simulation.fidelity}")
     return 0
 
 
@@ -189,6 +256,7 @@ def cmd_bench(args) -> int:
 
     _check_output_path(args.json, "--json")
     out = run_benchmark(progress=None if args.quiet else lambda text: print(text))
+    _verbose(args, "figures: " + json.dumps(out, indent=2))
     _say(args, f"cycle model    {out['cycle_realtime_factor']:8.1f} x real time\n"
                f"averaged model {out['averaged_realtime_factor']:8.1f} x real time\n"
                f"on {out['machine']['processor']} ({out['machine']['cpus']} cpus), "
@@ -204,6 +272,7 @@ def cmd_calibrate_averaged(args) -> int:
 
     _check_output_path(args.output, "--output")
     scenario = load_scenario(args.scenario)
+    _verbose_params(args, scenario)
     printer = _progress_printer(args)
     calibration = calibrate_averaged(
         scenario.contact, scenario.erm, points=args.points, cycles=args.cycles,
@@ -218,6 +287,160 @@ def cmd_calibrate_averaged(args) -> int:
     return 0
 
 
+def _pose_arg(values, flag):
+    """(r [m], phi [rad], psi [rad]) from R_MM PHI_DEG PSI_DEG."""
+    r_mm, phi_deg, psi_deg = (_finite(v, flag, "three finite numbers R_MM PHI_DEG PSI_DEG")
+                              for v in values)
+    return (1e-3 * r_mm, math.radians(phi_deg), math.radians(psi_deg))
+
+
+def _controller_args(args, scenario):
+    if args.translation is not None:
+        scenario.controller.translation = args.translation
+    if args.camera is not None:
+        scenario.camera.mode = args.camera
+    if args.kick is not None:
+        scenario.controller.kick_short_way = args.kick == "short"
+    if args.seed is not None:
+        scenario.camera.seed = args.seed
+    if args.timeout_s is not None:
+        scenario.controller.timeout_s = _finite(args.timeout_s, "--timeout-s",
+                                                "a finite number > 0", low=0, low_open=True)
+
+
+def cmd_manipulate(args) -> int:
+    from vfm_drake.manipulation import check_pose, run_manipulation
+    from vfm_drake.objects import thin_object_from_params
+    from vfm_drake.scenario import InitialState, scenario_as_dict, validate_scenario
+
+    _check_output_path(args.json, "--json")
+    scenario = _scenario_for(args)
+    _controller_args(args, scenario)
+    goal = _pose_arg(args.goal, "--goal")
+    start = _pose_arg(args.start, "--start")
+    thin_object = thin_object_from_params(scenario.object)
+    check_pose(start, "--start", scenario, thin_object)
+    check_pose(goal, "--goal", scenario, thin_object)
+    scenario.initial_state = InitialState(r_m=start[0], phi_rad=start[1], psi_rad=start[2])
+    validate_scenario(scenario)
+    _verbose_params(args, scenario)
+    meshcat = _visual_start(args)
+    result = run_manipulation(scenario=scenario, goal=goal, progress=_progress_printer(args),
+                              meshcat=meshcat)
+    _verbose(args, f"{result.sim_seconds:.3f} s simulated in {result.wall_seconds:.3f} s "
+                   f"wall ({result.sim_seconds / result.wall_seconds:.1f} x real time)")
+    out = result.summary()
+    out["params"] = scenario_as_dict(scenario)
+    _say(args, f"{scenario.object.name} to r = {args.goal[0]:g} mm, phi = {args.goal[1]:g} "
+               f"deg, psi = {args.goal[2]:g} deg: {result.reason} after "
+               f"{result.sim_seconds:.1f} s; error {out['position_error_mm']:.2f} mm, "
+               f"{out['orientation_error_deg']:.2f} deg ({result.wall_seconds:.1f} s wall)")
+    if args.json:
+        write_json_atomic(args.json, out)
+    from vfm_drake.systems.algorithm1_supervisor import Phase
+    from vfm_drake.visualization.plots import phase_segments
+
+    _visual_finish(args, meshcat, times=result.times, states=result.states, scenario=scenario,
+                   goal=goal, phases=phase_segments(result.times, result.phases, Phase),
+                   title=f"manipulate: {scenario.object.name}, {result.reason}")
+    return 0
+
+
+def cmd_campaign(args) -> int:
+    from vfm_drake.experiments.campaign import run_campaign
+    from vfm_drake.scenario import scenario_as_dict, validate_scenario
+
+    _check_output_path(args.json, "--json")
+    _check_output_path(args.csv, "--csv")
+    _check_output_path(args.plot, "--plot")
+    if args.trials < 1:
+        raise InputError(f"--trials {args.trials} is not allowed: must be an integer >= 1")
+    if args.workers < 1:
+        raise InputError(f"--workers {args.workers} is not allowed: must be an integer >= 1")
+    scenario = _scenario_for(args)
+    _controller_args(args, scenario)
+    validate_scenario(scenario)
+    _verbose_params(args, scenario)
+    summary, rows = run_campaign(scenario=scenario, trials=args.trials, seed=args.seed or 0,
+                              workers=args.workers, csv_path=args.csv,
+                              progress=_progress_printer(args))
+    summary["params"] = scenario_as_dict(scenario)
+    _say(args, f"{summary['object']}, {summary['translation']} translation, "
+               f"{summary['trials']} trials: position error "
+               f"{summary['position_error_mm']['mean']:.2f} +- "
+               f"{summary['position_error_mm']['std']:.2f} mm, orientation error "
+               f"{summary['orientation_error_deg']['mean']:.2f} +- "
+               f"{summary['orientation_error_deg']['std']:.2f} deg, success "
+               f"{100 * summary['success_rate']:.0f} %, dropped {summary['dropped']}")
+    if args.json:
+        write_json_atomic(args.json, summary)
+    if args.plot:
+        from vfm_drake.visualization.plots import plot_error_histograms, save_figure
+
+        save_figure(plot_error_histograms(
+            {"position error [mm]": [row["position_error_mm"] for row in rows],
+             "orientation error [deg]": [row["orientation_error_deg"] for row in rows]},
+            tolerances={
+                "position error [mm]": 1e3 * scenario.controller.position_tolerance_m,
+                "orientation error [deg]": math.degrees(
+                    scenario.controller.orientation_tolerance_rad)},
+            title=f"campaign: {summary['object']}, {summary['translation']} translation, "
+                  f"{summary['trials']} trials"), args.plot)
+        _say(args, f"wrote {args.plot}")
+    return 0
+
+
+def _add_controller(p):
+    p.add_argument("--translation", choices=("duty", "constant"), default=None,
+                   help="translation drive: the pulsed Omega(t) (50 %% of 0.1 s at 240 Hz) "
+                        "or a constant 240 Hz (default: the scenario's, duty)")
+    p.add_argument("--camera", choices=("rendered", "pose_noise"), default=None,
+                   help="rendered ArUco camera or the pose_noise model (default: the "
+                        "scenario's, pose_noise)")
+    p.add_argument("--kick", choices=("short", "same"), default=None,
+                   help="kick so the object turns the short way, or always the same way as "
+                        "the paper (default: the scenario's, short)")
+    p.add_argument("--seed", type=int, default=None, help="random seed (default 0)")
+    p.add_argument("--timeout-s", type=float, default=None,
+                   help="give up after this long [s] (default: the scenario's, 120)")
+
+
+def cmd_perception_check(args) -> int:
+    from vfm_drake.objects import get_object
+    from vfm_drake.perception.check import perception_check
+    from vfm_drake.scenario import (ObjectParams, load_scenario, scenario_as_dict,
+                                    validate_scenario)
+
+    if args.frames < 1 or args.frames > 100000:
+        raise InputError(f"--frames {args.frames} is not allowed: must be in [1, 100000]")
+    if args.save_frame is not None and not args.save_frame.lower().endswith(".png"):
+        raise InputError(f"--save-frame {args.save_frame} is not allowed: must end in .png")
+    _check_output_path(args.json, "--json")
+    _check_output_path(args.save_frame, "--save-frame")
+    scenario = load_scenario(args.scenario)
+    if args.object is not None:
+        get_object(args.object)
+        scenario.object = ObjectParams(name=args.object)
+        validate_scenario(scenario)
+    printer = _progress_printer(args)
+    out = perception_check(scenario=scenario, frames=args.frames, seed=args.seed,
+                           save_frame=args.save_frame, progress=printer)
+    out = {"object": scenario.object.name, **out, "seed": args.seed,
+           "params": scenario_as_dict(scenario)}
+    pos, ori, ms = out["position_error_mm"], out["orientation_error_deg"], out["ms_per_frame"]
+    text = (f"{scenario.object.name}: marker detected in {out['detected']} of "
+            f"{out['frames']} frames")
+    if out["detected"]:
+        text += (f"; position error {pos['mean']:.2f} +- {pos['std']:.2f} mm (max "
+                 f"{pos['max']:.2f}), orientation error {ori['mean']:.2f} +- "
+                 f"{ori['std']:.2f} deg (max {ori['max']:.2f})")
+    text += f"; {ms['render']:.1f} ms render, {ms['estimate']:.1f} ms estimate per frame"
+    _say(args, text)
+    if args.json:
+        write_json_atomic(args.json, out)
+    return 0
+
+
 def _add_common(p, *, json_flag=True):
     p.add_argument("--scenario", metavar="FILE", default=None,
                    help="YAML scenario overriding the shipped default (see "
@@ -225,7 +448,28 @@ def _add_common(p, *, json_flag=True):
     if json_flag:
         p.add_argument("--json", metavar="FILE", default=None,
                        help="write the results and parameters as JSON")
-    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    _add_verbosity(p)
+
+
+def _add_verbosity(p):
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--quiet", action="store_true",
+                       help="print nothing but errors")
+    group.add_argument("--verbose", action="store_true",
+                       help="also print the parameters and the timing, on stderr")
+
+
+def _add_visual(p):
+    p.add_argument("--meshcat", action="store_true",
+                   help="draw the run on a live Meshcat server, print its URL (even with "
+                        "--quiet) and keep serving it, with the run's replay, until Ctrl+C")
+    p.add_argument("--meshcat-port", type=int, default=None, metavar="PORT",
+                   help="Meshcat's port (default: the first free one from 7000; 0 = any "
+                        "free port)")
+    p.add_argument("--html", metavar="FILE", default=None,
+                   help="write a self-contained HTML replay of the run (opens offline)")
+    p.add_argument("--plot", metavar="FILE.png", default=None,
+                   help="write a PNG of r, phi, psi against time and the COM path")
 
 
 def _add_motor(p, *, frequency_default=None):
@@ -259,6 +503,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_motor(p)
     p.add_argument("--seconds", type=float, default=1.0, help="simulated time [s] (default 1)")
     _add_common(p)
+    _add_visual(p)
     p.set_defaults(func=cmd_drift)
 
     p = sub.add_parser("simulate", help="open-loop run at a constant relative steering angle",
@@ -280,14 +525,35 @@ def build_parser() -> argparse.ArgumentParser:
                    help="averaged model's resistance; none = exactly eqs. 11-13")
     p.add_argument("--seconds", type=float, default=2.0, help="simulated time [s] (default 2)")
     _add_common(p)
+    _add_visual(p)
     p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser("bench", help="simulated seconds per wall second of both fidelities",
                        description="Runs a 240 Hz translation of the disk in both "
                                    "fidelities and reports their real-time factors.")
     p.add_argument("--json", metavar="FILE", default=None, help="write the figures as JSON")
-    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    _add_verbosity(p)
     p.set_defaults(func=cmd_bench)
+
+    p = sub.add_parser("perception-check",
+                       help="accuracy and speed of the rendered camera and ArUco estimator",
+                       description="Renders N random poses in the workspace (COM within "
+                                   "75 mm of the contact, the contact on the object, the "
+                                   "marker in view) with the scenario's camera and image "
+                                   "degradation, estimates each with the ArUco estimator, "
+                                   "and reports the detections, the COM position error "
+                                   "[mm], the orientation error [deg] (mean, std, max) and "
+                                   "the render and estimate milliseconds per frame.")
+    p.add_argument("--object", default=None, metavar="NAME",
+                   help="catalogue object: disk, rectangle, card, ruler, phone "
+                        "(default: the scenario's, disk)")
+    p.add_argument("--frames", type=int, default=200, metavar="N",
+                   help="number of random poses (default 200)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the poses (default 0)")
+    p.add_argument("--save-frame", metavar="FILE.png", default=None,
+                   help="write the first rendered frame as a PNG")
+    _add_common(p)
+    p.set_defaults(func=cmd_perception_check)
 
     p = sub.add_parser("calibrate-averaged",
                        help="fit the averaged model's drift law from the cycle model",
@@ -300,6 +566,44 @@ def build_parser() -> argparse.ArgumentParser:
                    help="vibration cycles per run (default 300)")
     _add_common(p, json_flag=False)
     p.set_defaults(func=cmd_calibrate_averaged)
+
+    p = sub.add_parser("manipulate", help="Algorithm 1 to a goal pose, closed loop (the main job)",
+                       description="Runs the paper's Algorithm 1 on the simulated station "
+                                   "with the pose estimator in the loop, from --start to "
+                                   "--goal, and reports the true errors.")
+    p.add_argument("--object", default=None, metavar="NAME",
+                   help="catalogue object: disk, rectangle, card, ruler, phone "
+                        "(default: the scenario's, disk)")
+    p.add_argument("--goal", type=float, nargs=3, metavar=("R_MM", "PHI_DEG", "PSI_DEG"),
+                   default=[15.0, 60.0, 45.0],
+                   help="goal pose: r [mm], phi [deg], psi [deg] (default 15 60 45)")
+    p.add_argument("--start", type=float, nargs=3, metavar=("R_MM", "PHI_DEG", "PSI_DEG"),
+                   default=[10.0, -30.0, 0.0],
+                   help="start pose: r [mm], phi [deg], psi [deg] (default 10 -30 0)")
+    p.add_argument("--fidelity", choices=("cycle", "averaged"), default=None,
+                   help="cycle-resolved or averaged model (default: the scenario's)")
+    _add_controller(p)
+    _add_common(p)
+    _add_visual(p)
+    p.set_defaults(func=cmd_manipulate)
+
+    p = sub.add_parser("campaign", help="Table I: Algorithm 1 over random goals",
+                       description="Goals uniform over the object's workspace, each trial "
+                                   "starting at the previous trial's goal; per-trial rows "
+                                   "go to --csv as they finish.")
+    p.add_argument("--object", default="disk", choices=("disk", "rectangle"),
+                   help="the object of Table I (default disk)")
+    p.add_argument("--trials", type=int, default=100, help="number of trials (default 100)")
+    p.add_argument("--workers", type=int, default=1,
+                   help="worker processes (default 1); results do not depend on it")
+    p.add_argument("--csv", metavar="FILE", default=None, help="one row per trial")
+    p.add_argument("--fidelity", choices=("cycle", "averaged"), default="averaged",
+                   help="model fidelity (default averaged)")
+    _add_controller(p)
+    _add_common(p)
+    p.add_argument("--plot", metavar="FILE.png", default=None,
+                   help="write a PNG of the position and orientation error histograms")
+    p.set_defaults(func=cmd_campaign)
     return parser
 
 

@@ -44,13 +44,16 @@ def object_has_contact(thin_object, polar) -> bool:
 def simulate_open_loop(*, scenario: Scenario, frequency_hz: float, duty_cycle: float = 1.0,
                        pulse_period_s: float = 0.1, seconds: float,
                        theta_rad: float | None = None, alpha_rad: float | None = None,
-                       log_period_s: float = 0.01, progress=None) -> RunResult:
+                       log_period_s: float = 0.01, progress=None,
+                       meshcat=None) -> RunResult:
     """Runs the station open loop: the motor at a constant command, and the shaft either at
     a fixed absolute angle ``alpha_rad`` or at a constant angle ``theta_rad`` relative to
     the true r-hat (through SteeringFrame, sampled once per fused block: 10 ms by default).
 
     Stops early when the object drops (the contact leaves its outline). ``progress``, if
-    given, is called with the fraction done.
+    given, is called with the fraction done. ``meshcat`` (a pydrake Meshcat), if given,
+    draws the run live through VfmMeshcatVisualizer and records it: the recording is
+    published to it at the end, ready for Meshcat.StaticHtml.
     """
     if (theta_rad is None) == (alpha_rad is None):
         raise ValueError("give exactly one of theta_rad and alpha_rad")
@@ -76,6 +79,15 @@ def simulate_open_loop(*, scenario: Scenario, frequency_hz: float, duty_cycle: f
         builder.Connect(frame.GetOutputPort("steering_angle_command"),
                         station.GetInputPort("steering_angle_command"))
     logger = LogVectorOutput(station.GetOutputPort("object_state"), builder, log_period_s)
+    if meshcat is not None:
+        from vfm_drake.visualization.meshcat_visualizer import add_vfm_visualizer
+
+        add_vfm_visualizer(builder, meshcat, thin_object_from_params(scenario.object),
+                           pose_output_port=station.GetOutputPort("object_state"),
+                           steering_output_port=station.GetOutputPort(
+                               "steering_angle_measured"),
+                           contact=scenario.contact)
+        meshcat.StartRecording(frames_per_second=30.0)
     diagram = builder.Build()
     simulator = Simulator(diagram)
     thin_object = thin_object_from_params(scenario.object)
@@ -94,6 +106,9 @@ def simulate_open_loop(*, scenario: Scenario, frequency_hz: float, duty_cycle: f
     simulator.Initialize()
     advance_with_progress(simulator, seconds, progress)
     wall = time.perf_counter() - wall_start
+    if meshcat is not None:
+        meshcat.StopRecording()
+        meshcat.PublishRecording()
     log = logger.FindLog(simulator.get_context())
     return RunResult(times=log.sample_times().copy(), states=log.data().T.copy(),
                      dropped=dropped[0], sim_seconds=simulator.get_context().get_time(),

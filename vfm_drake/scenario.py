@@ -170,6 +170,152 @@ class SimulationParams:
 
 
 @dc.dataclass
+class ControllerParams:
+    """Algorithm 1 of the paper and the position law of eq. 14 (section II-C)."""
+
+    # The supervisor's update period [s]: the paper's camera tracks at 60 Hz.
+    period_s: float = 1.0 / 60.0
+    # Tolerances eps_r [m] and eps_psi [rad] (paper, section III-B: 1 mm and 1 degree).
+    position_tolerance_m: float = 0.001
+    orientation_tolerance_rad: float = math.radians(1.0)
+    # Rotation (lines 6-11): the rotation frequency omega_o [Hz] (paper: 168 Hz), the
+    # cyclic radius r_c [m] reached before the kick (the paper's example circle: 7.75 mm),
+    # the kick angle theta_dt [rad] (paper: pi/6 to pi/4; we take the middle, 5 pi/24)
+    # and its duration Delta_t [s] (paper: 0.1 s).
+    rotation_frequency_hz: float = 168.0
+    cyclic_radius_m: float = 0.00775
+    kick_angle_rad: float = 5.0 * math.pi / 24.0
+    kick_duration_s: float = 0.1
+    # The paper always kicks the same way. With short_way the kick's sign is chosen so the
+    # object turns the short way to psi_g; kick_spin_sign is the sign of the object's spin
+    # that a positive kick gives (+1 in this model: the shaft's slew to +theta_dt and on to
+    # pi drags the object counter-clockwise through the patch).
+    kick_short_way: bool = True
+    kick_spin_sign: float = 1.0
+    # Translation (lines 2-5, 12-22): "duty" is the pulsed drive Omega(t) (paper: 50 %
+    # duty); "constant" the paper's comparison at a constant 240 Hz. The pulses run at the
+    # same 240 Hz; their period is ours (the paper gives none): 0.1 s, so that each 50 ms
+    # pulse brings the ERM to 92 % speed (20 ms lag) and each pause sticks the contact.
+    translation: str = "duty"
+    translation_frequency_hz: float = 240.0
+    duty_cycle: float = 0.5
+    pulse_period_s: float = 0.1
+    # Within this distance of O [m] the steering frame holds the shaft rather than follow
+    # phi_hat, which is mostly noise there: four standard deviations of the default pose
+    # noise (0.5 mm).
+    steering_hold_radius_m: float = 0.002
+    # Between two phases the motor is off for this long [s] while the shaft turns to the
+    # next phase's direction (Algorithm 1's "omega <- 0"): the shaft's slews take about
+    # 0.1-0.2 s (15.7 rad/s, 20 ms lag).
+    phase_pause_s: float = 0.2
+    # A trial fails (motor off, reason reported) after this long [s], or when the marker
+    # has been lost for longer than max_estimate_loss_s [s].
+    timeout_s: float = 120.0
+    max_estimate_loss_s: float = 1.0
+
+
+TRANSLATION_MODES = ("duty", "constant")
+
+
+CAMERA_MODES = ("pose_noise", "rendered")
+CORNER_REFINEMENTS = ("subpix", "apriltag")
+
+
+@dc.dataclass
+class MarkerParams:
+    """The ArUco marker printed on the object's top face (vfm_drake/perception/marker.py)."""
+
+    # A 4x4 dictionary has the largest modules for a given marker size, which matters at
+    # the camera's 0.7 mm per pixel; 50 ids are plenty for one object.
+    dictionary: str = "DICT_4X4_50"
+    # The only id the estimator accepts: any other marker in view is ignored.
+    id: int = 0
+    # Side of the black square [m]; 0 = the largest up to 40 mm whose white-bordered label
+    # fits on the object (40 mm; 13 mm on the 20 mm ruler). The paper gives no size.
+    size_m: float = 0.0
+    # Centre of the marker in the object's body frame B [m] (B's origin is the COM) and its
+    # rotation about B's z [deg]: the marker-to-COM offset the estimator undoes.
+    offset_m: list[float] = dc.field(default_factory=lambda: [0.0, 0.0])
+    yaw_deg: float = 0.0
+
+
+@dc.dataclass
+class ImageDegradationParams:
+    """What makes the rendered image as poor as a real one (DESIGN.md section 4). With the
+    defaults the estimator's mean error is about half the paper's 1.5 mm and 1 degree
+    (README, "Perception"; `vfm-drake perception-check` measures it)."""
+
+    # Effective resolution as a fraction of the image size, in (0, 1]: the frame is
+    # area-averaged down and scaled back up. A cheap webcam's 60 Hz mode is often a binned
+    # or upscaled readout with soft optics; 0.4 (256 x 192 real pixels, 1.7 mm per pixel
+    # at the object) is near the poorest image in which the 40 mm marker is still found in
+    # over 99 % of the poses (0.3: 91 %, 0.25: 67 %). The paper's 1.5 mm and 1 degree
+    # are not reached by image quality alone: a poorer image loses the marker first
+    # (README, "Perception").
+    resolution_scale: float = 0.4
+    # Gaussian blur sigma [px]: defocus and the 60 Hz exposure's motion smear, about one
+    # pixel.
+    blur_sigma_px: float = 1.0
+    # Additive Gaussian sensor noise [8-bit grey levels]: a small-pixel CMOS sensor at
+    # indoor light and high gain, about 3 % of full scale.
+    noise_sigma_levels: float = 8.0
+    # Exposure gain on the rendered intensities (1 = as rendered, clipped at 255): indoor
+    # light under a short 60 Hz exposure leaves the image a little dark.
+    exposure_gain: float = 0.7
+
+
+@dc.dataclass
+class PoseNoiseParams:
+    """The pose_noise mode's model of the estimator's error: independent Gaussian errors
+    on the COM's x and y in O and on psi, per frame. The defaults match the rendered
+    mode's measured error with the default degradation (README, "Perception")."""
+
+    # 500 rendered frames of the disk (`vfm-drake perception-check --frames 500`): mean
+    # COM error 0.70 mm = sigma sqrt(pi / 2), orientation RMS 0.47 degree.
+    position_sigma_m: float = 0.00056
+    orientation_sigma_deg: float = 0.47
+
+
+@dc.dataclass
+class CameraParams:
+    """The overhead camera and the pose estimator (DESIGN.md section 4)."""
+
+    # "pose_noise": no rendering, the estimate is the true pose plus noise (fast, for
+    # campaigns; the default, so runs keep the dynamics' speed). "rendered": RgbdSensor
+    # images through ArucoPoseEstimator, 10-20 ms of rendering and 2-5 ms of estimation
+    # per frame.
+    mode: str = "pose_noise"
+    # The paper's camera tracks at 60 Hz (section III).
+    frame_rate_hz: float = 60.0
+    # Image size [px] and vertical field of view [deg]: a 640x480 USB camera at 60 Hz with
+    # a typical 45 degree lens. The paper gives neither.
+    width_px: int = 640
+    height_px: int = 480
+    vertical_fov_deg: float = 45.0
+    # Position of the camera in O [m]; it looks straight down O's -z. 0.40 m above the
+    # contact sees 0.44 x 0.33 m, the whole disk anywhere within 60 mm of the contact.
+    position_m: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.40])
+    # The estimator's intrinsics and X_OC: an OpenCV calibration YAML
+    # (vfm_drake/perception/camera_model.py); empty = exactly the simulated camera's.
+    calibration_file: str = ""
+    # Corner refinement: "subpix" (cv2.cornerSubPix, about 2 ms a frame) or "apriltag"
+    # (cv2.aruco's AprilTag refinement: about 40 ms a frame, too slow for 60 Hz here).
+    corner_refinement: str = "subpix"
+    # Whole frames between a frame's capture and its estimate's release: exposure, USB
+    # transfer and detection take about one 60 Hz frame on a webcam pipeline.
+    latency_frames: int = 1
+    # Probability that a frame is lost (dropped by the driver, motion-blurred beyond
+    # detection): the estimate then holds and measurement_valid is 0. Ours: 0.
+    dropout_probability: float = 0.0
+    # Seed of the image noise, the pose noise and the dropouts (each frame draws from
+    # (seed, frame index), so runs are reproducible).
+    seed: int = 0
+    marker: MarkerParams = dc.field(default_factory=MarkerParams)
+    degradation: ImageDegradationParams = dc.field(default_factory=ImageDegradationParams)
+    pose_noise: PoseNoiseParams = dc.field(default_factory=PoseNoiseParams)
+
+
+@dc.dataclass
 class Scenario:
     """Everything a simulation run needs; see the dataclasses above for units."""
 
@@ -179,6 +325,8 @@ class Scenario:
     contact: ContactParams = dc.field(default_factory=ContactParams)
     initial_state: InitialState = dc.field(default_factory=InitialState)
     simulation: SimulationParams = dc.field(default_factory=SimulationParams)
+    controller: ControllerParams = dc.field(default_factory=ControllerParams)
+    camera: CameraParams = dc.field(default_factory=CameraParams)
 
 
 def _require(condition: bool, field: str, allowed: str, value) -> None:
@@ -268,7 +416,95 @@ def validate_scenario(scenario: Scenario) -> Scenario:
              "simulation.averaged_time_step_s",
              f"a whole multiple of steering.control_period_s ({st.control_period_s} s)",
              sim.averaged_time_step_s)
+    _validate_controller(scenario.controller)
+    _validate_camera(scenario)
     return scenario
+
+
+def _validate_controller(ctrl: ControllerParams) -> None:
+    for name in ("period_s", "position_tolerance_m", "orientation_tolerance_rad",
+                 "rotation_frequency_hz", "cyclic_radius_m", "kick_duration_s",
+                 "translation_frequency_hz", "pulse_period_s", "timeout_s", "phase_pause_s",
+                 "steering_hold_radius_m",
+                 "max_estimate_loss_s"):
+        _positive(getattr(ctrl, name), f"controller.{name}")
+    _require(math.isfinite(ctrl.kick_angle_rad) and 0 < abs(ctrl.kick_angle_rad) < math.pi,
+             "controller.kick_angle_rad", "in (0, pi) in magnitude", ctrl.kick_angle_rad)
+    _require(ctrl.kick_spin_sign in (1.0, -1.0), "controller.kick_spin_sign", "+1 or -1",
+             ctrl.kick_spin_sign)
+    _require(ctrl.translation in TRANSLATION_MODES, "controller.translation",
+             " or ".join(TRANSLATION_MODES), ctrl.translation)
+    _require(math.isfinite(ctrl.duty_cycle) and 0 < ctrl.duty_cycle <= 1,
+             "controller.duty_cycle", "in (0, 1]", ctrl.duty_cycle)
+
+
+def _validate_camera(scenario: Scenario) -> None:
+    from vfm_drake.objects import thin_object_from_params
+    from vfm_drake.perception.marker import (aruco_dictionary, dictionary_names, label_fits,
+                                             marker_geometry)
+
+    cam = scenario.camera
+    _require(cam.mode in CAMERA_MODES, "camera.mode", " or ".join(CAMERA_MODES), cam.mode)
+    _positive(cam.frame_rate_hz, "camera.frame_rate_hz")
+    _require(cam.frame_rate_hz <= 1000, "camera.frame_rate_hz", "<= 1000 Hz",
+             cam.frame_rate_hz)
+    for name in ("width_px", "height_px"):
+        value = getattr(cam, name)
+        _require(isinstance(value, int) and 16 <= value <= 4096, f"camera.{name}",
+                 "an integer in [16, 4096]", value)
+    _require(math.isfinite(cam.vertical_fov_deg) and 1 <= cam.vertical_fov_deg <= 150,
+             "camera.vertical_fov_deg", "in [1, 150] deg", cam.vertical_fov_deg)
+    _require(len(cam.position_m) == 3 and all(math.isfinite(v) for v in cam.position_m)
+             and cam.position_m[2] > 0.02, "camera.position_m",
+             "[x, y, z] with z > 0.02 m (above the object)", cam.position_m)
+    if cam.calibration_file:
+        from vfm_drake.perception.camera_model import read_calibration
+
+        read_calibration(cam.calibration_file)  # InputError naming camera.calibration_file
+    _require(cam.corner_refinement in CORNER_REFINEMENTS, "camera.corner_refinement",
+             " or ".join(CORNER_REFINEMENTS), cam.corner_refinement)
+    _require(isinstance(cam.latency_frames, int) and 0 <= cam.latency_frames <= 60,
+             "camera.latency_frames", "an integer in [0, 60]", cam.latency_frames)
+    _require(math.isfinite(cam.dropout_probability) and 0 <= cam.dropout_probability < 1,
+             "camera.dropout_probability", "in [0, 1)", cam.dropout_probability)
+    _require(isinstance(cam.seed, int) and cam.seed >= 0, "camera.seed", "an integer >= 0",
+             cam.seed)
+    m = cam.marker
+    _require(m.dictionary in dictionary_names(), "camera.marker.dictionary",
+             "a cv2.aruco predefined dictionary such as DICT_4X4_50", m.dictionary)
+    ids = aruco_dictionary(m.dictionary).bytesList.shape[0]
+    _require(isinstance(m.id, int) and 0 <= m.id < ids, "camera.marker.id",
+             f"an integer in [0, {ids - 1}] for {m.dictionary}", m.id)
+    _require(math.isfinite(m.size_m) and 0 <= m.size_m <= 0.5, "camera.marker.size_m",
+             "in [0, 0.5] m (0 = automatic)", m.size_m)
+    _require(len(m.offset_m) == 2 and all(math.isfinite(v) for v in m.offset_m),
+             "camera.marker.offset_m", "[x, y] in m", m.offset_m)
+    _finite(m.yaw_deg, "camera.marker.yaw_deg")
+    thin_object = thin_object_from_params(scenario.object)
+    geometry = marker_geometry(m, thin_object)
+    _require(label_fits(thin_object, geometry),
+             "camera.marker.size_m",
+             f"small enough, with offset_m, for the {geometry.label_size_m * 1e3:.1f} mm "
+             f"label to lie on the {scenario.object.name}'s face", m.size_m)
+    _require(geometry.size_m >= 0.005, "camera.marker.size_m",
+             f"at least 5 mm (the automatic size is {geometry.size_m * 1e3:.1f} mm here: "
+             "move offset_m towards the COM)", m.size_m)
+    d = cam.degradation
+    _require(math.isfinite(d.resolution_scale) and 0.05 <= d.resolution_scale <= 1,
+             "camera.degradation.resolution_scale", "in [0.05, 1]", d.resolution_scale)
+    _require(math.isfinite(d.blur_sigma_px) and 0 <= d.blur_sigma_px <= 20,
+             "camera.degradation.blur_sigma_px", "in [0, 20] px", d.blur_sigma_px)
+    _require(math.isfinite(d.noise_sigma_levels) and 0 <= d.noise_sigma_levels <= 128,
+             "camera.degradation.noise_sigma_levels", "in [0, 128] grey levels",
+             d.noise_sigma_levels)
+    _require(math.isfinite(d.exposure_gain) and 0 < d.exposure_gain <= 10,
+             "camera.degradation.exposure_gain", "in (0, 10]", d.exposure_gain)
+    n = cam.pose_noise
+    _require(math.isfinite(n.position_sigma_m) and 0 <= n.position_sigma_m <= 0.1,
+             "camera.pose_noise.position_sigma_m", "in [0, 0.1] m", n.position_sigma_m)
+    _require(math.isfinite(n.orientation_sigma_deg) and 0 <= n.orientation_sigma_deg <= 90,
+             "camera.pose_noise.orientation_sigma_deg", "in [0, 90] deg",
+             n.orientation_sigma_deg)
 
 
 DEFAULT_SCENARIO_RESOURCE = "default_scenario.yaml"

@@ -10,8 +10,11 @@ Ports of the returned Diagram (the same names as the hardware station's):
 - output ``object_state`` (6): ground truth (r, phi, psi, rdot, phidot, psidot) in O, SI
   units; for evaluation only, never for the controller.
 
-(``camera_image`` arrives with the perception issue; until then it is absent rather than
-fake.)
+- output ``camera_image`` (ImageRgba8U), with ``camera.mode: rendered`` only: the
+  OverheadCamera's 60 Hz frames of the object and its ArUco marker, rendered only when the
+  port is evaluated. With ``camera.mode: pose_noise`` the station renders nothing and the
+  port is absent rather than fake; vfm_drake.perception.estimation.make_pose_estimator
+  then feeds a PoseNoiseEstimator from ``object_state``.
 """
 
 from __future__ import annotations
@@ -19,6 +22,8 @@ from __future__ import annotations
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from vfm_drake.objects import ThinObject, thin_object_from_params
+from vfm_drake.perception.camera_model import overhead_camera_model
+from vfm_drake.perception.marker import marker_geometry
 from vfm_drake.physics.averaged import AveragedContactLaw, load_calibration
 from vfm_drake.physics.contact import CycleContactLaw
 from vfm_drake.plants.polar_object_plant import PolarObjectPlant
@@ -26,6 +31,7 @@ from vfm_drake.scenario import Scenario
 from vfm_drake.systems.averaged_contact import AveragedVibrationContact
 from vfm_drake.systems.erm_force_source import ErmForceSource
 from vfm_drake.systems.fused_dynamics import FusedVfmDynamics
+from vfm_drake.systems.overhead_camera import OverheadCamera
 from vfm_drake.systems.steering_actuator import SteeringActuator
 from vfm_drake.systems.stick_slip_contact import StickSlipContact
 
@@ -40,6 +46,17 @@ def make_contact_law(scenario: Scenario, thin_object: ThinObject):
                               sim.averaged_time_step_s,
                               load_calibration(sim.averaged_calibration_file),
                               resistive=sim.averaged_resistance == "calibrated")
+
+
+def make_overhead_camera(scenario: Scenario, thin_object: ThinObject) -> OverheadCamera:
+    """The scenario's OverheadCamera looking at ``thin_object``."""
+    cam = scenario.camera
+    return OverheadCamera(thin_object=thin_object,
+                          marker=marker_geometry(cam.marker, thin_object),
+                          camera_model=overhead_camera_model(cam),
+                          finger_radius_m=scenario.contact.finger_radius_m,
+                          frame_rate_hz=cam.frame_rate_hz, degradation=cam.degradation,
+                          seed=cam.seed)
 
 
 def make_simulation_station(scenario: Scenario) -> Diagram:
@@ -84,6 +101,11 @@ def make_simulation_station(scenario: Scenario) -> Diagram:
     builder.ExportInput(motor_in, "motor_command")
     builder.ExportOutput(measured_out, "steering_angle_measured")
     builder.ExportOutput(state_out, "object_state")
+    if scenario.camera.mode == "rendered":
+        camera = builder.AddNamedSystem("overhead_camera", make_overhead_camera(
+            scenario, thin_object))
+        builder.Connect(state_out, camera.GetInputPort("object_state"))
+        builder.ExportOutput(camera.GetOutputPort("camera_image"), "camera_image")
     diagram = builder.Build()
     diagram.set_name("vfm_simulation_station")
     return diagram

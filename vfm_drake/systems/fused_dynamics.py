@@ -86,9 +86,10 @@ class FusedVfmDynamics(LeafSystem):
         mass, inertia = law.mass, law.inertia
         moment, ratio = self._erm.eccentric_moment_kg_m, self._erm.normal_force_ratio
         steps_per_tick, ticks_per_step = self._steps_per_tick, self._ticks_per_step
+        cycle_resolved = self._cycle_resolved
         t0 = context.get_time()
         for i in range(self._steps):
-            if self._cycle_resolved:
+            if cycle_resolved:
                 f_v, f_n = vibration_forces(moment, ratio, speed, phase)
                 fx, fy, tau = wrench(x, y, psi, vx, vy, w, f_v, f_n, alpha, rate)
             else:

@@ -1,0 +1,64 @@
+"""run_manipulation: Algorithm 1 closed loop through the pose estimator, and its failures."""
+
+import pytest
+
+from vfm_drake.errors import InputError
+from vfm_drake.manipulation import run_manipulation, workspace_radius_m
+from vfm_drake.objects import OBJECT_CATALOGUE
+from vfm_drake.physics.contact import slip_threshold_frequency_hz
+from vfm_drake.scenario import InitialState
+
+
+@pytest.fixture
+def averaged(scenario):
+    scenario.simulation.fidelity = "averaged"
+    scenario.camera.mode = "pose_noise"
+    return scenario
+
+
+def test_with_perfect_sensing_algorithm_1_stops_at_the_goal_position(averaged):
+    """Through O and out along eq. 14: with an exact estimate the supervisor stops within
+    eps_r (1 mm) of the goal, plus what the object travels in the last camera period."""
+    averaged.camera.pose_noise.position_sigma_m = 0.0
+    averaged.camera.pose_noise.orientation_sigma_deg = 0.0
+    averaged.initial_state = InitialState(r_m=0.010, phi_rad=-0.5, psi_rad=0.3)
+    result = run_manipulation(scenario=averaged, goal=(0.015, 1.0, 0.3))
+    assert result.success and result.reason == "reached the goal"
+    durations = result.phase_durations_s
+    assert durations["move_to_com"] > 0 and durations["move_to_goal"] > 0
+    speed = max(abs(s[3]) for s in result.states)
+    assert result.position_error_m < averaged.controller.position_tolerance_m + (
+        speed * averaged.controller.period_s)
+    assert result.phases[0] == 0  # MOVE_TO_COM first
+
+
+def test_a_trial_that_cannot_finish_fails_with_the_reason(averaged):
+    averaged.controller.timeout_s = 1.0
+    averaged.initial_state = InitialState(r_m=0.010, phi_rad=0.0, psi_rad=0.0)
+    result = run_manipulation(scenario=averaged, goal=(0.015, 1.0, 2.0))
+    assert not result.success and result.reason == "timeout" and not result.dropped
+    assert result.sim_seconds == pytest.approx(1.0, abs=0.05)
+    summary = result.summary()
+    assert {"goal", "final_state", "final_estimate", "position_error_mm",
+            "orientation_error_deg", "success", "dropped", "reason", "phase_durations_s",
+            "sim_seconds", "wall_seconds"} <= set(summary)
+
+
+def test_workspace_radius(scenario):
+    """The contact stays inside the outline for any orientation (r below the inradius) and
+    the translation drive stays above the slip threshold of eq. 9 there."""
+    for name, thin_object in OBJECT_CATALOGUE.items():
+        scenario.object.name = name
+        radius = workspace_radius_m(scenario, thin_object)
+        assert 0 < radius <= thin_object.inradius_m
+        threshold = slip_threshold_frequency_hz(thin_object, scenario.contact, scenario.erm,
+                                                radius)
+        assert threshold <= scenario.controller.translation_frequency_hz
+
+
+@pytest.mark.parametrize("goal, field", [((float("nan"), 0.0, 0.0), "--goal"),
+                                         ((0.5, 0.0, 0.0), "--goal r"),
+                                         ((-0.001, 0.0, 0.0), "--goal r")])
+def test_bad_goals_are_refused(averaged, goal, field):
+    with pytest.raises(InputError, match=field):
+        run_manipulation(scenario=averaged, goal=goal)

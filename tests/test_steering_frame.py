@@ -1,0 +1,53 @@
+"""SteeringFrame alone: alpha = phi_hat + theta, continuous, and held when asked."""
+
+import math
+
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from vfm_drake.systems.steering_frame import SteeringFrame
+
+PERIOD = 0.01
+
+
+class Bench:
+    def __init__(self, shaft=0.0, hold_radius=0.0):
+        self.system = SteeringFrame(PERIOD, hold_radius)
+        self.simulator = Simulator(self.system)
+        self.context = self.simulator.get_mutable_context()
+        self.system.GetInputPort("steering_angle_measured").FixValue(self.context, [shaft])
+
+    def step(self, r, phi, theta, hold=None):
+        """One period with these inputs (the first call initialises from the shaft)."""
+        self.system.GetInputPort("estimated_state").FixValue(self.context, [r, phi, 0.0])
+        self.system.GetInputPort("theta").FixValue(self.context, [theta])
+        if hold is not None:
+            self.system.GetInputPort("hold").FixValue(self.context, [hold])
+        self.simulator.AdvanceTo(self.context.get_time() + PERIOD)
+        return self.system.GetOutputPort("steering_angle_command").Eval(self.context)[0]
+
+
+def test_alpha_is_phi_plus_theta_on_the_shaft_s_branch():
+    bench = Bench(shaft=4 * math.pi + 0.1)
+    assert bench.step(0.01, 0.2, math.pi) == pytest.approx(4 * math.pi + 0.2 - math.pi)
+
+
+def test_alpha_stays_continuous_when_phi_wraps():
+    bench = Bench()
+    alphas = [bench.step(0.01, phi, 0.0) for phi in (3.0, 3.1, -3.1, -3.0)]
+    assert alphas[2] == pytest.approx(2 * math.pi - 3.1)
+    assert max(abs(b - a) for a, b in zip(alphas, alphas[1:])) < 0.3
+
+
+def test_hold_keeps_the_shaft_unless_theta_changes():
+    bench = Bench()
+    first = bench.step(0.01, 0.5, 0.0, hold=0.0)
+    assert bench.step(0.01, 0.9, 0.0, hold=1.0) == pytest.approx(first)
+    assert bench.step(0.01, 0.9, 1.0, hold=1.0) == pytest.approx(1.9)
+
+
+def test_near_o_the_shaft_ignores_a_noisy_r_hat():
+    bench = Bench(hold_radius=0.002)
+    first = bench.step(0.005, 0.5, math.pi)
+    assert bench.step(0.001, -2.0, math.pi) == pytest.approx(first)
+    assert bench.step(0.003, 1.0, math.pi) == pytest.approx(1.0 + math.pi - 2 * math.pi)

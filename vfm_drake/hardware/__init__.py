@@ -1,0 +1,1 @@
+"""The hardware side of the station: systems that talk to real devices."""

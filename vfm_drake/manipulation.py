@@ -1,0 +1,203 @@
+"""run_manipulation: one closed-loop trial of Algorithm 1 on the simulation station, the
+library function behind ``vfm-drake manipulate`` and the experiments.
+
+The diagram is the one of DESIGN.md section 2: station -> pose estimator (rendered ArUco
+camera or the pose_noise model) -> make_controller -> station. The true object_state is
+read only to report the result and to detect a drop.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+import time
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder, EventStatus
+from pydrake.systems.primitives import LogVectorOutput
+
+from vfm_drake.controller import make_controller
+from vfm_drake.errors import InputError
+from vfm_drake.objects import ThinObject, thin_object_from_params
+from vfm_drake.perception.estimation import make_pose_estimator
+from vfm_drake.physics.contact import slip_threshold_frequency_hz
+from vfm_drake.runs import object_has_contact
+from vfm_drake.scenario import Scenario
+from vfm_drake.station import make_simulation_station
+from vfm_drake.systems.algorithm1_supervisor import Failure, Phase, wrap_to_pi
+
+# The translation drive must stay this far above the slip threshold of eq. 9 at the goal.
+_DRIVE_MARGIN = 0.9
+
+
+def workspace_radius_m(scenario: Scenario, thin_object: ThinObject) -> float:
+    """The largest goal distance r_g [m] from the contact: the contact stays inside the
+    outline whatever the orientation (r below the outline's inradius), and the translation
+    drive is still at least 1/0.9 of the slip threshold of eq. 9 there (f_d grows with r)."""
+    frequency = scenario.controller.translation_frequency_hz
+    lo, hi = 0.0, thin_object.inradius_m
+    if slip_threshold_frequency_hz(thin_object, scenario.contact, scenario.erm, hi) <= (
+            _DRIVE_MARGIN * frequency):
+        return hi
+    for _ in range(60):  # f_threshold grows monotonically with r: bisect
+        mid = 0.5 * (lo + hi)
+        f_mid = slip_threshold_frequency_hz(thin_object, scenario.contact, scenario.erm, mid)
+        lo, hi = (mid, hi) if f_mid <= _DRIVE_MARGIN * frequency else (lo, mid)
+    return lo
+
+
+def check_pose(pose, name: str, scenario: Scenario, thin_object: ThinObject) -> None:
+    """Raises InputError unless ``pose`` (r [m], phi [rad], psi [rad]) is finite and within
+    the workspace."""
+    if len(pose) != 3 or not all(math.isfinite(v) for v in pose):
+        raise InputError(f"{name} {list(pose)} is not allowed: must be three finite numbers "
+                         "R_MM PHI_DEG PSI_DEG")
+    limit = workspace_radius_m(scenario, thin_object)
+    if not 0.0 <= pose[0] <= limit:
+        raise InputError(f"{name} r = {1e3 * pose[0]:.2f} mm is not allowed: must be in "
+                         f"[0, {1e3 * limit:.2f}] mm, the {thin_object.name}'s workspace "
+                         "(contact inside its outline, drive above the slip threshold)")
+
+
+@dc.dataclass
+class ManipulationResult:
+    """One trial. Angles in radians, lengths in metres; ``times``/``states``/``estimates``/
+    ``phases`` are the logs (object_state rows, estimated_state rows, Phase indices)."""
+
+    goal: tuple
+    final_state: np.ndarray
+    final_estimate: np.ndarray
+    success: bool
+    dropped: bool
+    reason: str
+    phase_durations_s: dict
+    sim_seconds: float
+    wall_seconds: float
+    times: np.ndarray
+    states: np.ndarray
+    estimates: np.ndarray
+    phases: np.ndarray
+
+    @property
+    def position_error_m(self) -> float:
+        r, phi = self.final_state[0], self.final_state[1]
+        r_g, phi_g = self.goal[0], self.goal[1]
+        return math.hypot(r * math.cos(phi) - r_g * math.cos(phi_g),
+                          r * math.sin(phi) - r_g * math.sin(phi_g))
+
+    @property
+    def orientation_error_rad(self) -> float:
+        return abs(wrap_to_pi(self.final_state[2] - self.goal[2]))
+
+    def summary(self) -> dict:
+        """The JSON fields of ``vfm-drake manipulate`` (lengths in mm, angles in degrees)."""
+        def pose(s):
+            return {"r_mm": 1e3 * float(s[0]), "phi_deg": math.degrees(wrap_to_pi(s[1])),
+                    "psi_deg": math.degrees(wrap_to_pi(s[2]))}
+        return {
+            "goal": pose(self.goal),
+            "final_state": pose(self.final_state),
+            "final_estimate": pose(self.final_estimate),
+            "position_error_mm": 1e3 * self.position_error_m,
+            "orientation_error_deg": math.degrees(self.orientation_error_rad),
+            "success": self.success,
+            "dropped": self.dropped,
+            "reason": self.reason,
+            "phase_durations_s": self.phase_durations_s,
+            "sim_seconds": self.sim_seconds,
+            "wall_seconds": self.wall_seconds,
+        }
+
+
+def run_manipulation(*, scenario: Scenario, goal, log_period_s: float = 0.02,
+                     progress=None, meshcat=None) -> ManipulationResult:
+    """Runs Algorithm 1 from ``scenario.initial_state`` to ``goal`` = (r_g [m], phi_g [rad],
+    psi_g [rad]) until the supervisor is DONE or FAILED, the object drops, or
+    ``scenario.controller.timeout_s`` passes; the motor is off at the end in every case.
+
+    The shaft starts aligned with the first phase's steering (towards O). ``progress``, if
+    given, gets the fraction of the timeout done; ``meshcat`` draws and records the run.
+    """
+    thin_object = thin_object_from_params(scenario.object)
+    start = scenario.initial_state
+    check_pose((start.r_m, start.phi_rad, start.psi_rad), "--start", scenario, thin_object)
+    check_pose(tuple(goal), "--goal", scenario, thin_object)
+    scenario = dc.replace(scenario, initial_state=dc.replace(
+        start, shaft_angle_rad=start.phi_rad + math.pi))
+    builder = DiagramBuilder()
+    station = builder.AddNamedSystem("station", make_simulation_station(scenario))
+    estimator = make_pose_estimator(builder, station, scenario)
+    controller = make_controller(builder, station=station, estimator=estimator,
+                                 params=scenario.controller, goal=goal)
+    supervisor = controller.supervisor
+    state_log = LogVectorOutput(station.GetOutputPort("object_state"), builder, log_period_s)
+    estimate_log = LogVectorOutput(estimator.GetOutputPort("estimated_state"), builder,
+                                   log_period_s)
+    phase_log = LogVectorOutput(supervisor.GetOutputPort("phase"), builder, log_period_s)
+    if meshcat is not None:
+        from vfm_drake.visualization.meshcat_visualizer import add_vfm_visualizer
+
+        add_vfm_visualizer(builder, meshcat, thin_object,
+                           pose_output_port=station.GetOutputPort("object_state"),
+                           steering_output_port=station.GetOutputPort(
+                               "steering_angle_measured"),
+                           contact=scenario.contact, goal=goal)
+        meshcat.StartRecording(frames_per_second=30.0)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    root = simulator.get_mutable_context()
+    station_context = station.GetMyContextFromRoot(root)
+    supervisor_context = supervisor.GetMyContextFromRoot(root)
+    dropped = [False]
+
+    def monitor(context):
+        if not object_has_contact(thin_object,
+                                  station.GetOutputPort("object_state").Eval(station_context)):
+            dropped[0] = True
+            return EventStatus.ReachedTermination(station, "object dropped")
+        phase = supervisor.GetOutputPort("phase").Eval(supervisor_context)[0]
+        if phase >= Phase.DONE:
+            return EventStatus.ReachedTermination(supervisor, Phase(int(phase)).name)
+        return EventStatus.Succeeded()
+
+    simulator.set_monitor(monitor)
+    timeout = scenario.controller.timeout_s
+    wall_start = time.perf_counter()
+    simulator.Initialize()
+    chunk = 1.0
+    while root.get_time() < timeout + scenario.controller.period_s:
+        status = simulator.AdvanceTo(min(root.get_time() + chunk,
+                                         timeout + 2 * scenario.controller.period_s))
+        if progress:
+            progress(min(1.0, root.get_time() / timeout))
+        if status.reason() != status.ReturnReason.kReachedBoundaryTime:
+            break
+    wall = time.perf_counter() - wall_start
+    if meshcat is not None:
+        meshcat.StopRecording()
+        meshcat.PublishRecording()
+    phase = Phase(int(supervisor.GetOutputPort("phase").Eval(supervisor_context)[0]))
+    failure = Failure(int(supervisor.GetOutputPort("failure").Eval(supervisor_context)[0]))
+    if dropped[0]:
+        reason = "dropped"
+    elif phase == Phase.DONE:
+        reason = "reached the goal"
+    elif failure != Failure.NONE:
+        reason = {Failure.TIMEOUT: "timeout", Failure.ESTIMATE_LOST: "marker lost"}[failure]
+    else:
+        reason = "timeout"
+    states = state_log.FindLog(root).data().T.copy()
+    estimates = estimate_log.FindLog(root).data().T.copy()
+    phases = phase_log.FindLog(root).data()[0].copy()
+    times = state_log.FindLog(root).sample_times().copy()
+    durations = {p.name.lower(): float(np.sum(phases[:-1] == p) * log_period_s)
+                 for p in Phase if p < Phase.DONE}
+    return ManipulationResult(
+        goal=tuple(float(g) for g in goal),
+        final_state=station.GetOutputPort("object_state").Eval(station_context).copy(),
+        final_estimate=estimator.GetOutputPort("estimated_state").Eval(
+            estimator.GetMyContextFromRoot(root)).copy(),
+        success=(phase == Phase.DONE and not dropped[0]), dropped=dropped[0], reason=reason,
+        phase_durations_s=durations, sim_seconds=root.get_time(), wall_seconds=wall,
+        times=times, states=states, estimates=estimates, phases=phases)

@@ -1,0 +1,102 @@
+"""What the overhead camera sees, registered in a SceneGraph: the object, the marker label
+on its top face, the VFM finger and a plain background.
+
+Frame O is SceneGraph's world frame. The VFM touches the object's underside at O, so the
+object occupies 0 <= z <= thickness in O and the finger (a cylinder of the contact's
+finger radius) stands below it; the camera looks down on the object's top face, where the
+label lies. The background is a matte plane 50 mm below the object.
+
+The object is its catalogue outline extruded by its thickness: a Convex shape from an .obj
+built in memory. That one shape serves every outline (custom ones too) and renders exactly
+the polygon the dynamics uses, where Box and Cylinder would only fit the catalogue's
+rectangles and the disk. The label is a thin Box whose top face carries the printed marker
+as its diffuse map (RenderEngineVtk maps the whole texture onto each face of a Box, upright
+when seen from +z with the texture's top towards the box's +y).
+"""
+
+from __future__ import annotations
+
+import os
+
+import cv2
+import numpy as np
+from pydrake.common import MemoryFile
+from pydrake.geometry import (Box, Convex, Cylinder, GeometryFrame, GeometryInstance,
+                              InMemoryMesh, MeshSource, PerceptionProperties, RenderLabel,
+                              Rgba)
+from pydrake.math import RigidTransform
+
+# Label thickness [m]: a printed sticker.
+LABEL_THICKNESS_M = 1e-4
+# How far the finger reaches below the object [m], and the background's depth [m].
+FINGER_LENGTH_M = 0.04
+BACKGROUND_DEPTH_M = 0.05
+# Colours (linear RGBA): a light object (white PLA, card, steel ruler and phone alike look
+# bright under the ring light), a dark grey finger and a dark blue-grey background.
+OBJECT_RGBA = Rgba(0.85, 0.85, 0.82, 1.0)
+FINGER_RGBA = Rgba(0.25, 0.25, 0.25, 1.0)
+BACKGROUND_RGBA = Rgba(0.15, 0.18, 0.22, 1.0)
+
+
+def extruded_polygon_obj(outline_B: np.ndarray, thickness_m: float) -> str:
+    """Wavefront OBJ text of a convex polygon (N, 2) [m], counter-clockwise, extruded from
+    z = 0 to z = thickness_m: outward-facing triangles."""
+    n = len(outline_B)
+    lines = [f"v {x:.9g} {y:.9g} 0" for x, y in outline_B]
+    lines += [f"v {x:.9g} {y:.9g} {thickness_m:.9g}" for x, y in outline_B]
+    for i in range(1, n - 1):  # fans: bottom faces down, top faces up
+        lines.append(f"f 1 {i + 2} {i + 1}")
+        lines.append(f"f {n + 1} {n + i + 1} {n + i + 2}")
+    for i in range(n):
+        j = (i + 1) % n
+        lines.append(f"f {i + 1} {j + 1} {n + j + 1}")
+        lines.append(f"f {i + 1} {n + j + 1} {n + i + 1}")
+    return "\n".join(lines) + "\n"
+
+
+def _perception(rgba: Rgba, label: int, texture: str | None = None) -> PerceptionProperties:
+    props = PerceptionProperties()
+    props.AddProperty("phong", "diffuse", rgba)
+    if texture is not None:
+        props.AddProperty("phong", "diffuse_map", texture)
+    props.AddProperty("label", "id", RenderLabel(label))
+    return props
+
+
+def register_scene(scene_graph, source_id, thin_object, marker, finger_radius_m: float,
+                   texture_directory: str):
+    """Registers the scene with ``source_id``; returns the object's frame id (its pose is
+    X_OB with B's origin at the COM in the object's underside plane). The marker texture is
+    written as a PNG into ``texture_directory``, which must outlive the scene graph."""
+    frame_id = scene_graph.RegisterFrame(source_id, GeometryFrame("object"))
+    mesh = InMemoryMesh()
+    mesh.mesh_file = MemoryFile(extruded_polygon_obj(thin_object.outline_B,
+                                                     thin_object.thickness_m),
+                                ".obj", f"{thin_object.name}.obj")
+    body = scene_graph.RegisterGeometry(source_id, frame_id, GeometryInstance(
+        RigidTransform(), Convex(MeshSource(mesh)), "object_body"))
+    scene_graph.AssignRole(source_id, body, _perception(OBJECT_RGBA, 1))
+
+    texture = os.path.join(texture_directory, f"aruco_{marker.marker_id}.png")
+    cv2.imwrite(texture, cv2.cvtColor(marker.label_texture_rgb(), cv2.COLOR_RGB2BGR))
+    X_BL = marker.X_BM.multiply(RigidTransform(
+        [0.0, 0.0, thin_object.thickness_m + LABEL_THICKNESS_M / 2.0]))
+    side = marker.label_size_m
+    label = scene_graph.RegisterGeometry(source_id, frame_id, GeometryInstance(
+        X_BL, Box(side, side, LABEL_THICKNESS_M), "marker_label"))
+    scene_graph.AssignRole(source_id, label, _perception(Rgba(1, 1, 1, 1), 2, texture))
+
+    finger = scene_graph.RegisterAnchoredGeometry(source_id, GeometryInstance(
+        RigidTransform([0.0, 0.0, -FINGER_LENGTH_M / 2.0 - 1e-4]),
+        Cylinder(finger_radius_m, FINGER_LENGTH_M), "vfm_finger"))
+    scene_graph.AssignRole(source_id, finger, _perception(FINGER_RGBA, 3))
+    background = scene_graph.RegisterAnchoredGeometry(source_id, GeometryInstance(
+        RigidTransform([0.0, 0.0, -BACKGROUND_DEPTH_M]), Box(2.0, 2.0, 0.001),
+        "background"))
+    scene_graph.AssignRole(source_id, background, _perception(BACKGROUND_RGBA, 4))
+    return frame_id
+
+
+def marker_plane_height_m(thin_object) -> float:
+    """Height of the printed marker's face above the object's underside [m]."""
+    return thin_object.thickness_m + LABEL_THICKNESS_M
