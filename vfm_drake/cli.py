@@ -156,9 +156,22 @@ def _visual_finish(args, meshcat, *, times, states, scenario, title, goal=None,
         serve_until_interrupted()
 
 
+def _open_loop_json(args, scenario, result, **fields) -> dict:
+    """The JSON of an open-loop run (drift, simulate): the command, ``fields``, the
+    outcome and every parameter; also reports the speed with --verbose."""
+    from vfm_drake.scenario import scenario_as_dict
+
+    _verbose(args, f"{result.sim_seconds:.3f} s simulated in {result.wall_seconds:.3f} s "
+                   f"wall ({result.sim_seconds / result.wall_seconds:.1f} x real time)")
+    return {"object": scenario.object.name, "frequency_hz": args.frequency_hz,
+            "duty_cycle": args.duty, "pulse_period_s": args.pulse_period_s,
+            "fidelity": scenario.simulation.fidelity, **fields, "dropped": result.dropped,
+            "wall_seconds": result.wall_seconds, "params": scenario_as_dict(scenario)}
+
+
 def cmd_drift(args) -> int:
     from vfm_drake.runs import drift_velocity_m_s, simulate_open_loop
-    from vfm_drake.scenario import InitialState, scenario_as_dict, validate_scenario
+    from vfm_drake.scenario import InitialState, validate_scenario
 
     _motor_args(args)
     _check_output_path(args.json, "--json")
@@ -171,21 +184,9 @@ def cmd_drift(args) -> int:
                                 duty_cycle=args.duty, pulse_period_s=args.pulse_period_s,
                                 seconds=args.seconds, alpha_rad=0.0,
                                 progress=_progress_printer(args), meshcat=meshcat)
-    _verbose(args, f"{result.sim_seconds:.3f} s simulated in {result.wall_seconds:.3f} s "
-                   f"wall ({result.sim_seconds / result.wall_seconds:.1f} x real time)")
     velocity_mm_s = 1e3 * drift_velocity_m_s(result)
-    out = {
-        "object": scenario.object.name,
-        "frequency_hz": args.frequency_hz,
-        "duty_cycle": args.duty,
-        "pulse_period_s": args.pulse_period_s,
-        "fidelity": scenario.simulation.fidelity,
-        "seconds": args.seconds,
-        "drift_velocity_mm_s": velocity_mm_s,
-        "dropped": result.dropped,
-        "wall_seconds": result.wall_seconds,
-        "params": scenario_as_dict(scenario),
-    }
+    out = _open_loop_json(args, scenario, result, seconds=args.seconds,
+                          drift_velocity_mm_s=velocity_mm_s)
     _say(args, f"{scenario.object.name} at {args.frequency_hz:g} Hz, duty {args.duty:g}, "
                f"{scenario.simulation.fidelity}: drift {velocity_mm_s:.3f} mm/s along +x"
                + (" (dropped)" if result.dropped else ""))
@@ -199,7 +200,7 @@ def cmd_drift(args) -> int:
 
 def cmd_simulate(args) -> int:
     from vfm_drake.runs import simulate_open_loop
-    from vfm_drake.scenario import InitialState, scenario_as_dict, validate_scenario
+    from vfm_drake.scenario import InitialState, validate_scenario
 
     _motor_args(args)
     for flag in ("theta_deg", "phi0_deg", "psi0_deg", "psidot0_deg_s", "phidot0_deg_s"):
@@ -219,24 +220,11 @@ def cmd_simulate(args) -> int:
                                 duty_cycle=args.duty, pulse_period_s=args.pulse_period_s,
                                 seconds=args.seconds, theta_rad=math.radians(args.theta_deg),
                                 progress=_progress_printer(args), meshcat=meshcat)
-    _verbose(args, f"{result.sim_seconds:.3f} s simulated in {result.wall_seconds:.3f} s "
-                   f"wall ({result.sim_seconds / result.wall_seconds:.1f} x real time)")
     r, phi, psi = result.states[-1][:3]
     final = {"r_mm": 1e3 * r, "phi_deg": math.degrees(phi), "psi_deg": math.degrees(psi)}
     shown = {k: round(v, 6) + 0.0 for k, v in final.items()}  # no "-0.00" from noise
-    out = {
-        "object": scenario.object.name,
-        "theta_deg": args.theta_deg,
-        "frequency_hz": args.frequency_hz,
-        "duty_cycle": args.duty,
-        "pulse_period_s": args.pulse_period_s,
-        "fidelity": scenario.simulation.fidelity,
-        "final_state": final,
-        "dropped": result.dropped,
-        "sim_seconds": result.sim_seconds,
-        "wall_seconds": result.wall_seconds,
-        "params": scenario_as_dict(scenario),
-    }
+    out = _open_loop_json(args, scenario, result, theta_deg=args.theta_deg,
+                          final_state=final, sim_seconds=result.sim_seconds)
     _say(args, f"{scenario.object.name}, theta {args.theta_deg:g} deg, "
                f"{args.frequency_hz:g} Hz, {scenario.simulation.fidelity}: after "
                f"{result.sim_seconds:.3f} s r = {shown['r_mm']:.2f} mm, phi = "
