@@ -1,5 +1,7 @@
 """run_manipulation: Algorithm 1 closed loop through the pose estimator, and its failures."""
 
+import math
+
 import pytest
 
 from vfm_drake.errors import InputError
@@ -45,15 +47,19 @@ def test_a_trial_that_cannot_finish_fails_with_the_reason(averaged):
 
 
 def test_workspace_radius(scenario):
-    """The contact stays inside the outline for any orientation (r below the inradius) and
-    the translation drive stays above the slip threshold of eq. 9 there."""
+    """The contact stays inside the outline for any orientation (r below the inradius), and
+    the pulsed drive's rotor, which spins up for 50 ms of each 0.1 s (20 ms lag), still
+    shakes with 1.6 times eq. 9's threshold amplitude there."""
+    reached = 240.0 * (1 - math.exp(-0.05 / 0.02))
     for name, thin_object in OBJECT_CATALOGUE.items():
         scenario.object.name = name
         radius = workspace_radius_m(scenario, thin_object)
         assert 0 < radius <= thin_object.inradius_m
         threshold = slip_threshold_frequency_hz(thin_object, scenario.contact, scenario.erm,
                                                 radius)
-        assert threshold <= scenario.controller.translation_frequency_hz
+        assert (reached / threshold) ** 2 >= 1.6 * (1 - 1e-9)
+        if radius < thin_object.inradius_m:
+            assert (reached / threshold) ** 2 == pytest.approx(1.6)
 
 
 @pytest.mark.parametrize("goal, field", [((float("nan"), 0.0, 0.0), "--goal"),

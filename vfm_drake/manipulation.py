@@ -27,23 +27,35 @@ from vfm_drake.scenario import Scenario
 from vfm_drake.station import make_simulation_station
 from vfm_drake.systems.algorithm1_supervisor import Failure, Phase, wrap_to_pi
 
-# The translation drive must stay this far above the slip threshold of eq. 9 at the goal.
-_DRIVE_MARGIN = 0.9
+# At the edge of the workspace the translation drive's amplitude m l w^2 is at least this
+# multiple of eq. 9's threshold: past the law's reverse-drift zone just above the threshold
+# (amplitude ratio 0.51-0.65), where the drift speed is a tenth of F_0 / (M w)
+# (vfm_drake/data/averaged_calibration.yaml).
+_DRIVE_AMPLITUDE_MARGIN = 1.6
+
+
+def translation_frequency_reached_hz(scenario: Scenario) -> float:
+    """The rotor frequency [Hz] the translation drive reaches: the pulsed drive's rotor
+    spins up for only duty * period of each pulse (first-order lag, vfm_drake.physics.erm)."""
+    c = scenario.controller
+    if c.translation == "constant" or c.duty_cycle >= 1.0:
+        return c.translation_frequency_hz
+    rise = 1.0 - math.exp(-c.duty_cycle * c.pulse_period_s / scenario.erm.spin_up_time_constant_s)
+    return c.translation_frequency_hz * rise
 
 
 def workspace_radius_m(scenario: Scenario, thin_object: ThinObject) -> float:
     """The largest goal distance r_g [m] from the contact: the contact stays inside the
     outline whatever the orientation (r below the outline's inradius), and the translation
-    drive is still at least 1/0.9 of the slip threshold of eq. 9 there (f_d grows with r)."""
-    frequency = scenario.controller.translation_frequency_hz
+    drive's amplitude is still 1.6 times eq. 9's threshold there (f_d grows with r)."""
+    frequency = translation_frequency_reached_hz(scenario) / math.sqrt(_DRIVE_AMPLITUDE_MARGIN)
     lo, hi = 0.0, thin_object.inradius_m
-    if slip_threshold_frequency_hz(thin_object, scenario.contact, scenario.erm, hi) <= (
-            _DRIVE_MARGIN * frequency):
+    if slip_threshold_frequency_hz(thin_object, scenario.contact, scenario.erm, hi) <= frequency:
         return hi
     for _ in range(60):  # f_threshold grows monotonically with r: bisect
         mid = 0.5 * (lo + hi)
         f_mid = slip_threshold_frequency_hz(thin_object, scenario.contact, scenario.erm, mid)
-        lo, hi = (mid, hi) if f_mid <= _DRIVE_MARGIN * frequency else (lo, mid)
+        lo, hi = (mid, hi) if f_mid <= frequency else (lo, mid)
     return lo
 
 
@@ -57,7 +69,7 @@ def check_pose(pose, name: str, scenario: Scenario, thin_object: ThinObject) -> 
     if not 0.0 <= pose[0] <= limit:
         raise InputError(f"{name} r = {1e3 * pose[0]:.2f} mm is not allowed: must be in "
                          f"[0, {1e3 * limit:.2f}] mm, the {thin_object.name}'s workspace "
-                         "(contact inside its outline, drive above the slip threshold)")
+                         "(contact inside its outline, drive 1.6 x the slip threshold)")
 
 
 @dc.dataclass
