@@ -143,3 +143,16 @@ def test_timeout_and_lost_marker_fail_with_the_motor_off():
     bench.advance(0.2)
     assert bench.phase == Phase.FAILED and bench.out("failure")[0] == Failure.ESTIMATE_LOST
     assert bench.out("motor_command")[0] == 0.0
+
+
+def test_the_shaft_is_held_where_the_steering_direction_is_noise():
+    """steering_hold: within 2 mm of O while steering relative to r-hat, within 2 mm of
+    the goal while steering to it, and whenever the motor is off."""
+    p = ControllerParams()
+    bench = Bench(p, goal=(0.02, 0.5, 1.0))
+    assert bench.out("steering_hold")[0] == 1.0  # the first pause
+    bench.advance(p.phase_pause_s + 0.05)
+    assert bench.out("steering_hold")[0] == 0.0  # moving to O from 20 mm
+    bench.set(r=0.0015, phi=0.0, psi=0.0, theta=math.pi)
+    bench.advance(0.05)
+    assert bench.phase == Phase.MOVE_TO_COM and bench.out("steering_hold")[0] == 1.0

@@ -11,8 +11,8 @@ PERIOD = 0.01
 
 
 class Bench:
-    def __init__(self, shaft=0.0, hold_radius=0.0):
-        self.system = SteeringFrame(PERIOD, hold_radius)
+    def __init__(self, shaft=0.0):
+        self.system = SteeringFrame(PERIOD)
         self.simulator = Simulator(self.system)
         self.context = self.simulator.get_mutable_context()
         self.system.GetInputPort("steering_angle_measured").FixValue(self.context, [shaft])
@@ -44,10 +44,3 @@ def test_hold_keeps_the_shaft_unless_theta_changes():
     first = bench.step(0.01, 0.5, 0.0, hold=0.0)
     assert bench.step(0.01, 0.9, 0.0, hold=1.0) == pytest.approx(first)
     assert bench.step(0.01, 0.9, 1.0, hold=1.0) == pytest.approx(1.9)
-
-
-def test_near_o_the_shaft_ignores_a_noisy_r_hat():
-    bench = Bench(hold_radius=0.002)
-    first = bench.step(0.005, 0.5, math.pi)
-    assert bench.step(0.001, -2.0, math.pi) == pytest.approx(first)
-    assert bench.step(0.003, 1.0, math.pi) == pytest.approx(1.0 + math.pi - 2 * math.pi)

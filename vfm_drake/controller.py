@@ -38,8 +38,7 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     """
     supervisor = builder.AddNamedSystem("algorithm1_supervisor", Algorithm1Supervisor(params))
     position = builder.AddNamedSystem("position_controller", PositionController())
-    frame = builder.AddNamedSystem("steering_frame", SteeringFrame(
-        params.period_s, params.steering_hold_radius_m))
+    frame = builder.AddNamedSystem("steering_frame", SteeringFrame(params.period_s))
     goal_source = builder.AddNamedSystem("goal", ConstantVectorSource(list(goal)))
     estimate = estimator.GetOutputPort("estimated_state")
     for sink in (supervisor.GetInputPort("estimated_state"),

@@ -200,9 +200,9 @@ class ControllerParams:
     translation_frequency_hz: float = 240.0
     duty_cycle: float = 0.5
     pulse_period_s: float = 0.1
-    # Within this distance of O [m] the steering frame holds the shaft rather than follow
-    # phi_hat, which is mostly noise there: four standard deviations of the default pose
-    # noise (0.5 mm).
+    # Within this distance [m] of O (or of the goal, when steering to it) the supervisor
+    # holds the shaft rather than follow a direction that is mostly the estimate's noise
+    # there: four standard deviations of the default pose noise (0.5 mm).
     steering_hold_radius_m: float = 0.002
     # Between two phases the motor is off for this long [s] while the shaft turns to the
     # next phase's direction (Algorithm 1's "omega <- 0"): the shaft's slews take about

@@ -34,7 +34,8 @@ class Failure(enum.IntEnum):
 # Layout of the discrete state vector.
 _PHASE, _PHASE_START, _THETA, _FREQUENCY, _DUTY, _PERIOD = 0, 1, 2, 3, 4, 5
 _KICK_SIGN, _LAST_VALID, _FAILURE, _TARGET_R, _TARGET_PHI, _PAUSED = 6, 7, 8, 9, 10, 11
-_SIZE = 12
+_HOLD = 12
+_SIZE = 13
 
 
 def wrap_to_pi(angle: float) -> float:
@@ -72,8 +73,11 @@ class Algorithm1Supervisor(LeafSystem):
     - ``position_target`` (2): (r [m], phi [rad]) the translation phases steer to: O, then
       the goal.
     - ``phase`` (1): the Phase index; ``failure`` (1): the Failure index.
-    - ``steering_hold`` (1): 1 while the motor is off (pauses, DONE, FAILED), for
-      SteeringFrame's hold input.
+    - ``steering_hold`` (1): for SteeringFrame's hold input. 1 while the motor is off
+      (pauses, DONE, FAILED), and while the direction the phase steers by is mostly the
+      estimate's noise: within ``steering_hold_radius_m`` of O for the phases steering
+      relative to r-hat, of the goal for MOVE_TO_GOAL. A shaft that followed that noise
+      would turn to and fro and, through the patch, spin the object.
 
     Discrete state updated every ``params.period_s`` (the camera rate). Every phase change
     passes through a pause of ``phase_pause_s`` with the motor off, Algorithm 1's
@@ -95,6 +99,7 @@ class Algorithm1Supervisor(LeafSystem):
         initial[_THETA] = math.pi  # eq. 14 towards O
         initial[_KICK_SIGN] = 1.0
         initial[_PAUSED] = 1.0  # start with the motor off for one period
+        initial[_HOLD] = 1.0
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(params.period_s, 0.0, self._update)
         ticket = {self.discrete_state_ticket(self._state_index)}
@@ -112,11 +117,8 @@ class Algorithm1Supervisor(LeafSystem):
             "failure", 1, lambda c, o: self._copy(c, o, _FAILURE, 1),
             prerequisites_of_calc=ticket)
         self._hold_port = self.DeclareVectorOutputPort(
-            "steering_hold", 1, self._calc_hold, prerequisites_of_calc=ticket)
-
-    def _calc_hold(self, context, output):
-        output.SetAtIndex(0, float(
-            context.get_discrete_state(self._state_index).GetAtIndex(_FREQUENCY) == 0.0))
+            "steering_hold", 1, lambda c, o: self._copy(c, o, _HOLD, 1),
+            prerequisites_of_calc=ticket)
 
     def _copy(self, context, output, start, size):
         output.SetFromVector(
@@ -149,9 +151,9 @@ class Algorithm1Supervisor(LeafSystem):
                 self._enter(s, Phase.FAILED, now)
                 phase = Phase.FAILED
         if phase in (Phase.DONE, Phase.FAILED):
-            s[_FREQUENCY] = 0.0
+            s[_FREQUENCY], s[_HOLD] = 0.0, 1.0
         elif s[_PAUSED] > 0.5 and t - s[_PHASE_START] < p.phase_pause_s - 1e-9:
-            s[_FREQUENCY] = 0.0  # the shaft turns to the new phase's theta, motor off
+            s[_FREQUENCY], s[_HOLD] = 0.0, 1.0  # the shaft turns to the new theta, motor off
         else:
             if s[_PAUSED] > 0.5:  # the pause is over: the phase starts now
                 s[_PAUSED], s[_PHASE_START] = 0.0, t
@@ -162,7 +164,7 @@ class Algorithm1Supervisor(LeafSystem):
         """Starts the pause before ``phase``: motor off, the phase's target and theta set."""
         p = self._params
         s[_PHASE], s[_PHASE_START], s[_PAUSED] = phase, now.t, 1.0
-        s[_FREQUENCY] = 0.0
+        s[_FREQUENCY], s[_HOLD] = 0.0, 1.0
         if phase in (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM):
             s[_TARGET_R], s[_TARGET_PHI] = 0.0, 0.0
         elif phase == Phase.MOVE_TO_GOAL:
@@ -199,6 +201,8 @@ class Algorithm1Supervisor(LeafSystem):
         if done:
             self._enter(s, next_phase, now)
             return
+        near = math.hypot(dx, dy) if phase == Phase.MOVE_TO_GOAL else now.r
+        s[_HOLD] = float(near < p.steering_hold_radius_m)
         if phase in (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM, Phase.MOVE_TO_GOAL):
             theta, command = now.position_theta, self._translation_drive()
         elif phase == Phase.INITIATE_CIRCLE:

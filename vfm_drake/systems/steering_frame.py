@@ -32,17 +32,12 @@ class SteeringFrame(LeafSystem):
       multiple of phi_hat + theta nearest the previous command, so the shaft never takes a
       full turn when phi wraps.
 
-    Within ``hold_radius_m`` of O, phi_hat is mostly the estimate's noise: the command is
-    then held too unless theta changes, so the shaft does not whirl after a noisy r-hat
-    (which, through the patch, would spin the object).
-
     Sampled every ``period_s`` (and at initialisation); the command is held in between.
     Discrete state: (alpha [rad], the theta it was computed with [rad]).
     """
 
-    def __init__(self, period_s: float, hold_radius_m: float = 0.0):
+    def __init__(self, period_s: float):
         LeafSystem.__init__(self)
-        self._hold_radius = hold_radius_m
         self._theta_port = self.DeclareVectorInputPort("theta", 1)
         self._state_port = self.DeclareVectorInputPort("estimated_state", 3)
         self._measured_port = self.DeclareVectorInputPort("steering_angle_measured", 1)
@@ -63,8 +58,7 @@ class SteeringFrame(LeafSystem):
     def _update(self, context, discrete_state):
         alpha, theta_used = context.get_discrete_state(self._alpha_index).value()
         theta = self._theta_port.Eval(context)[0]
-        holding = self._state_port.Eval(context)[0] < self._hold_radius or (
-            self._hold_port.HasValue(context) and self._hold_port.Eval(context)[0] > 0.5)
+        holding = self._hold_port.HasValue(context) and self._hold_port.Eval(context)[0] > 0.5
         if not (holding and theta == theta_used):
             self._set_nearest(context, discrete_state, alpha)
 
