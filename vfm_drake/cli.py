@@ -312,6 +312,8 @@ def cmd_manipulate(args) -> int:
     scenario.initial_state = InitialState(r_m=start[0], phi_rad=start[1], psi_rad=start[2])
     validate_scenario(scenario)
     _verbose_params(args, scenario)
+    if args.hardware:
+        return _manipulate_hardware(args, scenario, goal)
     meshcat = _visual_start(args)
     result = run_manipulation(scenario=scenario, goal=goal, progress=_progress_printer(args),
                               meshcat=meshcat)
@@ -331,6 +333,79 @@ def cmd_manipulate(args) -> int:
     _visual_finish(args, meshcat, times=result.times, states=result.states, scenario=scenario,
                    goal=goal, phases=phase_segments(result.times, result.phases, Phase),
                    title=f"manipulate: {scenario.object.name}, {result.reason}")
+    return 0
+
+
+def _manipulate_hardware(args, scenario, goal) -> int:
+    from vfm_drake.hardware.hardware_manipulation import run_hardware_manipulation
+    from vfm_drake.hardware.hardware_station import HardwareConfig
+    from vfm_drake.scenario import scenario_as_dict
+
+    if args.meshcat or args.html or args.plot:
+        raise InputError("--meshcat/--html/--plot are not allowed with --hardware: "
+                         "there is no ground truth to draw")
+    _check_output_path(args.log, "--log")
+    result = run_hardware_manipulation(
+        scenario=scenario, goal=goal,
+        config=HardwareConfig(lcm_url=_lcm_url_arg(args.lcm_url)),
+        log_file=args.log or "", progress=_progress_printer(args))
+    out = result.summary()
+    out["state_source"] = "estimate (hardware: no ground truth; errors are estimated)"
+    out["hardware"] = {"lcm_url": args.lcm_url, "log": args.log}
+    out["params"] = scenario_as_dict(scenario)
+    _say(args, f"hardware: {scenario.object.name} to r = {args.goal[0]:g} mm: "
+               f"{result.reason} after {result.wall_seconds:.1f} s; estimated error "
+               f"{out['position_error_mm']:.2f} mm, {out['orientation_error_deg']:.2f} deg")
+    if args.json:
+        write_json_atomic(args.json, out)
+    return 0
+
+
+def cmd_sil(args) -> int:
+    from vfm_drake.hardware.sil import run_sil
+    from vfm_drake.scenario import InitialState, scenario_as_dict, validate_scenario
+
+    _check_output_path(args.json, "--json")
+    _check_output_path(args.log, "--log")
+    scenario = _scenario_for(args)
+    start = _pose_arg(args.start, "--start")
+    scenario.initial_state = InitialState(r_m=start[0], phi_rad=start[1], psi_rad=start[2],
+                                          shaft_angle_rad=start[1] + math.pi)
+    scenario.camera.mode = "rendered"
+    validate_scenario(scenario)
+    if args.seconds is not None:
+        _finite(args.seconds, "--seconds", "a finite number > 0", low=0, low_open=True)
+    summary = run_sil(scenario=scenario, lcm_url=_lcm_url_arg(args.lcm_url),
+                      duration_s=args.seconds, log_file=args.log or "",
+                      ready=lambda: print("vfm-drake sil: running", flush=True))
+    summary["params"] = scenario_as_dict(scenario)
+    r, phi, psi = summary["final_state"][:3]
+    _say(args, f"sil stopped after {summary['sim_seconds']:.1f} s simulated "
+               f"({summary['real_time_factor']:.2f} x real time): r = {1e3 * r:.2f} mm, "
+               f"phi = {math.degrees(phi):.1f} deg, psi = {math.degrees(psi):.1f} deg")
+    if args.json:
+        write_json_atomic(args.json, summary)
+    return 0
+
+
+def cmd_camera(args) -> int:
+    from vfm_drake.hardware.camera_publisher import run_camera_publisher
+    from vfm_drake.hardware.camera_source import open_video_capture
+
+    _check_output_path(args.json, "--json")
+    _check_output_path(args.log, "--log")
+    _finite(args.frame_rate_hz, "--frame-rate-hz", "in (0, 1000]", low=0, high=1000,
+            low_open=True)
+    open_video_capture(args.device).release()
+    summary = run_camera_publisher(device=args.device, lcm_url=_lcm_url_arg(args.lcm_url),
+                                   frame_rate_hz=args.frame_rate_hz,
+                                   duration_s=args.seconds, log_file=args.log or "",
+                                   ready=lambda: print("vfm-drake camera: running",
+                                                       flush=True))
+    _say(args, f"camera: {summary['frames_published']} frames in {summary['seconds']:.1f} s "
+               f"({summary['rate_hz']:.1f} Hz)")
+    if args.json:
+        write_json_atomic(args.json, summary)
     return 0
 
 
@@ -427,6 +502,45 @@ def cmd_perception_check(args) -> int:
     if args.json:
         write_json_atomic(args.json, out)
     return 0
+
+
+def _lcm_url_arg(url: str) -> str:
+    """Refuses LCM URLs that could leave this host: memq://, or udpm:// with ttl=0."""
+    if url.startswith("memq://") or (url.startswith("udpm://") and url.endswith("?ttl=0")):
+        return url
+    raise InputError(f"--lcm-url {url} is not allowed: must be memq:// or "
+                     "udpm://GROUP:PORT?ttl=0 (stays on this host)")
+
+
+def cmd_driver(args) -> int:
+    from vfm_drake.hardware.driver import run_driver
+    from vfm_drake.scenario import load_scenario
+
+    _check_output_path(args.json, "--json")
+    _check_output_path(args.log, "--log")
+    if not args.can_channel:
+        raise InputError("--can-channel '' is not allowed: must name the interface "
+                         "(e.g. can0) or the virtual channel")
+    scenario = load_scenario(args.scenario)
+    summary = run_driver(can_interface=args.can_interface, can_channel=args.can_channel,
+                         lcm_url=_lcm_url_arg(args.lcm_url), steering=scenario.steering,
+                         home=not args.no_home, duration_s=args.seconds,
+                         log_file=args.log or "",
+                         ready=lambda: print("vfm-drake driver: running", flush=True))
+    _say(args, f"driver stopped after {summary['seconds']:.1f} s: "
+               f"{summary['statuses_published']} statuses "
+               f"({summary['status_rate_hz']:.0f} Hz), fault flags {summary['fault_flags']}")
+    if args.json:
+        write_json_atomic(args.json, summary)
+    return 0
+
+
+def _add_lcm(p):
+    p.add_argument("--lcm-url", default="udpm://239.255.76.67:7667?ttl=0", metavar="URL",
+                   help="LCM URL: udpm://GROUP:PORT?ttl=0 or memq:// (default "
+                        "udpm://239.255.76.67:7667?ttl=0, this host only)")
+    p.add_argument("--log", metavar="FILE", default=None,
+                   help="record the LCM traffic to FILE (replay with lcm-logplayer)")
 
 
 def _add_common(p, *, json_flag=True):
@@ -573,6 +687,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_controller(p)
     _add_common(p)
     _add_visual(p)
+    p.add_argument("--hardware", action="store_true",
+                   help="run against the hardware station over LCM (a driver and a camera "
+                        "publisher, or vfm-drake sil) instead of the simulation")
+    _add_lcm(p)
     p.set_defaults(func=cmd_manipulate)
 
     p = sub.add_parser("campaign", help="Table I: Algorithm 1 over random goals",
@@ -592,6 +710,58 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE.png", default=None,
                    help="write a PNG of the position and orientation error histograms")
     p.set_defaults(func=cmd_campaign)
+
+    p = sub.add_parser("driver", help="bridge LCM to the VFM firmware on CAN",
+                       description="Homes and starts the VFM, forwards VFM_COMMAND to its "
+                                   "CAN bus and publishes VFM_STATUS at 200 Hz until SIGINT "
+                                   "or SIGTERM, then stops it. Without a fresh command for "
+                                   "100 ms, or a reply for 100 ms, the vibration goes off. "
+                                   "--can-interface virtual runs a firmware emulator in this "
+                                   "process on the virtual channel.")
+    p.add_argument("--can-interface", choices=("socketcan", "virtual"), required=True,
+                   help="python-can interface: socketcan (the lab) or virtual (emulator)")
+    p.add_argument("--can-channel", required=True, metavar="NAME",
+                   help="CAN interface name (can0) or virtual channel name")
+    p.add_argument("--no-home", action="store_true",
+                   help="do not home first (the firmware then refuses to start)")
+    p.add_argument("--seconds", type=float, default=None,
+                   help="stop after this long [s] (default: run until a signal)")
+    _add_lcm(p)
+    _add_common(p)
+    p.set_defaults(func=cmd_driver)
+
+    p = sub.add_parser("sil", help="the simulation station behind the hardware's LCM channels",
+                       description="Software in the loop: simulates the VFM (rendered camera) "
+                                   "paced to the wall clock, applying VFM_COMMAND and "
+                                   "publishing VFM_STATUS (100 Hz) and VFM_CAMERA, until "
+                                   "SIGINT or SIGTERM; reports the true final state.")
+    p.add_argument("--object", default=None, metavar="NAME",
+                   help="catalogue object (default: the scenario's, disk)")
+    p.add_argument("--fidelity", choices=("cycle", "averaged"), default=None,
+                   help="model fidelity (default: the scenario's)")
+    p.add_argument("--start", type=float, nargs=3, metavar=("R_MM", "PHI_DEG", "PSI_DEG"),
+                   default=[10.0, -30.0, 0.0],
+                   help="start pose: r [mm], phi [deg], psi [deg] (default 10 -30 0)")
+    p.add_argument("--seconds", type=float, default=None,
+                   help="stop after this much simulated time [s] (default: at a signal)")
+    _add_lcm(p)
+    _add_common(p)
+    p.set_defaults(func=cmd_sil)
+
+    p = sub.add_parser("camera", help="publish a camera's frames on the camera channel",
+                       description="Frames from cv2.VideoCapture (a device index or a video "
+                                   "file) as zlib-compressed lcmt_image_array on VFM_CAMERA, "
+                                   "in real time, until SIGINT/SIGTERM or the file ends.")
+    p.add_argument("--device", required=True, metavar="INDEX|FILE",
+                   help="camera device index or video file")
+    p.add_argument("--frame-rate-hz", type=float, default=60.0,
+                   help="publishing rate [Hz] (default 60)")
+    p.add_argument("--seconds", type=float, default=None,
+                   help="stop after this long [s] (default: at a signal or the end)")
+    _add_lcm(p)
+    p.add_argument("--json", metavar="FILE", default=None, help="write the summary as JSON")
+    _add_verbosity(p)
+    p.set_defaults(func=cmd_camera)
     return parser
 
 

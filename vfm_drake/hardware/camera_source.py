@@ -65,6 +65,10 @@ class VideoCaptureCameraSource(LeafSystem):
         self.DeclarePeriodicUnrestrictedUpdateEvent(1.0 / frame_rate_hz, 0.0, self._read)
         self._image_port = self.DeclareStateOutputPort("camera_image", self._image_index)
 
+    def frame_count(self) -> int:
+        """The number of frames of a video file (0 for a device, or when unknown)."""
+        return max(0, int(self._capture.get(cv2.CAP_PROP_FRAME_COUNT)))
+
     def release(self) -> None:
         """Releases the device or file."""
         self._capture.release()
