@@ -409,6 +409,50 @@ def cmd_camera(args) -> int:
     return 0
 
 
+def cmd_sweep_frequency(args) -> int:
+    import csv
+    import io
+
+    from vfm_drake.experiments.sweep import CSV_FIELDS, plot_sweep, sweep_frequency
+    from vfm_drake.scenario import scenario_as_dict, validate_scenario
+    from vfm_drake.visualization.files import write_atomic
+
+    for flag in ("json", "csv", "plot"):
+        _check_output_path(getattr(args, flag), "--" + flag)
+    for f in args.frequencies_hz:
+        _finite(f, "--frequencies-hz", "finite numbers >= 0", low=0)
+    _finite(args.duty, "--duty", "in (0, 1]", low=0, high=1, low_open=True)
+    scenario = _scenario_for(args)
+    validate_scenario(scenario)
+    _verbose_params(args, scenario)
+    rows = sweep_frequency(scenario=scenario, frequencies_hz=args.frequencies_hz,
+                           duty_cycle=args.duty, pulse_period_s=scenario.controller.pulse_period_s,
+                           drift_seconds=args.drift_seconds,
+                           rotation_seconds=args.rotation_seconds,
+                           progress=_progress_printer(args))
+    for row in rows:
+        _say(args, f"{row['frequency_hz']:6.0f} Hz: drift {row['drift_mm_s']:7.2f} mm/s "
+                   f"(duty {args.duty:g}: {row['drift_duty_mm_s']:6.2f}), rotation "
+                   f"{row['rotation_deg_s']:8.2f} deg/s at r = {row['mean_r_mm']:.2f} mm")
+    if args.json:
+        write_json_atomic(args.json, {"object": scenario.object.name,
+                                      "fidelity": scenario.simulation.fidelity,
+                                      "duty_cycle": args.duty, "rows": rows,
+                                      "params": scenario_as_dict(scenario)})
+    if args.csv:
+        text = io.StringIO()
+        writer = csv.DictWriter(text, fieldnames=CSV_FIELDS)
+        writer.writeheader()
+        writer.writerows(rows)
+        write_atomic(args.csv, lambda f: f.write(text.getvalue()), binary=False)
+    if args.plot:
+        from vfm_drake.visualization.plots import save_figure
+
+        save_figure(plot_sweep(rows, title=f"{scenario.object.name}, "
+                                           f"{scenario.simulation.fidelity} model"), args.plot)
+    return 0
+
+
 def cmd_campaign(args) -> int:
     from vfm_drake.experiments.campaign import run_campaign
     from vfm_drake.scenario import scenario_as_dict, validate_scenario
@@ -710,6 +754,32 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE.png", default=None,
                    help="write a PNG of the position and orientation error histograms")
     p.set_defaults(func=cmd_campaign)
+
+    p = sub.add_parser("sweep-frequency",
+                       help="rotation and drift speeds against the motor frequency",
+                       description="For each frequency: the drift speed from the contact "
+                                   "with a constant and a pulsed drive, and the rotation "
+                                   "speed after Algorithm 1's kick at r_c with theta = pi "
+                                   "(the paper's FEM figure).")
+    p.add_argument("--object", default="disk", metavar="NAME",
+                   help="catalogue object (default disk)")
+    p.add_argument("--frequencies-hz", type=float, nargs="+", metavar="F",
+                   default=[100.0, 150.0, 168.0, 200.0, 240.0, 300.0],
+                   help="motor frequencies [Hz] (default 100 150 168 200 240 300)")
+    p.add_argument("--duty", type=float, default=0.5,
+                   help="duty cycle of the pulsed drift runs, pulses of the scenario's "
+                        "controller.pulse_period_s (default 0.5 of 0.1 s)")
+    p.add_argument("--drift-seconds", type=float, default=1.0,
+                   help="length of each drift run [s] (default 1)")
+    p.add_argument("--rotation-seconds", type=float, default=3.0,
+                   help="length of each rotation run [s] (default 3)")
+    p.add_argument("--fidelity", choices=("cycle", "averaged"), default=None,
+                   help="model fidelity (default: the scenario's, cycle)")
+    p.add_argument("--csv", metavar="FILE", default=None, help="one row per frequency")
+    p.add_argument("--plot", metavar="FILE.png", default=None,
+                   help="write a PNG of rotation and drift speed against frequency")
+    _add_common(p)
+    p.set_defaults(func=cmd_sweep_frequency)
 
     p = sub.add_parser("driver", help="bridge LCM to the VFM firmware on CAN",
                        description="Homes and starts the VFM, forwards VFM_COMMAND to its "
