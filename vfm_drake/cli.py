@@ -453,6 +453,51 @@ def cmd_sweep_frequency(args) -> int:
     return 0
 
 
+def cmd_cyclic(args) -> int:
+    import csv
+    import io
+
+    from vfm_drake.experiments.cyclic import CSV_FIELDS, run_cyclic
+    from vfm_drake.scenario import scenario_as_dict, validate_scenario
+    from vfm_drake.systems.algorithm1_supervisor import Phase
+    from vfm_drake.visualization.files import write_atomic
+
+    for flag in ("json", "csv", "plot"):
+        _check_output_path(getattr(args, flag), "--" + flag)
+    if args.trials < 1:
+        raise InputError(f"--trials {args.trials} is not allowed: must be an integer >= 1")
+    _finite(args.seconds, "--seconds", "a finite number > 0", low=0, low_open=True)
+    scenario = _scenario_for(args)
+    validate_scenario(scenario)
+    _verbose_params(args, scenario)
+    summary, rows, first = run_cyclic(scenario=scenario, trials=args.trials,
+                                      seed=args.seed or 0, seconds=args.seconds,
+                                      progress=_progress_printer(args))
+    summary["params"] = scenario_as_dict(scenario)
+    _say(args, f"{summary['object']}: the cyclic motion at r_c = "
+               f"{summary['cyclic_radius_mm']:.2f} mm sustained in {summary['sustained']} of "
+               f"{summary['trials']} trials (three turns within 15 % of r_c)")
+    if args.json:
+        write_json_atomic(args.json, {**summary, "rows": rows})
+    if args.csv:
+        text = io.StringIO()
+        writer = csv.DictWriter(text, fieldnames=CSV_FIELDS)
+        writer.writeheader()
+        writer.writerows(rows)
+        write_atomic(args.csv, lambda f: f.write(text.getvalue()), binary=False)
+    if args.plot:
+        from vfm_drake.objects import thin_object_from_params
+        from vfm_drake.visualization.plots import (phase_segments, plot_state_trajectory,
+                                                   save_figure)
+
+        save_figure(plot_state_trajectory(
+            first.times, first.states, outline_B=thin_object_from_params(
+                scenario.object).outline_B,
+            phases=phase_segments(first.times, first.phases, Phase),
+            title=f"cyclic motion, trial 0: {scenario.object.name}"), args.plot)
+    return 0
+
+
 def cmd_campaign(args) -> int:
     from vfm_drake.experiments.campaign import run_campaign
     from vfm_drake.scenario import scenario_as_dict, validate_scenario
@@ -754,6 +799,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE.png", default=None,
                    help="write a PNG of the position and orientation error histograms")
     p.set_defaults(func=cmd_campaign)
+
+    p = sub.add_parser("cyclic", help="the paper's cyclic motion: is the circle sustained?",
+                       description="Algorithm 1's rotation from O, trial by trial, with psi_g "
+                                   "out of reach so the supervisor keeps rotating; a trial "
+                                   "sustains the cyclic motion when the COM turns three times "
+                                   "about O within 15 %% of r_c.")
+    p.add_argument("--object", default="disk", metavar="NAME",
+                   help="catalogue object (default disk)")
+    p.add_argument("--trials", type=int, default=10, help="number of trials (default 10)")
+    p.add_argument("--seconds", type=float, default=40.0,
+                   help="length of each trial [s] (default 40)")
+    p.add_argument("--seed", type=int, default=None, help="random seed (default 0)")
+    p.add_argument("--fidelity", choices=("cycle", "averaged"), default=None,
+                   help="model fidelity (default: the scenario's, cycle)")
+    p.add_argument("--csv", metavar="FILE", default=None, help="one row per trial")
+    p.add_argument("--plot", metavar="FILE.png", default=None,
+                   help="write a PNG of the first trial: r, phi, psi against time, phases "
+                        "shaded, and the COM path")
+    _add_common(p)
+    p.set_defaults(func=cmd_cyclic)
 
     p = sub.add_parser("sweep-frequency",
                        help="rotation and drift speeds against the motor frequency",

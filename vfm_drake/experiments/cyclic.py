@@ -1,0 +1,74 @@
+"""The cyclic motion of the paper's figure (section III-B): Algorithm 1's rotation from O,
+trial by trial, and whether the circle of radius r_c is sustained.
+
+Each trial starts with the COM near O (within eps_r, random direction) at a random
+orientation and runs Algorithm 1 towards psi_g = psi_0 + 180 degrees with an orientation
+tolerance of zero, so that the supervisor stays in ROTATE (theta = pi at omega_o) once it
+has kicked. A trial sustains the cyclic motion when, from the start of ROTATE, the COM
+completes three turns about O with r within 15 % of r_c throughout (the criterion of the
+core station's rotation tests).
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+
+import numpy as np
+
+from vfm_drake.manipulation import run_manipulation
+from vfm_drake.scenario import InitialState, Scenario
+from vfm_drake.systems.algorithm1_supervisor import Phase
+
+CSV_FIELDS = ("trial", "seed", "sustained", "turns", "r_min_mm", "r_max_mm",
+              "rotation_deg_s", "rotate_start_s")
+TURNS = 3.0
+RADIUS_BAND = 0.15
+
+
+def cyclic_trial(*, scenario: Scenario, seed: int, seconds: float) -> tuple[dict, object]:
+    """One trial; returns (row, ManipulationResult)."""
+    rng = np.random.default_rng(seed)
+    c = scenario.controller
+    r0 = c.position_tolerance_m * rng.uniform()
+    phi0, psi0 = rng.uniform(-math.pi, math.pi, 2)
+    scenario = dc.replace(
+        scenario, initial_state=InitialState(r_m=r0, phi_rad=phi0, psi_rad=psi0),
+        controller=dc.replace(c, orientation_tolerance_rad=1e-12, timeout_s=seconds),
+        camera=dc.replace(scenario.camera, seed=seed))
+    result = run_manipulation(scenario=scenario, goal=(0.0, 0.0, psi0 + math.pi))
+    rotating = result.phases == Phase.ROTATE
+    row = {"trial": 0, "seed": seed, "sustained": False, "turns": 0.0, "r_min_mm": math.nan,
+           "r_max_mm": math.nan, "rotation_deg_s": math.nan, "rotate_start_s": math.nan}
+    if np.any(rotating):
+        states, times = result.states[rotating], result.times[rotating]
+        turns = np.abs(np.unwrap(states[:, 1]) - states[0, 1]) / (2 * math.pi)
+        within = turns <= TURNS
+        r = states[within, 0]
+        row.update(
+            turns=float(turns[-1]), r_min_mm=1e3 * float(r.min()), r_max_mm=1e3 * float(r.max()),
+            rotation_deg_s=math.degrees((states[-1, 2] - states[0, 2])
+                                        / max(times[-1] - times[0], 1e-9)),
+            rotate_start_s=float(times[0]),
+            sustained=bool(turns[-1] >= TURNS
+                           and np.all(np.abs(r / c.cyclic_radius_m - 1) <= RADIUS_BAND)))
+    return row, result
+
+
+def run_cyclic(*, scenario: Scenario, trials: int, seed: int, seconds: float,
+               progress=None) -> tuple[dict, list, object]:
+    """``trials`` trials with seeds seed*1000 + k; returns (summary, rows, the first
+    trial's ManipulationResult for the figure)."""
+    rows, first = [], None
+    for k in range(trials):
+        row, result = cyclic_trial(scenario=scenario, seed=seed * 1000 + k, seconds=seconds)
+        row["trial"] = k
+        rows.append(row)
+        first = first or result
+        if progress:
+            progress((k + 1) / trials)
+    summary = {"object": scenario.object.name, "fidelity": scenario.simulation.fidelity,
+               "trials": trials, "cyclic_radius_mm": 1e3 * scenario.controller.cyclic_radius_m,
+               "sustained": sum(row["sustained"] for row in rows),
+               "sustained_fraction": sum(row["sustained"] for row in rows) / trials}
+    return summary, rows, first
