@@ -120,7 +120,7 @@ def test_an_existing_json_survives_a_failed_run(tmp_path):
 
 @pytest.mark.parametrize("command", [[], ["drift"], ["simulate"], ["bench"],
                                      ["calibrate-averaged"], ["manipulate"], ["campaign"],
-                                     ["sweep-frequency"], ["cyclic"]])
+                                     ["sweep-frequency"], ["cyclic"], ["tasks"]])
 def test_help_exits_0(command):
     result = run_cli(*command, "--help")
     assert result.returncode == 0

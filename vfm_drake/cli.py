@@ -498,6 +498,37 @@ def cmd_cyclic(args) -> int:
     return 0
 
 
+def cmd_tasks(args) -> int:
+    import csv
+    import io
+
+    from vfm_drake.experiments.tasks import CSV_FIELDS, run_tasks
+    from vfm_drake.scenario import scenario_as_dict, validate_scenario
+    from vfm_drake.visualization.files import write_atomic
+
+    for flag in ("json", "csv"):
+        _check_output_path(getattr(args, flag), "--" + flag)
+    if args.trials < 1:
+        raise InputError(f"--trials {args.trials} is not allowed: must be an integer >= 1")
+    scenario = _scenario_for(args)
+    validate_scenario(scenario)
+    _verbose_params(args, scenario)
+    summary, rows = run_tasks(scenario=scenario, trials=args.trials, seed=args.seed or 0,
+                              progress=_progress_printer(args))
+    for name, result in summary.items():
+        _say(args, f"{name:6s} success {100 * result['success_rate']:5.1f} % of "
+                   f"{result['trials']}, max r_c {result['max_r_c_mm']:.1f} mm")
+    if args.json:
+        write_json_atomic(args.json, {**summary, "params": scenario_as_dict(scenario)})
+    if args.csv:
+        text = io.StringIO()
+        writer = csv.DictWriter(text, fieldnames=CSV_FIELDS)
+        writer.writeheader()
+        writer.writerows(rows)
+        write_atomic(args.csv, lambda f: f.write(text.getvalue()), binary=False)
+    return 0
+
+
 def cmd_campaign(args) -> int:
     from vfm_drake.experiments.campaign import run_campaign
     from vfm_drake.scenario import scenario_as_dict, validate_scenario
@@ -799,6 +830,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE.png", default=None,
                    help="write a PNG of the position and orientation error histograms")
     p.set_defaults(func=cmd_campaign)
+
+    p = sub.add_parser("tasks", help="Table II: card into a slot, ruler to a point, phone "
+                                     "handed over",
+                       description="Each task 10 times from random starts to its fixed goal; "
+                                   "the tasks and their success criteria are in "
+                                   "vfm_drake/experiments/tasks.py.")
+    p.add_argument("--trials", type=int, default=10, help="trials per task (default 10)")
+    p.add_argument("--seed", type=int, default=None, help="random seed (default 0)")
+    p.add_argument("--fidelity", choices=("cycle", "averaged"), default="averaged",
+                   help="model fidelity (default averaged)")
+    p.add_argument("--csv", metavar="FILE", default=None, help="one row per trial")
+    p.add_argument("--object", default=None, help=argparse.SUPPRESS)
+    _add_common(p)
+    p.set_defaults(func=cmd_tasks)
 
     p = sub.add_parser("cyclic", help="the paper's cyclic motion: is the circle sustained?",
                        description="Algorithm 1's rotation from O, trial by trial, with psi_g "
