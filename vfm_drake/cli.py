@@ -877,8 +877,8 @@ def build_parser() -> argparse.ArgumentParser:
                    default=[100.0, 150.0, 168.0, 200.0, 240.0, 300.0],
                    help="motor frequencies [Hz] (default 100 150 168 200 240 300)")
     p.add_argument("--duty", type=float, default=0.5,
-                   help="duty cycle of the pulsed drift runs, pulses of the scenario's "
-                        "controller.pulse_period_s (default 0.5 of 0.1 s)")
+                   help="duty cycle in [0, 1] of the pulsed drift runs, pulses of the "
+                        "scenario's controller.pulse_period_s (default 0.5 of 0.1 s)")
     p.add_argument("--drift-seconds", type=float, default=1.0,
                    help="length of each drift run [s] (default 1)")
     p.add_argument("--rotation-seconds", type=float, default=3.0,
