@@ -48,6 +48,25 @@ def _check_output_path(path: str | None, flag: str) -> None:
         raise InputError(f"{flag} {path}: directory {directory} does not exist")
 
 
+def _check_output_paths(args, *names) -> None:
+    for name in names:
+        _check_output_path(getattr(args, name), "--" + name)
+
+
+def _write_csv(path: str, fields, rows) -> None:
+    """Rows (dicts) as a CSV with a header, written atomically."""
+    import csv
+    import io
+
+    from vfm_drake.visualization.files import write_atomic
+
+    text = io.StringIO()
+    writer = csv.DictWriter(text, fieldnames=fields)
+    writer.writeheader()
+    writer.writerows(rows)
+    write_atomic(path, lambda f: f.write(text.getvalue()), binary=False)
+
+
 def _finite(value: float, flag: str, allowed: str = "a finite number", *, low=None,
             high=None, low_open=False) -> float:
     ok = math.isfinite(value)
@@ -410,15 +429,10 @@ def cmd_camera(args) -> int:
 
 
 def cmd_sweep_frequency(args) -> int:
-    import csv
-    import io
-
     from vfm_drake.experiments.sweep import CSV_FIELDS, plot_sweep, sweep_frequency
     from vfm_drake.scenario import scenario_as_dict, validate_scenario
-    from vfm_drake.visualization.files import write_atomic
 
-    for flag in ("json", "csv", "plot"):
-        _check_output_path(getattr(args, flag), "--" + flag)
+    _check_output_paths(args, "json", "csv", "plot")
     for f in args.frequencies_hz:
         _finite(f, "--frequencies-hz", "finite numbers >= 0", low=0)
     _finite(args.duty, "--duty", "in (0, 1]", low=0, high=1, low_open=True)
@@ -440,11 +454,7 @@ def cmd_sweep_frequency(args) -> int:
                                       "duty_cycle": args.duty, "rows": rows,
                                       "params": scenario_as_dict(scenario)})
     if args.csv:
-        text = io.StringIO()
-        writer = csv.DictWriter(text, fieldnames=CSV_FIELDS)
-        writer.writeheader()
-        writer.writerows(rows)
-        write_atomic(args.csv, lambda f: f.write(text.getvalue()), binary=False)
+        _write_csv(args.csv, CSV_FIELDS, rows)
     if args.plot:
         from vfm_drake.visualization.plots import save_figure
 
@@ -454,16 +464,11 @@ def cmd_sweep_frequency(args) -> int:
 
 
 def cmd_cyclic(args) -> int:
-    import csv
-    import io
-
     from vfm_drake.experiments.cyclic import CSV_FIELDS, run_cyclic
     from vfm_drake.scenario import scenario_as_dict, validate_scenario
     from vfm_drake.systems.algorithm1_supervisor import Phase
-    from vfm_drake.visualization.files import write_atomic
 
-    for flag in ("json", "csv", "plot"):
-        _check_output_path(getattr(args, flag), "--" + flag)
+    _check_output_paths(args, "json", "csv", "plot")
     if args.trials < 1:
         raise InputError(f"--trials {args.trials} is not allowed: must be an integer >= 1")
     _finite(args.seconds, "--seconds", "a finite number > 0", low=0, low_open=True)
@@ -480,11 +485,7 @@ def cmd_cyclic(args) -> int:
     if args.json:
         write_json_atomic(args.json, {**summary, "rows": rows})
     if args.csv:
-        text = io.StringIO()
-        writer = csv.DictWriter(text, fieldnames=CSV_FIELDS)
-        writer.writeheader()
-        writer.writerows(rows)
-        write_atomic(args.csv, lambda f: f.write(text.getvalue()), binary=False)
+        _write_csv(args.csv, CSV_FIELDS, rows)
     if args.plot:
         from vfm_drake.objects import thin_object_from_params
         from vfm_drake.visualization.plots import (phase_segments, plot_state_trajectory,
@@ -499,15 +500,10 @@ def cmd_cyclic(args) -> int:
 
 
 def cmd_tasks(args) -> int:
-    import csv
-    import io
-
     from vfm_drake.experiments.tasks import CSV_FIELDS, run_tasks
     from vfm_drake.scenario import scenario_as_dict, validate_scenario
-    from vfm_drake.visualization.files import write_atomic
 
-    for flag in ("json", "csv"):
-        _check_output_path(getattr(args, flag), "--" + flag)
+    _check_output_paths(args, "json", "csv")
     if args.trials < 1:
         raise InputError(f"--trials {args.trials} is not allowed: must be an integer >= 1")
     scenario = _scenario_for(args)
@@ -521,11 +517,7 @@ def cmd_tasks(args) -> int:
     if args.json:
         write_json_atomic(args.json, {**summary, "params": scenario_as_dict(scenario)})
     if args.csv:
-        text = io.StringIO()
-        writer = csv.DictWriter(text, fieldnames=CSV_FIELDS)
-        writer.writeheader()
-        writer.writerows(rows)
-        write_atomic(args.csv, lambda f: f.write(text.getvalue()), binary=False)
+        _write_csv(args.csv, CSV_FIELDS, rows)
     return 0
 
 

@@ -67,17 +67,9 @@ def simulate_open_loop(*, scenario: Scenario, frequency_hz: float, duty_cycle: f
         builder.Connect(steering.get_output_port(),
                         station.GetInputPort("steering_angle_command"))
     else:
-        frame = builder.AddNamedSystem("steering_frame",
-                                       SteeringFrame(scenario.simulation.fused_block_period_s))
         theta = builder.AddNamedSystem("theta", ConstantVectorSource([theta_rad]))
-        pose = builder.AddNamedSystem("pose", Demultiplexer([3, 3]))
-        builder.Connect(station.GetOutputPort("object_state"), pose.get_input_port())
-        builder.Connect(pose.get_output_port(0), frame.GetInputPort("estimated_state"))
-        builder.Connect(theta.get_output_port(), frame.GetInputPort("theta"))
-        builder.Connect(station.GetOutputPort("steering_angle_measured"),
-                        frame.GetInputPort("steering_angle_measured"))
-        builder.Connect(frame.GetOutputPort("steering_angle_command"),
-                        station.GetInputPort("steering_angle_command"))
+        connect_true_relative_steering(builder, station, theta.get_output_port(),
+                                       scenario.simulation.fused_block_period_s)
     logger = LogVectorOutput(station.GetOutputPort("object_state"), builder, log_period_s)
     if meshcat is not None:
         from vfm_drake.visualization.meshcat_visualizer import add_vfm_visualizer
@@ -113,6 +105,21 @@ def simulate_open_loop(*, scenario: Scenario, frequency_hz: float, duty_cycle: f
     return RunResult(times=log.sample_times().copy(), states=log.data().T.copy(),
                      dropped=dropped[0], sim_seconds=simulator.get_context().get_time(),
                      wall_seconds=wall)
+
+
+def connect_true_relative_steering(builder, station, theta_port, period_s: float):
+    """Steers ``station`` at the angle ``theta_port`` gives [rad] relative to the TRUE
+    r-hat (open-loop experiments; a controller uses an estimate): a SteeringFrame sampled
+    every ``period_s`` fed from object_state."""
+    frame = builder.AddNamedSystem("steering_frame", SteeringFrame(period_s))
+    pose = builder.AddNamedSystem("pose", Demultiplexer([3, 3]))
+    builder.Connect(station.GetOutputPort("object_state"), pose.get_input_port())
+    builder.Connect(pose.get_output_port(0), frame.GetInputPort("estimated_state"))
+    builder.Connect(theta_port, frame.GetInputPort("theta"))
+    builder.Connect(station.GetOutputPort("steering_angle_measured"),
+                    frame.GetInputPort("steering_angle_measured"))
+    builder.Connect(frame.GetOutputPort("steering_angle_command"),
+                    station.GetInputPort("steering_angle_command"))
 
 
 def advance_with_progress(simulator: Simulator, seconds: float, progress=None,

@@ -18,14 +18,13 @@ import math
 import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import (ConstantVectorSource, Demultiplexer, LogVectorOutput,
-                                        TrajectorySource)
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from vfm_drake.runs import drift_velocity_m_s, simulate_open_loop
+from vfm_drake.runs import (connect_true_relative_steering, drift_velocity_m_s,
+                            simulate_open_loop)
 from vfm_drake.scenario import InitialState, Scenario
 from vfm_drake.station import make_simulation_station
-from vfm_drake.systems.steering_frame import SteeringFrame
 
 CSV_FIELDS = ("frequency_hz", "drift_mm_s", "drift_duty_mm_s", "rotation_deg_s", "mean_r_mm")
 _SETTLE_S = 0.5  # rotation measured after this long past the kick [s]
@@ -44,16 +43,8 @@ def rotation_speed(*, scenario: Scenario, frequency_hz: float, seconds: float) -
         [0.0, c.kick_duration_s, seconds + 1.0],
         np.array([[c.kick_angle_rad, math.pi, math.pi]]))
     theta = builder.AddNamedSystem("theta", TrajectorySource(schedule))
-    frame = builder.AddNamedSystem("steering_frame",
-                                   SteeringFrame(scenario.simulation.fused_block_period_s))
-    pose = builder.AddNamedSystem("pose", Demultiplexer([3, 3]))
-    builder.Connect(station.GetOutputPort("object_state"), pose.get_input_port())
-    builder.Connect(pose.get_output_port(0), frame.GetInputPort("estimated_state"))
-    builder.Connect(theta.get_output_port(), frame.GetInputPort("theta"))
-    builder.Connect(station.GetOutputPort("steering_angle_measured"),
-                    frame.GetInputPort("steering_angle_measured"))
-    builder.Connect(frame.GetOutputPort("steering_angle_command"),
-                    station.GetInputPort("steering_angle_command"))
+    connect_true_relative_steering(builder, station, theta.get_output_port(),
+                                   scenario.simulation.fused_block_period_s)
     logger = LogVectorOutput(station.GetOutputPort("object_state"), builder, 0.01)
     simulator = Simulator(builder.Build())
     simulator.AdvanceTo(seconds)
