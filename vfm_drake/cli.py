@@ -384,8 +384,7 @@ def cmd_sil(args) -> int:
     from vfm_drake.hardware.sil import run_sil
     from vfm_drake.scenario import InitialState, scenario_as_dict, validate_scenario
 
-    _check_output_path(args.json, "--json")
-    _check_output_path(args.log, "--log")
+    _check_output_paths(args, "json", "log")
     scenario = _scenario_for(args)
     start = _pose_arg(args.start, "--start")
     scenario.initial_state = InitialState(r_m=start[0], phi_rad=start[1], psi_rad=start[2],
@@ -411,8 +410,7 @@ def cmd_camera(args) -> int:
     from vfm_drake.hardware.camera_publisher import run_camera_publisher
     from vfm_drake.hardware.camera_source import open_video_capture
 
-    _check_output_path(args.json, "--json")
-    _check_output_path(args.log, "--log")
+    _check_output_paths(args, "json", "log")
     _finite(args.frame_rate_hz, "--frame-rate-hz", "in (0, 1000]", low=0, high=1000,
             low_open=True)
     open_video_capture(args.device).release()
@@ -525,9 +523,7 @@ def cmd_campaign(args) -> int:
     from vfm_drake.experiments.campaign import run_campaign
     from vfm_drake.scenario import scenario_as_dict, validate_scenario
 
-    _check_output_path(args.json, "--json")
-    _check_output_path(args.csv, "--csv")
-    _check_output_path(args.plot, "--plot")
+    _check_output_paths(args, "json", "csv", "plot")
     if args.trials < 1:
         raise InputError(f"--trials {args.trials} is not allowed: must be an integer >= 1")
     if args.workers < 1:
@@ -628,8 +624,7 @@ def cmd_driver(args) -> int:
     from vfm_drake.hardware.driver import run_driver
     from vfm_drake.scenario import load_scenario
 
-    _check_output_path(args.json, "--json")
-    _check_output_path(args.log, "--log")
+    _check_output_paths(args, "json", "log")
     if not args.can_channel:
         raise InputError("--can-channel '' is not allowed: must name the interface "
                          "(e.g. can0) or the virtual channel")

@@ -21,7 +21,7 @@ from pydrake.systems.sensors import ImageToLcmImageArrayT, PixelType
 
 from vfm_drake.hardware.camera_source import VideoCaptureCameraSource
 from vfm_drake.hardware.hardware_station import CAMERA_CHANNEL
-from vfm_drake.hardware.signals import stop_on_signals
+from vfm_drake.hardware.signals import run_until_stopped
 
 
 def add_camera_image_publisher(builder: DiagramBuilder, image_port, *, lcm: DrakeLcm,
@@ -64,12 +64,7 @@ def run_camera_publisher(*, device: str, lcm_url: str, frame_rate_hz: float = 60
         frames / frame_rate_hz if frames > 0 else float("inf"))
     wall = time.monotonic()
     try:
-        with stop_on_signals() as stop:
-            simulator.Initialize()
-            if ready:
-                ready()
-            while not stop.is_set() and simulator.get_context().get_time() < end:
-                simulator.AdvanceTo(min(end, simulator.get_context().get_time() + 0.1))
+        run_until_stopped(simulator, end, ready=ready, chunk_s=0.1)
     finally:
         source.release()
         if recorder is not None:

@@ -24,7 +24,7 @@ from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem, LcmSubsc
 
 from vfm_drake.hardware.camera_publisher import add_camera_image_publisher
 from vfm_drake.hardware.hardware_station import HardwareConfig
-from vfm_drake.hardware.signals import stop_on_signals
+from vfm_drake.hardware.signals import run_until_stopped
 from vfm_drake.hardware.vfm_lcmtypes import lcmt_vfm_command, lcmt_vfm_status
 from vfm_drake.station import make_simulation_station
 
@@ -183,12 +183,7 @@ def run_sil(*, scenario, lcm_url: str, duration_s: float | None = None, log_file
     end = duration_s if duration_s is not None else float("inf")
     wall = time.monotonic()
     try:
-        with stop_on_signals() as stop:
-            simulator.Initialize()
-            if ready:
-                ready()
-            while not stop.is_set() and root.get_time() < end:
-                simulator.AdvanceTo(min(end, root.get_time() + 0.05))
+        run_until_stopped(simulator, end, ready=ready, chunk_s=0.05)
     finally:
         if recorder is not None:
             recorder.close()
