@@ -146,13 +146,104 @@ def test_timeout_and_lost_marker_fail_with_the_motor_off():
 
 
 def test_the_shaft_is_held_where_the_steering_direction_is_noise():
-    """steering_hold: within 2 mm of O while steering relative to r-hat, within 2 mm of
-    the goal while steering to it, and whenever the motor is off."""
+    """steering_deadband: the shaft held within 2 mm of O while steering relative to
+    r-hat, within 2 mm of the goal while steering to it, and whenever the motor is off;
+    released for one period when a phase starts; the translation deadband otherwise, and
+    none while rotating."""
     p = ControllerParams()
     bench = Bench(p, goal=(0.02, 0.5, 1.0))
-    assert bench.out("steering_hold")[0] == 1.0  # the first pause
+    assert bench.out("steering_deadband")[0] == math.inf  # the first pause
     bench.advance(p.phase_pause_s + 0.05)
-    assert bench.out("steering_hold")[0] == 0.0  # moving to O from 20 mm
+    assert bench.out("steering_deadband")[0] == p.translation_steering_deadband_rad
     bench.set(r=0.0015, phi=0.0, psi=0.0, theta=math.pi)
     bench.advance(0.05)
-    assert bench.phase == Phase.MOVE_TO_COM and bench.out("steering_hold")[0] == 1.0
+    assert bench.phase == Phase.MOVE_TO_COM and bench.out("steering_deadband")[0] == math.inf
+    bench.set(r=0.0005, phi=0.0, psi=0.0, theta=math.pi)
+    bench.advance(p.period_s)
+    assert bench.phase == Phase.INITIATE_CIRCLE and bench.out("steering_deadband")[0] == 0.0
+    bench.advance(p.period_s)
+    assert bench.out("steering_deadband")[0] == math.inf  # the rest of the pause
+    bench.set(r=0.004, phi=0.0, psi=0.0, theta=math.pi)
+    bench.advance(p.phase_pause_s)
+    assert bench.out("motor_command")[0] == p.rotation_frequency_hz
+    assert bench.out("steering_deadband")[0] == 0.0
+
+
+def _turn(bench, r, psi0, rate, seconds):
+    """Feeds psi_hat = psi0 + rate * t [rad] at r [m], one camera period at a time;
+    returns the last psi fed."""
+    psi = psi0
+    for _ in range(round(seconds / bench.params.period_s)):
+        bench.set(r=r, phi=0.0, psi=psi, theta=math.pi)
+        bench.advance(bench.params.period_s)
+        psi += rate * bench.params.period_s
+    return psi - rate * bench.params.period_s
+
+
+def _to_rotate(bench):
+    """From the start to ROTATE running, with psi_hat = 0 (goal psi_g = 1 rad)."""
+    p = bench.params
+    bench.set(r=0.0005, phi=0.0, psi=0.0, theta=math.pi)
+    bench.advance(p.phase_pause_s + 0.05)
+    bench.set(r=p.cyclic_radius_m, phi=0.0, psi=0.0, theta=math.pi)
+    bench.advance(2 * p.phase_pause_s + p.kick_duration_s + 0.1)
+    bench.advance(p.rate_window_s)
+    assert bench.phase == Phase.ROTATE
+    assert bench.out("motor_command")[0] == p.rotation_frequency_hz
+
+
+def test_the_rotation_stops_where_the_coast_will_reach_psi_g():
+    """Turning towards psi_g = 1 rad at 1 rad/s with beta = 3 rad/s^2, the rotation stops
+    with 1 / 6 rad (the coast) to go, not at eps_psi."""
+    p = ControllerParams()
+    bench = Bench(p, goal=(0.02, 0.5, 1.0))
+    _to_rotate(bench)
+    psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.5)
+    assert bench.phase == Phase.ROTATE
+    while bench.phase == Phase.ROTATE:
+        psi = _turn(bench, p.cyclic_radius_m, psi + 1.0 * p.period_s, 1.0, p.period_s)
+    coast = 1.0 / (2.0 * p.coast_deceleration_rad_s2)
+    assert 1.0 - psi == pytest.approx(coast, abs=2.0 * p.period_s)
+    assert bench.phase == Phase.RETURN_TO_COM and bench.out("motor_command")[0] == 0.0
+
+
+def test_the_pause_lasts_until_the_object_has_stopped_turning():
+    p = ControllerParams()
+    bench = Bench(p, goal=(0.02, 0.5, 1.0))
+    _to_rotate(bench)
+    psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.9)
+    assert bench.phase == Phase.RETURN_TO_COM
+    # Still coasting at 0.5 rad/s after phase_pause_s: the motor stays off.
+    psi = _turn(bench, p.cyclic_radius_m, psi, 0.5, p.phase_pause_s + 0.1)
+    assert bench.out("motor_command")[0] == 0.0
+    # Stopped at psi_g (within eps_psi): the return to O starts with the pulsed drive.
+    _turn(bench, p.cyclic_radius_m, 1.0, 0.0, p.rate_window_s + 0.1)
+    assert bench.phase == Phase.RETURN_TO_COM
+    assert bench.out("motor_command")[0] == p.translation_frequency_hz
+
+
+def test_settled_outside_eps_psi_it_rotates_again_with_the_learnt_coast():
+    """Stopped 0.1 rad short after coasting 0.2 rad from 1 rad/s: beta = 2.5 rad/s^2,
+    and Algorithm 1's do-while rotates again."""
+    p = ControllerParams()
+    bench = Bench(p, goal=(0.02, 0.5, 1.0))
+    _to_rotate(bench)
+    psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.5)
+    while bench.phase == Phase.ROTATE:
+        psi = _turn(bench, p.cyclic_radius_m, psi + p.period_s, 1.0, p.period_s)
+    _turn(bench, p.cyclic_radius_m, psi + 0.2, 0.0, p.phase_pause_s + p.rate_window_s + 0.05)
+    assert bench.phase in (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
+    state = bench.context.get_discrete_state(0).value()
+    assert state[14] == pytest.approx(1.0 / (2.0 * 0.2), rel=0.05)  # the learnt beta
+
+
+def test_no_rotation_is_started_once_max_rotations_are_used():
+    p = ControllerParams(max_rotations=1)
+    bench = Bench(p, goal=(0.02, 0.5, 1.0))
+    _to_rotate(bench)
+    psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.5)
+    while bench.phase == Phase.ROTATE:
+        psi = _turn(bench, p.cyclic_radius_m, psi + p.period_s, 1.0, p.period_s)
+    _turn(bench, p.cyclic_radius_m, psi + 0.2, 0.0, p.phase_pause_s + p.rate_window_s + 0.05)
+    assert bench.phase == Phase.RETURN_TO_COM
+    assert bench.out("motor_command")[0] == p.translation_frequency_hz

@@ -52,7 +52,8 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
                     position.GetInputPort("position_target"))
     builder.Connect(position.GetOutputPort("theta"), supervisor.GetInputPort("position_theta"))
     builder.Connect(supervisor.GetOutputPort("theta"), frame.GetInputPort("theta"))
-    builder.Connect(supervisor.GetOutputPort("steering_hold"), frame.GetInputPort("hold"))
+    builder.Connect(supervisor.GetOutputPort("steering_deadband"),
+                    frame.GetInputPort("deadband"))
     builder.Connect(station.GetOutputPort("steering_angle_measured"),
                     frame.GetInputPort("steering_angle_measured"))
     builder.Connect(frame.GetOutputPort("steering_angle_command"),

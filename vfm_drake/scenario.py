@@ -204,10 +204,30 @@ class ControllerParams:
     # holds the shaft rather than follow a direction that is mostly the estimate's noise
     # there: four standard deviations of the default pose noise (0.5 mm).
     steering_hold_radius_m: float = 0.002
+    # In the translation phases the shaft re-aims only when the direction to the target
+    # has moved by more than this [rad] (SteeringFrame's deadband): it then neither
+    # follows the estimate's frame-to-frame noise (about 0.56 mm / r) nor co-rotates with
+    # an object turning about O, which it would otherwise carry on through the patch.
+    translation_steering_deadband_rad: float = 0.17453292519943295  # 10 deg
     # Between two phases the motor is off for this long [s] while the shaft turns to the
     # next phase's direction (Algorithm 1's "omega <- 0"): the shaft's slews take about
     # 0.1-0.2 s (15.7 rad/s, 20 ms lag).
     phase_pause_s: float = 0.2
+    # ... and then until the object has stopped turning: psidot_hat [rad/s], the slope of
+    # psi_hat over rate_window_s [s], below settle_rate_rad_s (5 deg/s; the slope's noise
+    # is about 2.4 deg/s with the default 0.47 deg pose noise), for at most max_settle_s [s].
+    rate_window_s: float = 0.2
+    settle_rate_rad_s: float = math.radians(5.0)
+    max_settle_s: float = 2.0
+    # Stopping the rotation (Algorithm1Supervisor): a spinning object coasts with the
+    # motor off, braked only by the patch's torsional friction. The rotation stops early
+    # by the coast psidot^2 / (2 beta). beta [rad/s^2] starts here and is learnt from each
+    # coast; the default is this model's 100 mm disk, mu_k F_0 rho / I_O = 2.9 rad/s^2,
+    # the slowest of the catalogue to stop (the rectangle: 14 rad/s^2), so that the first
+    # stop is early rather than late. If the object settles outside eps_psi it is rotated
+    # again, up to max_rotations rotations in all.
+    coast_deceleration_rad_s2: float = 3.0
+    max_rotations: int = 4
     # A trial fails (motor off, reason reported) after this long [s], or when the marker
     # has been lost for longer than max_estimate_loss_s [s].
     timeout_s: float = 120.0
@@ -425,7 +445,9 @@ def _validate_controller(ctrl: ControllerParams) -> None:
     for name in ("period_s", "position_tolerance_m", "orientation_tolerance_rad",
                  "rotation_frequency_hz", "cyclic_radius_m", "kick_duration_s",
                  "translation_frequency_hz", "pulse_period_s", "timeout_s", "phase_pause_s",
-                 "steering_hold_radius_m",
+                 "steering_hold_radius_m", "translation_steering_deadband_rad",
+                 "rate_window_s", "settle_rate_rad_s", "max_settle_s",
+                 "coast_deceleration_rad_s2", "max_rotations",
                  "max_estimate_loss_s"):
         _positive(getattr(ctrl, name), f"controller.{name}")
     _require(math.isfinite(ctrl.kick_angle_rad) and 0 < abs(ctrl.kick_angle_rad) < math.pi,

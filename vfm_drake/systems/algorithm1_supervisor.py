@@ -32,10 +32,17 @@ class Failure(enum.IntEnum):
 
 
 # Layout of the discrete state vector.
-_PHASE, _PHASE_START, _THETA, _FREQUENCY, _DUTY, _PERIOD = 0, 1, 2, 3, 4, 5
-_KICK_SIGN, _LAST_VALID, _FAILURE, _TARGET_R, _TARGET_PHI, _PAUSED = 6, 7, 8, 9, 10, 11
-_HOLD = 12
-_SIZE = 13
+_PHASE, _PHASE_START, _FREQUENCY, _DUTY, _PERIOD = 0, 1, 2, 3, 4
+_KICK_SIGN, _LAST_VALID, _FAILURE, _TARGET_R, _TARGET_PHI, _PAUSED = 5, 6, 7, 8, 9, 10
+_DEADBAND, _EXIT_PSI, _EXIT_RATE, _COAST_DECELERATION, _ROTATIONS, _COASTING = (
+    11, 12, 13, 14, 15, 16)
+_HISTORY_COUNT = 17
+_PSI_HISTORY = 18  # then the last psi_hat samples [rad], unwrapped, oldest first
+
+_ROTATION_PHASES = (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
+
+_TRANSLATIONS = (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM, Phase.MOVE_TO_GOAL, Phase.DONE,
+                 Phase.FAILED)
 
 
 def wrap_to_pi(angle: float) -> float:
@@ -61,28 +68,58 @@ class Algorithm1Supervisor(LeafSystem):
         - position_target
         - phase
         - failure
-        - steering_hold
+        - steering_deadband
 
     - ``estimated_state`` (3): (r [m], phi [rad], psi [rad]) from the pose estimator.
     - ``measurement_valid`` (1): 1 while the estimate is fresh.
     - ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]).
     - ``position_theta`` (1): eq. 14's theta [rad] for ``position_target``, from a
       PositionController.
-    - ``theta`` (1): steering angle relative to r-hat [rad], for SteeringFrame.
+    - ``theta`` (1): steering angle relative to r-hat [rad], for SteeringFrame: the phase's
+      constant (0 out to r_c, the kick's +-theta_dt, pi while rotating), or in the
+      translation phases ``position_theta`` passed straight through. Passing it through
+      makes SteeringFrame add back the same phi_hat that eq. 14 subtracted, so the shaft
+      points at the target; a theta sampled one camera frame earlier would carry the
+      frame-to-frame jump of phi_hat (tens of degrees near O) into the shaft.
     - ``motor_command`` (3): frequency_hz, duty_cycle, pulse_period_s (the station's).
     - ``position_target`` (2): (r [m], phi [rad]) the translation phases steer to: O, then
       the goal.
     - ``phase`` (1): the Phase index; ``failure`` (1): the Failure index.
-    - ``steering_hold`` (1): for SteeringFrame's hold input. 1 while the motor is off
-      (pauses, DONE, FAILED), and while the direction the phase steers by is mostly the
-      estimate's noise: within ``steering_hold_radius_m`` of O for the phases steering
-      relative to r-hat, of the goal for MOVE_TO_GOAL. A shaft that followed that noise
-      would turn to and fro and, through the patch, spin the object.
+    - ``steering_deadband`` (1): for SteeringFrame's deadband input [rad], how far the
+      commanded direction may move before the shaft follows it:
+      - 0 for the first period of a pause, so the shaft turns once to the new phase's
+        direction, and in the rotation phases, where the shaft must follow r-hat round;
+      - infinite (the shaft held) while the motor is off (pauses, DONE, FAILED), and
+        where the direction the phase steers by is mostly the estimate's noise: within
+        ``steering_hold_radius_m`` of O for the phases steering relative to r-hat, of the
+        goal for MOVE_TO_GOAL;
+      - ``translation_steering_deadband_rad`` in the translation phases otherwise.
+      A shaft that followed every change of phi_hat would turn to and fro with its noise
+      and, through the patch, spin the object; and it would keep turning with an object
+      that rotates about O, so that nothing resists that rotation (the patch's torsional
+      slip is psidot - alphadot). Held, it resists it.
 
     Discrete state updated every ``params.period_s`` (the camera rate). Every phase change
-    passes through a pause of ``phase_pause_s`` with the motor off, Algorithm 1's
-    "omega <- 0" between its steps, during which the shaft already turns to the new phase's
-    theta. If psi is already within eps_psi of psi_g once at O, the rotation is skipped.
+    passes through a pause with the motor off, Algorithm 1's "omega <- 0" between its
+    steps, during which the shaft turns to the new phase's direction. The pause lasts
+    ``phase_pause_s`` and then until the object has stopped turning (the shaft's slew
+    drags it through the patch; psidot_hat, the
+    least-squares slope of psi_hat over ``rate_window_s``, below ``settle_rate_rad_s``),
+    at most ``max_settle_s``. If psi is already within eps_psi of psi_g once at O, the
+    rotation is skipped.
+
+    Stopping the rotation. With the motor off a spinning object coasts on: only the
+    patch's torsional friction brakes it, mu F_0 rho, which for the 100 mm disk is about
+    3 rad/s^2, so 75 deg/s coasts some 15 deg. The rotation phases (the way out to r_c,
+    the kick and the rotation itself) therefore end once psi_hat is within eps_psi of psi_g
+    or would coast there: approaching psi_g at psidot_hat with at most psidot_hat^2 /
+    (2 beta) to go. The coast deceleration beta starts at ``coast_deceleration_rad_s2``
+    and is learnt from each coast (beta = rate^2 / (2 coast angle), the estimate's
+    latency and the rotor's spin-down included). This is Algorithm 1's do-while on
+    |psi - psi_g| > eps_psi taken to its settled value: when the object has settled
+    outside eps_psi, the rotation starts again (out to r_c, kick the short way, rotate), up
+    to ``max_rotations`` times, and then the supervisor goes on to the position.
+
     After ``timeout_s``, or with the estimate invalid for longer than
     ``max_estimate_loss_s``, the phase becomes FAILED and the motor stays off.
     """
@@ -94,17 +131,19 @@ class Algorithm1Supervisor(LeafSystem):
         self._valid_port = self.DeclareVectorInputPort("measurement_valid", 1)
         self._goal_port = self.DeclareVectorInputPort("goal", 3)
         self._position_theta_port = self.DeclareVectorInputPort("position_theta", 1)
-        initial = np.zeros(_SIZE)
+        self._history_length = max(2, round(params.rate_window_s / params.period_s) + 1)
+        initial = np.zeros(_PSI_HISTORY + self._history_length)
         initial[_PHASE] = Phase.MOVE_TO_COM
-        initial[_THETA] = math.pi  # eq. 14 towards O
         initial[_KICK_SIGN] = 1.0
         initial[_PAUSED] = 1.0  # start with the motor off for one period
-        initial[_HOLD] = 1.0
+        initial[_DEADBAND] = math.inf
+        initial[_COAST_DECELERATION] = params.coast_deceleration_rad_s2
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(params.period_s, 0.0, self._update)
         ticket = {self.discrete_state_ticket(self._state_index)}
         self._theta_port = self.DeclareVectorOutputPort(
-            "theta", 1, lambda c, o: self._copy(c, o, _THETA, 1), prerequisites_of_calc=ticket)
+            "theta", 1, self._calc_theta,
+            prerequisites_of_calc=ticket | {self._position_theta_port.ticket()})
         self._motor_port = self.DeclareVectorOutputPort(
             "motor_command", 3, lambda c, o: self._copy(c, o, _FREQUENCY, 3),
             prerequisites_of_calc=ticket)
@@ -116,13 +155,26 @@ class Algorithm1Supervisor(LeafSystem):
         self._failure_port = self.DeclareVectorOutputPort(
             "failure", 1, lambda c, o: self._copy(c, o, _FAILURE, 1),
             prerequisites_of_calc=ticket)
-        self._hold_port = self.DeclareVectorOutputPort(
-            "steering_hold", 1, lambda c, o: self._copy(c, o, _HOLD, 1),
+        self._deadband_port = self.DeclareVectorOutputPort(
+            "steering_deadband", 1, lambda c, o: self._copy(c, o, _DEADBAND, 1),
             prerequisites_of_calc=ticket)
 
     def _copy(self, context, output, start, size):
         output.SetFromVector(
             context.get_discrete_state(self._state_index).value()[start:start + size])
+
+    def _calc_theta(self, context, output):
+        s = context.get_discrete_state(self._state_index).value()
+        phase = Phase(int(s[_PHASE]))
+        if phase in _TRANSLATIONS:
+            theta = self._position_theta_port.Eval(context)[0]
+        elif phase == Phase.INITIATE_CIRCLE:
+            theta = 0.0
+        elif phase == Phase.KICK:
+            theta = s[_KICK_SIGN] * self._params.kick_angle_rad
+        else:  # ROTATE
+            theta = math.pi
+        output.SetAtIndex(0, theta)
 
     def _translation_drive(self):
         p = self._params
@@ -137,8 +189,9 @@ class Algorithm1Supervisor(LeafSystem):
         r, phi, psi = self._state_port.Eval(context).tolist()
         if self._valid_port.Eval(context)[0] > 0.5:
             s[_LAST_VALID] = t
+        psi = self._record_psi(s, psi)
         now = _Readings(t, r, phi, psi, *self._goal_port.Eval(context).tolist(),
-                        float(self._position_theta_port.Eval(context)[0]))
+                        self._psi_rate(s))
         phase = Phase(int(s[_PHASE]))
         if phase not in (Phase.DONE, Phase.FAILED):
             failure = Failure.NONE
@@ -151,49 +204,110 @@ class Algorithm1Supervisor(LeafSystem):
                 self._enter(s, Phase.FAILED, now)
                 phase = Phase.FAILED
         if phase in (Phase.DONE, Phase.FAILED):
-            s[_FREQUENCY], s[_HOLD] = 0.0, 1.0
-        elif s[_PAUSED] > 0.5 and t - s[_PHASE_START] < p.phase_pause_s - 1e-9:
-            s[_FREQUENCY], s[_HOLD] = 0.0, 1.0  # the shaft turns to the new theta, motor off
+            s[_FREQUENCY], s[_DEADBAND] = 0.0, math.inf
+        elif s[_PAUSED] > 0.5 and not self._pause_over(s, now):
+            s[_FREQUENCY], s[_DEADBAND] = 0.0, math.inf  # motor off, the shaft held
+        elif s[_PAUSED] > 0.5 and s[_COASTING] > 0.5 and self._rotate_again(s, now):
+            self._enter(s, Phase.INITIATE_CIRCLE, now)
         else:
             if s[_PAUSED] > 0.5:  # the pause is over: the phase starts now
                 s[_PAUSED], s[_PHASE_START] = 0.0, t
             self._run_phase(phase, s, now)
         discrete_state.set_value(self._state_index, s)
 
+    def _record_psi(self, s, psi: float) -> float:
+        """Appends psi_hat [rad] to the history, unwrapped; returns it unwrapped."""
+        n, count = self._history_length, int(s[_HISTORY_COUNT])
+        history = s[_PSI_HISTORY:_PSI_HISTORY + n]
+        if count > 0:
+            psi = history[-1] + wrap_to_pi(psi - history[-1])
+        history[:-1] = history[1:].copy()
+        history[-1] = psi
+        s[_HISTORY_COUNT] = min(n, count + 1)
+        return psi
+
+    def _psi_rate(self, s) -> float:
+        """psidot_hat [rad/s]: the least-squares slope of the psi_hat history; nan until
+        the history is full."""
+        n = self._history_length
+        if s[_HISTORY_COUNT] < n:
+            return math.nan
+        k = np.arange(n) - 0.5 * (n - 1)
+        history = s[_PSI_HISTORY:_PSI_HISTORY + n]
+        return float(k @ history) / (float(k @ k) * self._params.period_s)
+
+    def _pause_over(self, s, now) -> bool:
+        """Whether the pause before the current phase is over: ``phase_pause_s`` has
+        passed and the object has stopped turning, or ``max_settle_s`` has passed."""
+        p = self._params
+        elapsed = now.t - s[_PHASE_START]
+        if elapsed < p.phase_pause_s - 1e-9:
+            return False
+        settled = abs(now.psi_rate) <= p.settle_rate_rad_s  # False while nan
+        return settled or elapsed >= p.max_settle_s - 1e-9
+
+    def _rotate_again(self, s, now) -> bool:
+        """At the end of the pause after a rotation: learns the coast deceleration from
+        the coast, and says whether to rotate again (settled outside eps_psi, rotations
+        left)."""
+        p = self._params
+        s[_COASTING] = 0.0
+        rate = s[_EXIT_RATE]
+        if math.isfinite(rate) and abs(rate) > p.settle_rate_rad_s:
+            coast = max(math.copysign(1.0, rate) * (now.psi - s[_EXIT_PSI]),
+                        p.orientation_tolerance_rad)
+            s[_COAST_DECELERATION] = rate * rate / (2.0 * coast)
+        oriented = abs(wrap_to_pi(now.psi - now.psi_goal)) <= p.orientation_tolerance_rad
+        return not oriented and s[_ROTATIONS] < p.max_rotations
+
+    def _stop_rotating(self, s, now) -> bool:
+        """Whether psi_hat is within eps_psi of psi_g, or approaches it at psidot_hat and
+        would coast the rest with the motor off at the learnt deceleration."""
+        p = self._params
+        remaining = wrap_to_pi(now.psi_goal - now.psi)
+        if abs(remaining) <= p.orientation_tolerance_rad:
+            return True
+        rate = now.psi_rate
+        if not math.isfinite(rate) or rate * remaining <= 0.0:
+            return False
+        return abs(remaining) <= rate * rate / (2.0 * s[_COAST_DECELERATION])
+
     def _enter(self, s, phase, now):
-        """Starts the pause before ``phase``: motor off, the phase's target and theta set."""
+        """Starts the pause before ``phase``: motor off, the phase's target set, and the
+        shaft released for one period to turn to the phase's direction (held at DONE and
+        FAILED)."""
         p = self._params
         s[_PHASE], s[_PHASE_START], s[_PAUSED] = phase, now.t, 1.0
-        s[_FREQUENCY], s[_HOLD] = 0.0, 1.0
+        s[_FREQUENCY] = 0.0
+        s[_DEADBAND] = math.inf if phase in (Phase.DONE, Phase.FAILED) else 0.0
         if phase in (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM):
             s[_TARGET_R], s[_TARGET_PHI] = 0.0, 0.0
         elif phase == Phase.MOVE_TO_GOAL:
             s[_TARGET_R], s[_TARGET_PHI] = now.r_goal, now.phi_goal
-        elif phase == Phase.INITIATE_CIRCLE:
-            s[_THETA] = 0.0
         elif phase == Phase.KICK:
             towards = wrap_to_pi(now.psi_goal - now.psi)
             sign = 1.0
             if p.kick_short_way and towards != 0.0:
                 sign = p.kick_spin_sign * math.copysign(1.0, towards)
             s[_KICK_SIGN] = sign
-            s[_THETA] = sign * p.kick_angle_rad
-        elif phase == Phase.ROTATE:
-            s[_THETA] = math.pi
 
     def _run_phase(self, phase, s, now):
         """One period of ``phase``: its exit test, else its steering and drive."""
         p = self._params
-        rotation = (p.rotation_frequency_hz, 1.0, p.pulse_period_s)
         at_o = now.r <= p.position_tolerance_m
         oriented = abs(wrap_to_pi(now.psi - now.psi_goal)) <= p.orientation_tolerance_rad
         dx = now.r * math.cos(now.phi) - now.r_goal * math.cos(now.phi_goal)
         dy = now.r * math.sin(now.phi) - now.r_goal * math.sin(now.phi_goal)
+        if phase in _ROTATION_PHASES and self._stop_rotating(s, now):
+            s[_EXIT_PSI], s[_EXIT_RATE], s[_COASTING] = now.psi, now.psi_rate, 1.0
+            s[_ROTATIONS] += 1.0
+            self._enter(s, Phase.RETURN_TO_COM, now)
+            return
         exits = {
             Phase.MOVE_TO_COM: (at_o, Phase.MOVE_TO_GOAL if oriented else Phase.INITIATE_CIRCLE),
             Phase.INITIATE_CIRCLE: (now.r >= p.cyclic_radius_m, Phase.KICK),
             Phase.KICK: (now.t - s[_PHASE_START] >= p.kick_duration_s, Phase.ROTATE),
-            Phase.ROTATE: (oriented, Phase.RETURN_TO_COM),
+            Phase.ROTATE: (False, Phase.RETURN_TO_COM),
             Phase.RETURN_TO_COM: (at_o, Phase.MOVE_TO_GOAL),
             Phase.MOVE_TO_GOAL: (math.hypot(dx, dy) <= p.position_tolerance_m, Phase.DONE),
         }
@@ -202,22 +316,23 @@ class Algorithm1Supervisor(LeafSystem):
             self._enter(s, next_phase, now)
             return
         near = math.hypot(dx, dy) if phase == Phase.MOVE_TO_GOAL else now.r
-        s[_HOLD] = float(near < p.steering_hold_radius_m)
-        if phase in (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM, Phase.MOVE_TO_GOAL):
-            theta, command = now.position_theta, self._translation_drive()
-        elif phase == Phase.INITIATE_CIRCLE:
-            theta, command = 0.0, rotation
-        elif phase == Phase.KICK:
-            theta, command = s[_KICK_SIGN] * p.kick_angle_rad, rotation
-        else:  # ROTATE
-            theta, command = math.pi, rotation
-        s[_THETA] = theta
+        if near < p.steering_hold_radius_m:
+            s[_DEADBAND] = math.inf
+        elif phase in _TRANSLATIONS:
+            s[_DEADBAND] = p.translation_steering_deadband_rad
+        else:
+            s[_DEADBAND] = 0.0
+        if phase in _TRANSLATIONS:
+            command = self._translation_drive()
+        else:
+            command = (p.rotation_frequency_hz, 1.0, p.pulse_period_s)
         s[_FREQUENCY], s[_DUTY], s[_PERIOD] = command
 
 
 class _Readings(typing.NamedTuple):
     """What the supervisor reads at one update: time [s], the estimate (r [m], phi, psi
-    [rad]), the goal (r_g [m], phi_g, psi_g [rad]) and eq. 14's theta [rad]."""
+    [rad], psi unwrapped), the goal (r_g [m], phi_g, psi_g [rad]) and psidot_hat [rad/s]
+    (nan until the history is full)."""
 
     t: float
     r: float
@@ -226,4 +341,4 @@ class _Readings(typing.NamedTuple):
     r_goal: float
     phi_goal: float
     psi_goal: float
-    position_theta: float
+    psi_rate: float

@@ -17,7 +17,7 @@ class SteeringFrame(LeafSystem):
         - theta
         - estimated_state
         - steering_angle_measured
-        - hold (optional)
+        - deadband (optional)
         output_ports:
         - steering_angle_command
 
@@ -25,15 +25,17 @@ class SteeringFrame(LeafSystem):
     - ``estimated_state`` (3): (r [m], phi [rad], psi [rad]) of the object in O.
     - ``steering_angle_measured`` (1): the shaft's encoder angle [rad]; read only at
       initialisation, to start on the 2 pi branch nearest the shaft.
-    - ``hold`` (1, optional): while 1, the command stays where it is unless theta
-      changes. The supervisor holds the shaft while the motor is off: a shaft that kept
-      following a turning object would drag it on through the patch's static friction.
+    - ``deadband`` (1, optional) [rad]: the command moves only when phi_hat + theta has
+      left the deadband about it; infinite holds the shaft, 0 (or unconnected) follows
+      every sample. The supervisor holds the shaft while the motor is off (a shaft that
+      kept following a turning object would drag it on through the patch's static
+      friction) and gives the translations a deadband.
     - ``steering_angle_command`` (1): absolute shaft direction alpha [rad], the 2 pi
       multiple of phi_hat + theta nearest the previous command, so the shaft never takes a
       full turn when phi wraps.
 
     Sampled every ``period_s`` (and at initialisation); the command is held in between.
-    Discrete state: (alpha [rad], the theta it was computed with [rad]).
+    Discrete state: alpha [rad].
     """
 
     def __init__(self, period_s: float):
@@ -41,8 +43,8 @@ class SteeringFrame(LeafSystem):
         self._theta_port = self.DeclareVectorInputPort("theta", 1)
         self._state_port = self.DeclareVectorInputPort("estimated_state", 3)
         self._measured_port = self.DeclareVectorInputPort("steering_angle_measured", 1)
-        self._hold_port = self.DeclareVectorInputPort("hold", 1)
-        self._alpha_index = self.DeclareDiscreteState(BasicVector([0.0, 0.0]))
+        self._deadband_port = self.DeclareVectorInputPort("deadband", 1)
+        self._alpha_index = self.DeclareDiscreteState(BasicVector([0.0]))
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
         self._command_port = self.DeclareVectorOutputPort(
@@ -52,18 +54,20 @@ class SteeringFrame(LeafSystem):
     def _calc_command(self, context, output):
         output.SetAtIndex(0, context.get_discrete_state(self._alpha_index).GetAtIndex(0))
 
-    def _initialize(self, context, discrete_state):
-        self._set_nearest(context, discrete_state, self._measured_port.Eval(context)[0])
-
     def _update(self, context, discrete_state):
-        alpha, theta_used = context.get_discrete_state(self._alpha_index).value()
-        theta = self._theta_port.Eval(context)[0]
-        holding = self._hold_port.HasValue(context) and self._hold_port.Eval(context)[0] > 0.5
-        if not (holding and theta == theta_used):
-            self._set_nearest(context, discrete_state, alpha)
+        deadband = 0.0
+        if self._deadband_port.HasValue(context):
+            deadband = self._deadband_port.Eval(context)[0]
+        alpha = context.get_discrete_state(self._alpha_index).GetAtIndex(0)
+        wanted = self._nearest(context, alpha)
+        if abs(wanted - alpha) > deadband:
+            discrete_state.set_value(self._alpha_index, [wanted])
 
-    def _set_nearest(self, context, discrete_state, reference):
-        theta = self._theta_port.Eval(context)[0]
-        alpha = self._state_port.Eval(context)[1] + theta
-        alpha += 2.0 * math.pi * round((reference - alpha) / (2.0 * math.pi))
-        discrete_state.set_value(self._alpha_index, [alpha, theta])
+    def _initialize(self, context, discrete_state):
+        shaft = self._measured_port.Eval(context)[0]
+        discrete_state.set_value(self._alpha_index, [self._nearest(context, shaft)])
+
+    def _nearest(self, context, reference):
+        """phi_hat + theta [rad] on the 2 pi branch nearest ``reference``."""
+        alpha = self._state_port.Eval(context)[1] + self._theta_port.Eval(context)[0]
+        return alpha + 2.0 * math.pi * round((reference - alpha) / (2.0 * math.pi))
