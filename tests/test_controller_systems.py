@@ -58,7 +58,7 @@ class Bench:
 
 
 def test_algorithm_1_runs_its_phases_in_order():
-    p = ControllerParams()
+    p = ControllerParams(fine_alignment=False)
     goal = (0.02, 0.5, 1.0)
     bench = Bench(p, goal)
     bench.advance(p.phase_pause_s + 0.05)
@@ -121,12 +121,26 @@ def test_kick_sign(psi, short_way, sign):
     assert bench.out("theta")[0] == pytest.approx(sign * p.kick_angle_rad)
 
 
-def test_already_oriented_skips_the_rotation():
-    p = ControllerParams()
+@pytest.mark.parametrize("fine_alignment, next_phase", [(False, Phase.MOVE_TO_GOAL),
+                                                        (True, Phase.ALIGN)])
+def test_already_oriented_skips_the_rotation(fine_alignment, next_phase):
+    p = ControllerParams(fine_alignment=fine_alignment)
     bench = Bench(p, goal=(0.02, 0.5, 1.0))
     bench.set(r=0.0005, phi=0.0, psi=1.0 + 0.5 * p.orientation_tolerance_rad, theta=math.pi)
     bench.advance(p.phase_pause_s + 0.05)
-    assert bench.phase == Phase.MOVE_TO_GOAL
+    assert bench.phase == next_phase
+
+
+def test_with_fine_alignment_the_rotation_is_skipped_within_its_range():
+    p = ControllerParams()
+    bench = Bench(p, goal=(0.02, 0.5, 1.0))
+    bench.set(r=0.0005, phi=0.0, psi=1.0 - 0.9 * p.alignment_range_rad, theta=math.pi)
+    bench.advance(p.phase_pause_s + 0.05)
+    assert bench.phase == Phase.ALIGN
+    bench = Bench(p, goal=(0.02, 0.5, 1.0))
+    bench.set(r=0.0005, phi=0.0, psi=1.0 - 1.1 * p.alignment_range_rad, theta=math.pi)
+    bench.advance(p.phase_pause_s + 0.05)
+    assert bench.phase == Phase.INITIATE_CIRCLE
 
 
 def test_timeout_and_lost_marker_fail_with_the_motor_off():
@@ -225,7 +239,7 @@ def test_the_pause_lasts_until_the_object_has_stopped_turning():
 def test_settled_outside_eps_psi_it_rotates_again_with_the_learnt_coast():
     """Stopped 0.1 rad short after coasting 0.2 rad from 1 rad/s: beta = 2.5 rad/s^2,
     and Algorithm 1's do-while rotates again."""
-    p = ControllerParams()
+    p = ControllerParams(fine_alignment=False)
     bench = Bench(p, goal=(0.02, 0.5, 1.0))
     _to_rotate(bench)
     psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.5)
@@ -238,7 +252,7 @@ def test_settled_outside_eps_psi_it_rotates_again_with_the_learnt_coast():
 
 
 def test_no_rotation_is_started_once_max_rotations_are_used():
-    p = ControllerParams(max_rotations=1)
+    p = ControllerParams(max_rotations=1, fine_alignment=False)
     bench = Bench(p, goal=(0.02, 0.5, 1.0))
     _to_rotate(bench)
     psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.5)
@@ -246,4 +260,43 @@ def test_no_rotation_is_started_once_max_rotations_are_used():
         psi = _turn(bench, p.cyclic_radius_m, psi + p.period_s, 1.0, p.period_s)
     _turn(bench, p.cyclic_radius_m, psi + 0.2, 0.0, p.phase_pause_s + p.rate_window_s + 0.05)
     assert bench.phase == Phase.RETURN_TO_COM
+    assert bench.out("motor_command")[0] == p.translation_frequency_hz
+
+
+def test_alignment_strokes_the_shaft_slowly_out_and_quickly_back():
+    """ALIGN at O, motor off: the shaft (theta + phi_hat) at phi_g, then turned towards
+    the error at alignment_rate_rad_s, held, and put back at once; MOVE_TO_GOAL once the
+    settled psi_hat is within eps_psi."""
+    p = ControllerParams()
+    goal = (0.02, 0.5, 1.0)
+    bench = Bench(p, goal=goal)
+    phi_hat = 0.3
+
+    def shaft():
+        return bench.out("theta")[0] + phi_hat
+
+    def feed(psi, seconds):
+        for _ in range(round(seconds / p.period_s)):
+            bench.set(r=0.0005, phi=phi_hat, psi=psi, theta=0.0)
+            bench.advance(p.period_s)
+
+    psi = goal[2] - 0.1  # within the alignment's range: no rotation
+    feed(psi, p.phase_pause_s + p.rate_window_s + 0.05)
+    assert bench.phase == Phase.ALIGN and bench.out("motor_command")[0] == 0.0
+    assert bench.out("steering_deadband")[0] == 0.0
+    feed(psi, 0.1)
+    turned = shaft() - goal[1]
+    assert 0.0 < turned < 0.1
+    feed(psi, 0.1)
+    assert shaft() - goal[1] == pytest.approx(  # to one sample of the ramp
+        turned + p.alignment_rate_rad_s * 0.1, abs=p.alignment_rate_rad_s * p.period_s)
+    feed(psi, 0.15)
+    assert shaft() - goal[1] == pytest.approx(0.1)  # the whole error, and no further
+    psi = goal[2] - 0.005  # the object turned with the shaft
+    feed(psi, p.phase_pause_s + p.rate_window_s)
+    assert shaft() == pytest.approx(goal[1])  # straight back
+    assert bench.out("motor_command")[0] == 0.0
+    feed(psi, p.phase_pause_s + 2 * p.rate_window_s + 0.1)
+    assert bench.phase == Phase.MOVE_TO_GOAL
+    feed(psi, p.phase_pause_s + p.rate_window_s)
     assert bench.out("motor_command")[0] == p.translation_frequency_hz

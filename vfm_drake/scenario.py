@@ -228,6 +228,19 @@ class ControllerParams:
     # again, up to max_rotations rotations in all.
     coast_deceleration_rad_s2: float = 3.0
     max_rotations: int = 4
+    # Fine alignment (ours, phase ALIGN; False = Algorithm 1 as printed). Once at O the
+    # rotation needs only bring psi within alignment_range_rad of psi_g; then, with the
+    # motor off and the shaft at phi_g, strokes of the shaft finish the orientation: the
+    # shaft turns by the error (at most alignment_stroke_rad) at alignment_rate_rad_s,
+    # slowly enough that the object sticks to the patch and turns with it (the disk needs
+    # below about 1 rad/s), then slews straight back, the patch slipping, so that the
+    # object keeps most of the turn (disk 94 %, rectangle 76 %:
+    # examples/shaft_slew_drag.py). Up to max_alignment_strokes strokes.
+    fine_alignment: bool = True
+    alignment_range_rad: float = math.radians(20.0)
+    alignment_stroke_rad: float = math.radians(20.0)
+    alignment_rate_rad_s: float = 0.3
+    max_alignment_strokes: int = 12
     # A trial fails (motor off, reason reported) after this long [s], or when the marker
     # has been lost for longer than max_estimate_loss_s [s].
     timeout_s: float = 120.0
@@ -447,7 +460,8 @@ def _validate_controller(ctrl: ControllerParams) -> None:
                  "translation_frequency_hz", "pulse_period_s", "timeout_s", "phase_pause_s",
                  "steering_hold_radius_m", "translation_steering_deadband_rad",
                  "rate_window_s", "settle_rate_rad_s", "max_settle_s",
-                 "coast_deceleration_rad_s2", "max_rotations",
+                 "coast_deceleration_rad_s2", "max_rotations", "alignment_range_rad",
+                 "alignment_stroke_rad", "alignment_rate_rad_s", "max_alignment_strokes",
                  "max_estimate_loss_s"):
         _positive(getattr(ctrl, name), f"controller.{name}")
     _require(math.isfinite(ctrl.kick_angle_rad) and 0 < abs(ctrl.kick_angle_rad) < math.pi,

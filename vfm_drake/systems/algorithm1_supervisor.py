@@ -20,9 +20,10 @@ class Phase(enum.IntEnum):
     KICK = 2              # line 8: theta = +-theta_dt for Delta_t
     ROTATE = 3            # lines 9-11: theta = pi at omega_o until |psi - psi_g| < eps_psi
     RETURN_TO_COM = 4     # lines 13-16: theta = pi by eq. 14, pulsed drive
-    MOVE_TO_GOAL = 5      # lines 18-24: eq. 14 towards (r_g, phi_g), pulsed drive
-    DONE = 6              # line 25: stopped at the goal
-    FAILED = 7            # timeout or marker lost: stopped
+    ALIGN = 5             # ours: psi to within eps_psi at O by the shaft, motor off
+    MOVE_TO_GOAL = 6      # lines 18-24: eq. 14 towards (r_g, phi_g), pulsed drive
+    DONE = 7              # line 25: stopped at the goal
+    FAILED = 8            # timeout or marker lost: stopped
 
 
 class Failure(enum.IntEnum):
@@ -36,8 +37,19 @@ _PHASE, _PHASE_START, _FREQUENCY, _DUTY, _PERIOD = 0, 1, 2, 3, 4
 _KICK_SIGN, _LAST_VALID, _FAILURE, _TARGET_R, _TARGET_PHI, _PAUSED = 5, 6, 7, 8, 9, 10
 _DEADBAND, _EXIT_PSI, _EXIT_RATE, _COAST_DECELERATION, _ROTATIONS, _COASTING = (
     11, 12, 13, 14, 15, 16)
-_HISTORY_COUNT = 17
-_PSI_HISTORY = 18  # then the last psi_hat samples [rad], unwrapped, oldest first
+_ALIGN_STAGE, _STAGE_START, _STROKE, _OFFSET, _STROKES = 17, 18, 19, 20, 21
+_HISTORY_COUNT = 22
+_PSI_HISTORY = 23  # then the last psi_hat samples [rad], unwrapped, oldest first
+
+
+class _Stroke(enum.IntEnum):
+    """ALIGN's stages: measure, turn the shaft slowly (the object sticks to the patch
+    and turns with it), hold until still, slew back quickly (the patch slips)."""
+
+    MEASURE = 0
+    FORWARD = 1
+    HOLD = 2
+    BACK = 3
 
 _ROTATION_PHASES = (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
 
@@ -143,7 +155,9 @@ class Algorithm1Supervisor(LeafSystem):
         ticket = {self.discrete_state_ticket(self._state_index)}
         self._theta_port = self.DeclareVectorOutputPort(
             "theta", 1, self._calc_theta,
-            prerequisites_of_calc=ticket | {self._position_theta_port.ticket()})
+            prerequisites_of_calc=ticket | {self._position_theta_port.ticket(),
+                                            self._state_port.ticket(),
+                                            self._goal_port.ticket()})
         self._motor_port = self.DeclareVectorOutputPort(
             "motor_command", 3, lambda c, o: self._copy(c, o, _FREQUENCY, 3),
             prerequisites_of_calc=ticket)
@@ -172,6 +186,9 @@ class Algorithm1Supervisor(LeafSystem):
             theta = 0.0
         elif phase == Phase.KICK:
             theta = s[_KICK_SIGN] * self._params.kick_angle_rad
+        elif phase == Phase.ALIGN:  # the shaft at phi_g (Algorithm 1 at r = 0) + the stroke
+            theta = (self._goal_port.Eval(context)[1] + s[_OFFSET]
+                     - self._state_port.Eval(context)[1])
         else:  # ROTATE
             theta = math.pi
         output.SetAtIndex(0, theta)
@@ -257,8 +274,16 @@ class Algorithm1Supervisor(LeafSystem):
             coast = max(math.copysign(1.0, rate) * (now.psi - s[_EXIT_PSI]),
                         p.orientation_tolerance_rad)
             s[_COAST_DECELERATION] = rate * rate / (2.0 * coast)
-        oriented = abs(wrap_to_pi(now.psi - now.psi_goal)) <= p.orientation_tolerance_rad
-        return not oriented and s[_ROTATIONS] < p.max_rotations
+        return not self._rotated(now) and s[_ROTATIONS] < p.max_rotations
+
+    def _rotated(self, now) -> bool:
+        """Whether psi_hat is close enough to psi_g to end the rotation: within eps_psi,
+        or with fine alignment within the alignment's range."""
+        p = self._params
+        tolerance = p.orientation_tolerance_rad
+        if p.fine_alignment:
+            tolerance = max(tolerance, p.alignment_range_rad)
+        return abs(wrap_to_pi(now.psi - now.psi_goal)) <= tolerance
 
     def _stop_rotating(self, s, now) -> bool:
         """Whether psi_hat is within eps_psi of psi_g, or approaches it at psidot_hat and
@@ -277,13 +302,19 @@ class Algorithm1Supervisor(LeafSystem):
         shaft released for one period to turn to the phase's direction (held at DONE and
         FAILED)."""
         p = self._params
+        aligned = s[_PHASE] == Phase.ALIGN  # the shaft already points at phi_g
         s[_PHASE], s[_PHASE_START], s[_PAUSED] = phase, now.t, 1.0
         s[_FREQUENCY] = 0.0
         s[_DEADBAND] = math.inf if phase in (Phase.DONE, Phase.FAILED) else 0.0
         if phase in (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM):
             s[_TARGET_R], s[_TARGET_PHI] = 0.0, 0.0
+        elif phase == Phase.ALIGN:
+            s[_TARGET_R], s[_TARGET_PHI] = now.r_goal, now.phi_goal
+            s[_ALIGN_STAGE], s[_OFFSET], s[_STROKES] = _Stroke.MEASURE, 0.0, 0.0
         elif phase == Phase.MOVE_TO_GOAL:
             s[_TARGET_R], s[_TARGET_PHI] = now.r_goal, now.phi_goal
+            if aligned:
+                s[_DEADBAND] = p.translation_steering_deadband_rad
         elif phase == Phase.KICK:
             towards = wrap_to_pi(now.psi_goal - now.psi)
             sign = 1.0
@@ -295,7 +326,6 @@ class Algorithm1Supervisor(LeafSystem):
         """One period of ``phase``: its exit test, else its steering and drive."""
         p = self._params
         at_o = now.r <= p.position_tolerance_m
-        oriented = abs(wrap_to_pi(now.psi - now.psi_goal)) <= p.orientation_tolerance_rad
         dx = now.r * math.cos(now.phi) - now.r_goal * math.cos(now.phi_goal)
         dy = now.r * math.sin(now.phi) - now.r_goal * math.sin(now.phi_goal)
         if phase in _ROTATION_PHASES and self._stop_rotating(s, now):
@@ -303,12 +333,16 @@ class Algorithm1Supervisor(LeafSystem):
             s[_ROTATIONS] += 1.0
             self._enter(s, Phase.RETURN_TO_COM, now)
             return
+        if phase == Phase.ALIGN:
+            self._align(s, now)
+            return
+        to_goal = Phase.ALIGN if p.fine_alignment else Phase.MOVE_TO_GOAL
         exits = {
-            Phase.MOVE_TO_COM: (at_o, Phase.MOVE_TO_GOAL if oriented else Phase.INITIATE_CIRCLE),
+            Phase.MOVE_TO_COM: (at_o, to_goal if self._rotated(now) else Phase.INITIATE_CIRCLE),
             Phase.INITIATE_CIRCLE: (now.r >= p.cyclic_radius_m, Phase.KICK),
             Phase.KICK: (now.t - s[_PHASE_START] >= p.kick_duration_s, Phase.ROTATE),
             Phase.ROTATE: (False, Phase.RETURN_TO_COM),
-            Phase.RETURN_TO_COM: (at_o, Phase.MOVE_TO_GOAL),
+            Phase.RETURN_TO_COM: (at_o, to_goal),
             Phase.MOVE_TO_GOAL: (math.hypot(dx, dy) <= p.position_tolerance_m, Phase.DONE),
         }
         done, next_phase = exits[phase]
@@ -327,6 +361,36 @@ class Algorithm1Supervisor(LeafSystem):
         else:
             command = (p.rotation_frequency_hz, 1.0, p.pulse_period_s)
         s[_FREQUENCY], s[_DUTY], s[_PERIOD] = command
+
+
+    def _align(self, s, now):
+        """One period of ALIGN (motor off, the shaft following every sample): strokes of
+        the shaft about phi_g until the settled psi_hat is within eps_psi of psi_g, or
+        ``max_alignment_strokes`` have been made; then MOVE_TO_GOAL."""
+        p = self._params
+        s[_FREQUENCY], s[_DEADBAND] = 0.0, 0.0
+        stage, elapsed = _Stroke(int(s[_ALIGN_STAGE])), now.t - s[_STAGE_START]
+        settled = abs(now.psi_rate) <= p.settle_rate_rad_s
+        if stage == _Stroke.MEASURE:
+            history = s[_PSI_HISTORY:_PSI_HISTORY + self._history_length]
+            error = wrap_to_pi(now.psi_goal - float(np.mean(history)))
+            if abs(error) <= p.orientation_tolerance_rad or s[_STROKES] >= p.max_alignment_strokes:
+                self._enter(s, Phase.MOVE_TO_GOAL, now)
+                return
+            s[_STROKE] = max(-p.alignment_stroke_rad, min(p.alignment_stroke_rad, error))
+            s[_STROKES] += 1.0
+            stage, elapsed = _Stroke.FORWARD, 0.0
+            s[_STAGE_START] = now.t
+        if stage == _Stroke.FORWARD:
+            turned = min(abs(s[_STROKE]), p.alignment_rate_rad_s * elapsed)
+            s[_OFFSET] = math.copysign(turned, s[_STROKE])
+            if turned >= abs(s[_STROKE]):
+                stage, s[_STAGE_START] = _Stroke.HOLD, now.t
+        elif stage == _Stroke.HOLD and elapsed >= p.phase_pause_s and settled:
+            stage, s[_STAGE_START], s[_OFFSET] = _Stroke.BACK, now.t, 0.0
+        elif stage == _Stroke.BACK and elapsed >= p.phase_pause_s and settled:
+            stage = _Stroke.MEASURE
+        s[_ALIGN_STAGE] = stage
 
 
 class _Readings(typing.NamedTuple):
