@@ -300,3 +300,23 @@ def test_alignment_strokes_the_shaft_slowly_out_and_quickly_back():
     assert bench.phase == Phase.MOVE_TO_GOAL
     feed(psi, p.phase_pause_s + p.rate_window_s)
     assert bench.out("motor_command")[0] == p.translation_frequency_hz
+
+
+def test_the_position_controller_steers_from_the_mean_of_its_window():
+    """With a window of 4 samples the direction to the target is taken from the mean of
+    the last four COM estimates, relative to the current phi_hat."""
+    period = 0.01
+    system = PositionController(period, 4)
+    simulator = Simulator(system)
+    context = simulator.get_mutable_context()
+    system.GetInputPort("position_target").FixValue(context, [0.01, 0.0])
+    for y in (0.001, -0.001, 0.001):  # x = 0, y alternating: a noisy estimate
+        system.GetInputPort("estimated_state").FixValue(context, [abs(y), math.copysign(
+            math.pi / 2, y), 0.0])
+        simulator.AdvanceTo(context.get_time() + period)
+    system.GetInputPort("estimated_state").FixValue(context, [0.001, -math.pi / 2, 0.0])
+    # Mean of (0, 1), (0, -1), (0, 1), (0, -1) mm is O: straight along +x, so theta is
+    # +pi/2 relative to the current r-hat at -pi/2.
+    assert system.GetOutputPort("theta").Eval(context)[0] == pytest.approx(math.pi / 2)
+    # A single estimate steers from itself (eq. 14).
+    assert position_law_theta(0.001, -math.pi / 2, 0.01, 0.0) != pytest.approx(math.pi / 2)

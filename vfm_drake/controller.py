@@ -37,7 +37,8 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     ``goal`` is (r_g [m], phi_g [rad], psi_g [rad]).
     """
     supervisor = builder.AddNamedSystem("algorithm1_supervisor", Algorithm1Supervisor(params))
-    position = builder.AddNamedSystem("position_controller", PositionController())
+    position = builder.AddNamedSystem("position_controller", PositionController(
+        params.period_s, max(1, round(params.position_filter_window_s / params.period_s))))
     frame = builder.AddNamedSystem("steering_frame", SteeringFrame(params.period_s))
     goal_source = builder.AddNamedSystem("goal", ConstantVectorSource(list(goal)))
     estimate = estimator.GetOutputPort("estimated_state")

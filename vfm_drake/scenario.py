@@ -204,6 +204,10 @@ class ControllerParams:
     # holds the shaft rather than follow a direction that is mostly the estimate's noise
     # there: four standard deviations of the default pose noise (0.5 mm).
     steering_hold_radius_m: float = 0.002
+    # Eq. 14 steers from the mean COM position of this long [s] of estimates (12 frames:
+    # the pose noise's 0.56 mm per axis falls to 0.16 mm), so that the direction to a
+    # target a few mm away is not the noise's (PositionController).
+    position_filter_window_s: float = 0.2
     # In the translation phases the shaft re-aims only when the direction to the target
     # has moved by more than this [rad] (SteeringFrame's deadband): it then neither
     # follows the estimate's frame-to-frame noise (about 0.56 mm / r) nor co-rotates with
@@ -459,6 +463,7 @@ def _validate_controller(ctrl: ControllerParams) -> None:
                  "rotation_frequency_hz", "cyclic_radius_m", "kick_duration_s",
                  "translation_frequency_hz", "pulse_period_s", "timeout_s", "phase_pause_s",
                  "steering_hold_radius_m", "translation_steering_deadband_rad",
+                 "position_filter_window_s",
                  "rate_window_s", "settle_rate_rad_s", "max_settle_s",
                  "coast_deceleration_rad_s2", "max_rotations", "alignment_range_rad",
                  "alignment_stroke_rad", "alignment_rate_rad_s", "max_alignment_strokes",

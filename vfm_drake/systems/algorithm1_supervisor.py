@@ -38,8 +38,9 @@ _KICK_SIGN, _LAST_VALID, _FAILURE, _TARGET_R, _TARGET_PHI, _PAUSED = 5, 6, 7, 8,
 _DEADBAND, _EXIT_PSI, _EXIT_RATE, _COAST_DECELERATION, _ROTATIONS, _COASTING = (
     11, 12, 13, 14, 15, 16)
 _ALIGN_STAGE, _STAGE_START, _STROKE, _OFFSET, _STROKES = 17, 18, 19, 20, 21
-_HISTORY_COUNT = 22
-_PSI_HISTORY = 23  # then the last psi_hat samples [rad], unwrapped, oldest first
+_AIMED = 22  # whether the shaft has been released once in the current pause
+_HISTORY_COUNT = 23
+_PSI_HISTORY = 24  # then the last psi_hat samples [rad], unwrapped, oldest first
 
 
 class _Stroke(enum.IntEnum):
@@ -63,8 +64,9 @@ def wrap_to_pi(angle: float) -> float:
 
 
 class Algorithm1Supervisor(LeafSystem):
-    """Algorithm 1: position first through O, orientation by the cyclic motion, then the
-    position along r-hat, with eq. 14 (a PositionController) steering the translations.
+    """Algorithm 1: position first through O, orientation by the cyclic motion (then, by
+    default, a fine alignment at O), then the position along r-hat, with eq. 14 (a
+    PositionController) steering the translations.
 
     .. pydrake_system::
 
@@ -88,11 +90,12 @@ class Algorithm1Supervisor(LeafSystem):
     - ``position_theta`` (1): eq. 14's theta [rad] for ``position_target``, from a
       PositionController.
     - ``theta`` (1): steering angle relative to r-hat [rad], for SteeringFrame: the phase's
-      constant (0 out to r_c, the kick's +-theta_dt, pi while rotating), or in the
-      translation phases ``position_theta`` passed straight through. Passing it through
-      makes SteeringFrame add back the same phi_hat that eq. 14 subtracted, so the shaft
-      points at the target; a theta sampled one camera frame earlier would carry the
-      frame-to-frame jump of phi_hat (tens of degrees near O) into the shaft.
+      constant (0 out to r_c, the kick's +-theta_dt, pi while rotating), phi_g plus the
+      stroke less phi_hat in ALIGN (so that the shaft points at phi_g plus the stroke), or
+      in the translation phases ``position_theta`` passed straight through. Passing it
+      through makes SteeringFrame add back the same phi_hat that eq. 14 subtracted, so the
+      shaft points at the target; a theta sampled one camera frame earlier would carry
+      the frame-to-frame jump of phi_hat (tens of degrees near O) into the shaft.
     - ``motor_command`` (3): frequency_hz, duty_cycle, pulse_period_s (the station's).
     - ``position_target`` (2): (r [m], phi [rad]) the translation phases steer to: O, then
       the goal.
@@ -100,7 +103,8 @@ class Algorithm1Supervisor(LeafSystem):
     - ``steering_deadband`` (1): for SteeringFrame's deadband input [rad], how far the
       commanded direction may move before the shaft follows it:
       - 0 for the first period of a pause, so the shaft turns once to the new phase's
-        direction, and in the rotation phases, where the shaft must follow r-hat round;
+        direction, in the rotation phases, where the shaft must follow r-hat round, and
+        in ALIGN, which strokes it;
       - infinite (the shaft held) while the motor is off (pauses, DONE, FAILED), and
         where the direction the phase steers by is mostly the estimate's noise: within
         ``steering_hold_radius_m`` of O for the phases steering relative to r-hat, of the
@@ -132,6 +136,20 @@ class Algorithm1Supervisor(LeafSystem):
     outside eps_psi, the rotation starts again (out to r_c, kick the short way, rotate), up
     to ``max_rotations`` times, and then the supervisor goes on to the position.
 
+    Fine alignment (ours; ``fine_alignment``, on by default). The shaft's slews between
+    phases turn the object through the patch (a 180 degree slew with the motor off turns
+    the 100 mm disk by 9 degrees and the rectangle by 47), and Algorithm 1 slews it at O,
+    from theta = pi to the goal's direction, after the rotation. So with fine alignment
+    the rotation only needs to bring psi within ``alignment_range_rad`` of psi_g, and the
+    phase ALIGN, at O with the motor off and the shaft pointing at phi_g, finishes the
+    orientation with strokes: the shaft turns by the error (at most
+    ``alignment_stroke_rad``) at ``alignment_rate_rad_s``, slowly enough that the object
+    sticks to the patch and turns with it, is held until the object is still, and slews
+    straight back, the patch slipping, so the object keeps most of the stroke. It is the
+    stick-slip principle of the VFM applied to the patch's torsion. After each stroke the
+    settled psi_hat (the mean of the history) is measured; within eps_psi, or after
+    ``max_alignment_strokes``, MOVE_TO_GOAL starts with the shaft already aimed.
+
     After ``timeout_s``, or with the estimate invalid for longer than
     ``max_estimate_loss_s``, the phase becomes FAILED and the motor stays off.
     """
@@ -147,8 +165,8 @@ class Algorithm1Supervisor(LeafSystem):
         initial = np.zeros(_PSI_HISTORY + self._history_length)
         initial[_PHASE] = Phase.MOVE_TO_COM
         initial[_KICK_SIGN] = 1.0
-        initial[_PAUSED] = 1.0  # start with the motor off for one period
-        initial[_DEADBAND] = math.inf
+        initial[_PAUSED] = 1.0  # start with the motor off
+        initial[_DEADBAND] = math.inf  # the shaft held until the first valid estimate
         initial[_COAST_DECELERATION] = params.coast_deceleration_rad_s2
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(params.period_s, 0.0, self._update)
@@ -204,10 +222,11 @@ class Algorithm1Supervisor(LeafSystem):
         s = context.get_discrete_state(self._state_index).value().copy()
         t = context.get_time()
         r, phi, psi = self._state_port.Eval(context).tolist()
-        if self._valid_port.Eval(context)[0] > 0.5:
+        valid = self._valid_port.Eval(context)[0] > 0.5
+        if valid:
             s[_LAST_VALID] = t
         psi = self._record_psi(s, psi)
-        now = _Readings(t, r, phi, psi, *self._goal_port.Eval(context).tolist(),
+        now = _Readings(t, valid, r, phi, psi, *self._goal_port.Eval(context).tolist(),
                         self._psi_rate(s))
         phase = Phase(int(s[_PHASE]))
         if phase not in (Phase.DONE, Phase.FAILED):
@@ -223,7 +242,8 @@ class Algorithm1Supervisor(LeafSystem):
         if phase in (Phase.DONE, Phase.FAILED):
             s[_FREQUENCY], s[_DEADBAND] = 0.0, math.inf
         elif s[_PAUSED] > 0.5 and not self._pause_over(s, now):
-            s[_FREQUENCY], s[_DEADBAND] = 0.0, math.inf  # motor off, the shaft held
+            s[_FREQUENCY] = 0.0  # motor off
+            self._release_once(s, now)
         elif s[_PAUSED] > 0.5 and s[_COASTING] > 0.5 and self._rotate_again(s, now):
             self._enter(s, Phase.INITIATE_CIRCLE, now)
         else:
@@ -285,6 +305,15 @@ class Algorithm1Supervisor(LeafSystem):
             tolerance = max(tolerance, p.alignment_range_rad)
         return abs(wrap_to_pi(now.psi - now.psi_goal)) <= tolerance
 
+    @staticmethod
+    def _release_once(s, now):
+        """In a pause: releases the shaft (deadband 0) for the first period with a valid
+        estimate, so that it turns once to the phase's direction; holds it otherwise."""
+        if s[_AIMED] < 0.5 and now.valid:
+            s[_DEADBAND], s[_AIMED] = 0.0, 1.0
+        else:
+            s[_DEADBAND] = math.inf
+
     def _stop_rotating(self, s, now) -> bool:
         """Whether psi_hat is within eps_psi of psi_g, or approaches it at psidot_hat and
         would coast the rest with the motor off at the learnt deceleration."""
@@ -304,8 +333,11 @@ class Algorithm1Supervisor(LeafSystem):
         p = self._params
         aligned = s[_PHASE] == Phase.ALIGN  # the shaft already points at phi_g
         s[_PHASE], s[_PHASE_START], s[_PAUSED] = phase, now.t, 1.0
-        s[_FREQUENCY] = 0.0
-        s[_DEADBAND] = math.inf if phase in (Phase.DONE, Phase.FAILED) else 0.0
+        s[_FREQUENCY], s[_AIMED] = 0.0, 0.0
+        if phase in (Phase.DONE, Phase.FAILED):
+            s[_DEADBAND], s[_AIMED] = math.inf, 1.0
+        else:
+            self._release_once(s, now)
         if phase in (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM):
             s[_TARGET_R], s[_TARGET_PHI] = 0.0, 0.0
         elif phase == Phase.ALIGN:
@@ -394,11 +426,13 @@ class Algorithm1Supervisor(LeafSystem):
 
 
 class _Readings(typing.NamedTuple):
-    """What the supervisor reads at one update: time [s], the estimate (r [m], phi, psi
+    """What the supervisor reads at one update: time [s], whether the estimate is fresh,
+    the estimate (r [m], phi, psi
     [rad], psi unwrapped), the goal (r_g [m], phi_g, psi_g [rad]) and psidot_hat [rad/s]
     (nan until the history is full)."""
 
     t: float
+    valid: bool
     r: float
     phi: float
     psi: float

@@ -11,8 +11,13 @@ def position_law_theta(r: float, phi: float, r_goal: float, phi_goal: float) -> 
     """Eq. 14: theta = atan2(k2, k1) - phi [rad], the steering angle relative to r-hat that
     points the vibration from the COM at (r, phi) towards (r_goal, phi_goal) [m, rad];
     wrapped to [-pi, pi). With the goal at O it is pi (towards O) for any r > 0."""
-    k1 = r_goal * math.cos(phi_goal) - r * math.cos(phi)
-    k2 = r_goal * math.sin(phi_goal) - r * math.sin(phi)
+    return _theta_from(r * math.cos(phi), r * math.sin(phi), phi, r_goal, phi_goal)
+
+
+def _theta_from(x: float, y: float, phi: float, r_goal: float, phi_goal: float) -> float:
+    """Eq. 14 from the COM position (x, y) [m] in O, relative to r-hat at phi [rad]."""
+    k1 = r_goal * math.cos(phi_goal) - x
+    k2 = r_goal * math.sin(phi_goal) - y
     theta = math.atan2(k2, k1) - phi
     return (theta + math.pi) % (2.0 * math.pi) - math.pi
 
@@ -34,16 +39,52 @@ class PositionController(LeafSystem):
     - ``position_target`` (2): (r_goal [m], phi_goal [rad]).
     - ``theta`` (1): steering angle relative to r-hat [rad], in [-pi, pi).
 
-    Stateless and direct-feedthrough; the supervisor samples it at its own rate.
+    With ``window`` = 1, stateless. With ``window`` = n > 1 the direction to the target
+    is taken from the mean COM position p_bar (in O, Cartesian) of the current estimate
+    and the last n - 1 sampled every ``period_s`` [s], while theta stays relative to the
+    current phi_hat: theta = atan2(p_target - p_bar) - phi_hat, so that SteeringFrame's
+    alpha = phi_hat + theta points from p_bar to the target. The mean cuts the pose
+    noise by sqrt(n); near the target (a few mm) the direction from a single noisy
+    estimate jumps by tens of degrees, and a shaft that followed would drag the object
+    round through the patch. Direct-feedthrough of the current estimate either way.
     """
 
-    def __init__(self):
+    def __init__(self, period_s: float = 0.0, window: int = 1):
         LeafSystem.__init__(self)
+        if window < 1 or (window > 1 and not period_s > 0.0):
+            raise ValueError(f"window {window} needs window >= 1, and period_s > 0 if > 1")
+        self._window = window
         self._state_port = self.DeclareVectorInputPort("estimated_state", 3)
         self._target_port = self.DeclareVectorInputPort("position_target", 2)
-        self._theta_port = self.DeclareVectorOutputPort("theta", 1, self._calc_theta)
+        prerequisites = {self._state_port.ticket(), self._target_port.ticket()}
+        if window > 1:
+            # (count, then the last window - 1 positions x, y [m], oldest first)
+            self._history_index = self.DeclareDiscreteState(2 * (window - 1) + 1)
+            self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._record)
+            prerequisites.add(self.discrete_state_ticket(self._history_index))
+        self._theta_port = self.DeclareVectorOutputPort(
+            "theta", 1, self._calc_theta, prerequisites_of_calc=prerequisites)
+
+    def _current_xy(self, context):
+        r, phi, _ = self._state_port.Eval(context).tolist()
+        return r * math.cos(phi), r * math.sin(phi), phi
+
+    def _record(self, context, discrete_state):
+        history = context.get_discrete_state(self._history_index).value().copy()
+        x, y, _ = self._current_xy(context)
+        history[1:-2] = history[3:]
+        history[-2:] = x, y
+        history[0] = min(self._window - 1, history[0] + 1)
+        discrete_state.set_value(self._history_index, history)
 
     def _calc_theta(self, context, output):
-        r, phi, _ = self._state_port.Eval(context).tolist()
+        x, y, phi = self._current_xy(context)
+        if self._window > 1:
+            history = context.get_discrete_state(self._history_index).value()
+            count = int(history[0])
+            if count > 0:
+                past = history[len(history) - 2 * count:].reshape(count, 2)
+                x = (x + past[:, 0].sum()) / (count + 1)
+                y = (y + past[:, 1].sum()) / (count + 1)
         r_goal, phi_goal = self._target_port.Eval(context).tolist()
-        output.SetAtIndex(0, position_law_theta(r, phi, r_goal, phi_goal))
+        output.SetAtIndex(0, _theta_from(x, y, phi, r_goal, phi_goal))

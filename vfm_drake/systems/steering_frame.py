@@ -24,7 +24,7 @@ class SteeringFrame(LeafSystem):
     - ``theta`` (1): steering angle relative to r-hat [rad].
     - ``estimated_state`` (3): (r [m], phi [rad], psi [rad]) of the object in O.
     - ``steering_angle_measured`` (1): the shaft's encoder angle [rad]; read only at
-      initialisation, to start on the 2 pi branch nearest the shaft.
+      initialisation, where the command starts (the estimate may not be valid yet).
     - ``deadband`` (1, optional) [rad]: the command moves only when phi_hat + theta has
       left the deadband about it; infinite holds the shaft, 0 (or unconnected) follows
       every sample. The supervisor holds the shaft while the motor is off (a shaft that
@@ -64,8 +64,9 @@ class SteeringFrame(LeafSystem):
             discrete_state.set_value(self._alpha_index, [wanted])
 
     def _initialize(self, context, discrete_state):
-        shaft = self._measured_port.Eval(context)[0]
-        discrete_state.set_value(self._alpha_index, [self._nearest(context, shaft)])
+        # Where the shaft is: the estimate may not be valid yet.
+        discrete_state.set_value(self._alpha_index,
+                                 [self._measured_port.Eval(context)[0]])
 
     def _nearest(self, context, reference):
         """phi_hat + theta [rad] on the 2 pi branch nearest ``reference``."""
