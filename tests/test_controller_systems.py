@@ -49,6 +49,20 @@ class Bench:
     def advance(self, seconds):
         self.simulator.AdvanceTo(self.context.get_time() + seconds)
 
+    def until(self, condition, seconds=5.0):
+        """Advances one period at a time until ``condition()``; fails after seconds."""
+        end = self.context.get_time() + seconds
+        while not condition():
+            assert self.context.get_time() < end, "condition not reached"
+            self.advance(self.params.period_s)
+
+    def through_pause(self):
+        """Advances through a pause (object still: 2 phase_pause_s and the aim) until the
+        motor is on."""
+        start = self.context.get_time()
+        self.until(lambda: self.out("motor_command")[0] > 0.0)
+        assert self.context.get_time() - start >= self.params.phase_pause_s - 1e-9
+
     def out(self, name):
         return self.system.GetOutputPort(name).Eval(self.context)
 
@@ -61,7 +75,7 @@ def test_algorithm_1_runs_its_phases_in_order():
     p = ControllerParams(fine_alignment=False)
     goal = (0.02, 0.5, 1.0)
     bench = Bench(p, goal)
-    bench.advance(p.phase_pause_s + 0.05)
+    bench.through_pause()
     # Lines 2-5: towards O by eq. 14 with the pulsed drive.
     assert bench.phase == Phase.MOVE_TO_COM
     assert bench.out("theta")[0] == pytest.approx(math.pi)
@@ -73,24 +87,25 @@ def test_algorithm_1_runs_its_phases_in_order():
     bench.advance(0.05)
     assert bench.phase == Phase.INITIATE_CIRCLE and bench.out("motor_command")[0] == 0.0
     assert bench.out("theta")[0] == 0.0
-    bench.advance(p.phase_pause_s)
+    bench.through_pause()
     assert bench.out("motor_command")[0] == p.rotation_frequency_hz
     # At r_c: the kick, the short way to psi_g = 1 rad from psi = 0 (positive).
     bench.set(r=p.cyclic_radius_m, phi=0.0, psi=0.0, theta=math.pi)
-    bench.advance(0.05 + p.phase_pause_s)
+    bench.advance(0.05)
+    bench.through_pause()
     assert bench.phase == Phase.KICK
     assert bench.out("theta")[0] == pytest.approx(p.kick_angle_rad)
     assert bench.out("motor_command")[0] == p.rotation_frequency_hz
     bench.advance(p.kick_duration_s + 0.05)
     # Rotation at theta = pi until |psi - psi_g| < eps_psi.
-    bench.advance(p.phase_pause_s)
+    bench.through_pause()
     assert bench.phase == Phase.ROTATE and bench.out("theta")[0] == pytest.approx(math.pi)
     assert bench.out("motor_command")[0] == p.rotation_frequency_hz
     bench.set(r=p.cyclic_radius_m, phi=0.3, psi=goal[2] + 0.5 * p.orientation_tolerance_rad,
               theta=math.pi)
     bench.advance(0.05)
     assert bench.phase == Phase.RETURN_TO_COM and bench.out("motor_command")[0] == 0.0
-    bench.advance(p.phase_pause_s)
+    bench.through_pause()
     assert bench.out("motor_command")[1] == p.duty_cycle
     # Back at O, then to the goal by eq. 14, then stop.
     bench.set(r=0.0005, phi=0.3, psi=goal[2], theta=math.pi)
@@ -98,7 +113,7 @@ def test_algorithm_1_runs_its_phases_in_order():
     assert bench.phase == Phase.MOVE_TO_GOAL
     assert list(bench.out("position_target")) == pytest.approx(goal[:2])
     bench.set(r=0.0005, phi=0.3, psi=goal[2], theta=0.4)
-    bench.advance(p.phase_pause_s)
+    bench.through_pause()
     assert bench.out("theta")[0] == pytest.approx(0.4)
     assert bench.out("motor_command")[0] == p.translation_frequency_hz
     bench.set(r=goal[0] + 0.0005, phi=goal[1], psi=goal[2], theta=0.0)
@@ -114,9 +129,11 @@ def test_kick_sign(psi, short_way, sign):
     p = ControllerParams(kick_short_way=short_way)
     bench = Bench(p, goal=(0.02, 0.5, 1.0))
     bench.set(r=0.0005, phi=0.0, psi=psi, theta=math.pi)
-    bench.advance(p.phase_pause_s + 0.05)
+    bench.until(lambda: bench.phase == Phase.INITIATE_CIRCLE
+                and bench.out("motor_command")[0] > 0.0)
     bench.set(r=p.cyclic_radius_m, phi=0.0, psi=psi, theta=math.pi)
-    bench.advance(p.phase_pause_s + 0.1)
+    bench.advance(0.05)
+    bench.through_pause()
     assert bench.phase == Phase.KICK
     assert bench.out("theta")[0] == pytest.approx(sign * p.kick_angle_rad)
 
@@ -127,7 +144,7 @@ def test_already_oriented_skips_the_rotation(fine_alignment, next_phase):
     p = ControllerParams(fine_alignment=fine_alignment)
     bench = Bench(p, goal=(0.02, 0.5, 1.0))
     bench.set(r=0.0005, phi=0.0, psi=1.0 + 0.5 * p.orientation_tolerance_rad, theta=math.pi)
-    bench.advance(p.phase_pause_s + 0.05)
+    bench.until(lambda: bench.phase != Phase.MOVE_TO_COM)
     assert bench.phase == next_phase
 
 
@@ -135,11 +152,11 @@ def test_with_fine_alignment_the_rotation_is_skipped_within_its_range():
     p = ControllerParams()
     bench = Bench(p, goal=(0.02, 0.5, 1.0))
     bench.set(r=0.0005, phi=0.0, psi=1.0 - 0.9 * p.alignment_range_rad, theta=math.pi)
-    bench.advance(p.phase_pause_s + 0.05)
+    bench.until(lambda: bench.phase != Phase.MOVE_TO_COM)
     assert bench.phase == Phase.ALIGN
     bench = Bench(p, goal=(0.02, 0.5, 1.0))
     bench.set(r=0.0005, phi=0.0, psi=1.0 - 1.1 * p.alignment_range_rad, theta=math.pi)
-    bench.advance(p.phase_pause_s + 0.05)
+    bench.until(lambda: bench.phase != Phase.MOVE_TO_COM)
     assert bench.phase == Phase.INITIATE_CIRCLE
 
 
@@ -161,24 +178,26 @@ def test_timeout_and_lost_marker_fail_with_the_motor_off():
 
 def test_the_shaft_is_held_where_the_steering_direction_is_noise():
     """steering_deadband: the shaft held within 2 mm of O while steering relative to
-    r-hat, within 2 mm of the goal while steering to it, and whenever the motor is off;
-    released for one period when a phase starts; the translation deadband otherwise, and
-    none while rotating."""
+    r-hat, within 2 mm of the goal while steering to it, and whenever the motor is off
+    except for one period once the object is still in a pause (the aim); the translation
+    deadband otherwise, and none while rotating."""
     p = ControllerParams()
     bench = Bench(p, goal=(0.02, 0.5, 1.0))
-    assert bench.out("steering_deadband")[0] == math.inf  # the first pause
-    bench.advance(p.phase_pause_s + 0.05)
-    assert bench.out("steering_deadband")[0] == p.translation_steering_deadband_rad
+    deadbands = []
+    bench.until(lambda: deadbands.append(bench.out("steering_deadband")[0])
+                or bench.out("motor_command")[0] > 0.0)
+    pause, running = deadbands[:-1], deadbands[-1]
+    assert pause.count(0.0) == 1 and pause[0] == math.inf  # one aim in the pause
+    assert set(pause) == {0.0, math.inf}
+    assert running == p.translation_steering_deadband_rad
     bench.set(r=0.0015, phi=0.0, psi=0.0, theta=math.pi)
     bench.advance(0.05)
     assert bench.phase == Phase.MOVE_TO_COM and bench.out("steering_deadband")[0] == math.inf
     bench.set(r=0.0005, phi=0.0, psi=0.0, theta=math.pi)
     bench.advance(p.period_s)
-    assert bench.phase == Phase.INITIATE_CIRCLE and bench.out("steering_deadband")[0] == 0.0
-    bench.advance(p.period_s)
-    assert bench.out("steering_deadband")[0] == math.inf  # the rest of the pause
+    assert bench.phase == Phase.INITIATE_CIRCLE and bench.out("steering_deadband")[0] == math.inf
     bench.set(r=0.004, phi=0.0, psi=0.0, theta=math.pi)
-    bench.advance(p.phase_pause_s)
+    bench.through_pause()
     assert bench.out("motor_command")[0] == p.rotation_frequency_hz
     assert bench.out("steering_deadband")[0] == 0.0
 
@@ -198,10 +217,9 @@ def _to_rotate(bench):
     """From the start to ROTATE running, with psi_hat = 0 (goal psi_g = 1 rad)."""
     p = bench.params
     bench.set(r=0.0005, phi=0.0, psi=0.0, theta=math.pi)
-    bench.advance(p.phase_pause_s + 0.05)
+    bench.until(lambda: bench.phase == Phase.INITIATE_CIRCLE)
     bench.set(r=p.cyclic_radius_m, phi=0.0, psi=0.0, theta=math.pi)
-    bench.advance(2 * p.phase_pause_s + p.kick_duration_s + 0.1)
-    bench.advance(p.rate_window_s)
+    bench.until(lambda: bench.phase == Phase.ROTATE and bench.out("motor_command")[0] > 0.0)
     assert bench.phase == Phase.ROTATE
     assert bench.out("motor_command")[0] == p.rotation_frequency_hz
 
@@ -280,25 +298,29 @@ def test_alignment_strokes_the_shaft_slowly_out_and_quickly_back():
             bench.set(r=0.0005, phi=phi_hat, psi=psi, theta=0.0)
             bench.advance(p.period_s)
 
+    def feed_until(psi, condition):
+        end = bench.context.get_time() + 5.0
+        while not condition():
+            assert bench.context.get_time() < end
+            feed(psi, p.period_s)
+
     psi = goal[2] - 0.1  # within the alignment's range: no rotation
-    feed(psi, p.phase_pause_s + p.rate_window_s + 0.05)
-    assert bench.phase == Phase.ALIGN and bench.out("motor_command")[0] == 0.0
+    feed_until(psi, lambda: bench.phase == Phase.ALIGN)
+    feed_until(psi, lambda: shaft() - goal[1] > 1e-9)  # aimed at phi_g, then turning
+    assert bench.out("motor_command")[0] == 0.0
     assert bench.out("steering_deadband")[0] == 0.0
-    feed(psi, 0.1)
     turned = shaft() - goal[1]
-    assert 0.0 < turned < 0.1
     feed(psi, 0.1)
     assert shaft() - goal[1] == pytest.approx(  # to one sample of the ramp
         turned + p.alignment_rate_rad_s * 0.1, abs=p.alignment_rate_rad_s * p.period_s)
-    feed(psi, 0.15)
-    assert shaft() - goal[1] == pytest.approx(0.1)  # the whole error, and no further
+    feed_until(psi, lambda: shaft() - goal[1] == pytest.approx(0.1))  # the whole error
+    feed(psi, 0.1)
+    assert shaft() - goal[1] == pytest.approx(0.1)  # and no further while held
     psi = goal[2] - 0.005  # the object turned with the shaft
-    feed(psi, p.phase_pause_s + p.rate_window_s)
-    assert shaft() == pytest.approx(goal[1])  # straight back
-    assert bench.out("motor_command")[0] == 0.0
-    feed(psi, p.phase_pause_s + 2 * p.rate_window_s + 0.1)
-    assert bench.phase == Phase.MOVE_TO_GOAL
-    feed(psi, p.phase_pause_s + p.rate_window_s)
+    feed_until(psi, lambda: shaft() == pytest.approx(goal[1]))  # straight back
+    assert bench.phase == Phase.ALIGN and bench.out("motor_command")[0] == 0.0
+    feed_until(psi, lambda: bench.phase == Phase.MOVE_TO_GOAL)  # within eps_psi now
+    feed_until(psi, lambda: bench.out("motor_command")[0] > 0.0)
     assert bench.out("motor_command")[0] == p.translation_frequency_hz
 
 

@@ -38,9 +38,9 @@ _KICK_SIGN, _LAST_VALID, _FAILURE, _TARGET_R, _TARGET_PHI, _PAUSED = 5, 6, 7, 8,
 _DEADBAND, _EXIT_PSI, _EXIT_RATE, _COAST_DECELERATION, _ROTATIONS, _COASTING = (
     11, 12, 13, 14, 15, 16)
 _ALIGN_STAGE, _STAGE_START, _STROKE, _OFFSET, _STROKES = 17, 18, 19, 20, 21
-_AIMED = 22  # whether the shaft has been released once in the current pause
-_HISTORY_COUNT = 23
-_PSI_HISTORY = 24  # then the last psi_hat samples [rad], unwrapped, oldest first
+_AIMED, _AIM_DEADBAND = 22, 23  # the pause's aim done; the deadband it is done with
+_HISTORY_COUNT = 24
+_PSI_HISTORY = 25  # then the last psi_hat samples [rad], unwrapped, oldest first
 
 
 class _Stroke(enum.IntEnum):
@@ -241,15 +241,11 @@ class Algorithm1Supervisor(LeafSystem):
                 phase = Phase.FAILED
         if phase in (Phase.DONE, Phase.FAILED):
             s[_FREQUENCY], s[_DEADBAND] = 0.0, math.inf
-        elif s[_PAUSED] > 0.5 and not self._pause_over(s, now):
-            s[_FREQUENCY] = 0.0  # motor off
-            self._release_once(s, now)
-        elif s[_PAUSED] > 0.5 and s[_COASTING] > 0.5 and self._rotate_again(s, now):
-            self._enter(s, Phase.INITIATE_CIRCLE, now)
-        else:
-            if s[_PAUSED] > 0.5:  # the pause is over: the phase starts now
-                s[_PAUSED], s[_PHASE_START] = 0.0, t
+        elif s[_PAUSED] < 0.5:
             self._run_phase(phase, s, now)
+        elif self._pause_over(s, now):  # the phase starts now
+            s[_PAUSED], s[_PHASE_START] = 0.0, t
+            self._run_phase(Phase(int(s[_PHASE])), s, now)
         discrete_state.set_value(self._state_index, s)
 
     def _record_psi(self, s, psi: float) -> float:
@@ -274,14 +270,26 @@ class Algorithm1Supervisor(LeafSystem):
         return float(k @ history) / (float(k @ k) * self._params.period_s)
 
     def _pause_over(self, s, now) -> bool:
-        """Whether the pause before the current phase is over: ``phase_pause_s`` has
-        passed and the object has stopped turning, or ``max_settle_s`` has passed."""
+        """One period of the pause before the current phase, the motor off; whether it is
+        over. The object is let come to rest with the shaft held (``phase_pause_s``, then
+        until psidot_hat is below ``settle_rate_rad_s``, at most ``max_settle_s``); then
+        the shaft is released for one period to turn to the phase's direction, from a
+        still object's estimate, and the object is let come to rest again. After a
+        rotation, the first rest also decides whether to rotate again."""
         p = self._params
+        s[_FREQUENCY], s[_DEADBAND] = 0.0, math.inf
         elapsed = now.t - s[_PHASE_START]
-        if elapsed < p.phase_pause_s - 1e-9:
-            return False
         settled = abs(now.psi_rate) <= p.settle_rate_rad_s  # False while nan
-        return settled or elapsed >= p.max_settle_s - 1e-9
+        still = elapsed >= p.phase_pause_s - 1e-9 and (
+            settled or elapsed >= p.max_settle_s - 1e-9)
+        if s[_AIMED] > 0.5:
+            return still
+        if still and now.valid:
+            if s[_COASTING] > 0.5 and self._rotate_again(s, now):
+                self._enter(s, Phase.INITIATE_CIRCLE, now)
+            else:
+                s[_DEADBAND], s[_AIMED], s[_PHASE_START] = s[_AIM_DEADBAND], 1.0, now.t
+        return False
 
     def _rotate_again(self, s, now) -> bool:
         """At the end of the pause after a rotation: learns the coast deceleration from
@@ -305,15 +313,6 @@ class Algorithm1Supervisor(LeafSystem):
             tolerance = max(tolerance, p.alignment_range_rad)
         return abs(wrap_to_pi(now.psi - now.psi_goal)) <= tolerance
 
-    @staticmethod
-    def _release_once(s, now):
-        """In a pause: releases the shaft (deadband 0) for the first period with a valid
-        estimate, so that it turns once to the phase's direction; holds it otherwise."""
-        if s[_AIMED] < 0.5 and now.valid:
-            s[_DEADBAND], s[_AIMED] = 0.0, 1.0
-        else:
-            s[_DEADBAND] = math.inf
-
     def _stop_rotating(self, s, now) -> bool:
         """Whether psi_hat is within eps_psi of psi_g, or approaches it at psidot_hat and
         would coast the rest with the motor off at the learnt deceleration."""
@@ -333,11 +332,8 @@ class Algorithm1Supervisor(LeafSystem):
         p = self._params
         aligned = s[_PHASE] == Phase.ALIGN  # the shaft already points at phi_g
         s[_PHASE], s[_PHASE_START], s[_PAUSED] = phase, now.t, 1.0
-        s[_FREQUENCY], s[_AIMED] = 0.0, 0.0
-        if phase in (Phase.DONE, Phase.FAILED):
-            s[_DEADBAND], s[_AIMED] = math.inf, 1.0
-        else:
-            self._release_once(s, now)
+        s[_FREQUENCY], s[_DEADBAND], s[_AIM_DEADBAND] = 0.0, math.inf, 0.0
+        s[_AIMED] = float(phase in (Phase.DONE, Phase.FAILED))
         if phase in (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM):
             s[_TARGET_R], s[_TARGET_PHI] = 0.0, 0.0
         elif phase == Phase.ALIGN:
@@ -346,7 +342,7 @@ class Algorithm1Supervisor(LeafSystem):
         elif phase == Phase.MOVE_TO_GOAL:
             s[_TARGET_R], s[_TARGET_PHI] = now.r_goal, now.phi_goal
             if aligned:
-                s[_DEADBAND] = p.translation_steering_deadband_rad
+                s[_AIM_DEADBAND] = p.translation_steering_deadband_rad
         elif phase == Phase.KICK:
             towards = wrap_to_pi(now.psi_goal - now.psi)
             sign = 1.0
