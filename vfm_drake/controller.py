@@ -31,7 +31,8 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     ``builder`` and connects them:
 
     - from ``estimator``: ``estimated_state`` (r, phi, psi) and ``measurement_valid``;
-    - from ``station``: ``steering_angle_measured``; to ``station``:
+    - from ``station``: ``steering_angle_measured`` (SteeringFrame, supervisor); to
+      ``station``:
       ``steering_angle_command`` and ``motor_command``.
 
     ``goal`` is (r_g [m], phi_g [rad], psi_g [rad]).
@@ -55,8 +56,9 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     builder.Connect(supervisor.GetOutputPort("theta"), frame.GetInputPort("theta"))
     builder.Connect(supervisor.GetOutputPort("steering_deadband"),
                     frame.GetInputPort("deadband"))
-    builder.Connect(station.GetOutputPort("steering_angle_measured"),
-                    frame.GetInputPort("steering_angle_measured"))
+    for sink in (frame.GetInputPort("steering_angle_measured"),
+                 supervisor.GetInputPort("steering_angle_measured")):
+        builder.Connect(station.GetOutputPort("steering_angle_measured"), sink)
     builder.Connect(frame.GetOutputPort("steering_angle_command"),
                     station.GetInputPort("steering_angle_command"))
     builder.Connect(supervisor.GetOutputPort("motor_command"),

@@ -213,6 +213,12 @@ class ControllerParams:
     # follows the estimate's frame-to-frame noise (about 0.56 mm / r) nor co-rotates with
     # an object turning about O, which it would otherwise carry on through the patch.
     translation_steering_deadband_rad: float = 0.17453292519943295  # 10 deg
+    # A translation whose direction has swung further than this [rad] from the shaft (the
+    # object passed its target) pauses and re-aims with the motor off: a slew of the
+    # shaft drags the object through the patch (45 deg turns the rectangle by 8 deg with
+    # the motor off, examples/shaft_slew_drag.py), and with the motor on its spin can
+    # run away while the shaft chases phi.
+    max_running_slew_rad: float = math.radians(30.0)
     # Between two phases the motor is off for this long [s] while the shaft turns to the
     # next phase's direction (Algorithm 1's "omega <- 0"): the shaft's slews take about
     # 0.1-0.2 s (15.7 rad/s, 20 ms lag).
@@ -463,7 +469,7 @@ def _validate_controller(ctrl: ControllerParams) -> None:
                  "rotation_frequency_hz", "cyclic_radius_m", "kick_duration_s",
                  "translation_frequency_hz", "pulse_period_s", "timeout_s", "phase_pause_s",
                  "steering_hold_radius_m", "translation_steering_deadband_rad",
-                 "position_filter_window_s",
+                 "position_filter_window_s", "max_running_slew_rad",
                  "rate_window_s", "settle_rate_rad_s", "max_settle_s",
                  "coast_deceleration_rad_s2", "max_rotations", "alignment_range_rad",
                  "alignment_stroke_rad", "alignment_rate_rad_s", "max_alignment_strokes",

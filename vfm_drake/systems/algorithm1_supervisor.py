@@ -76,6 +76,7 @@ class Algorithm1Supervisor(LeafSystem):
         - measurement_valid
         - goal
         - position_theta
+        - steering_angle_measured (optional)
         output_ports:
         - theta
         - motor_command
@@ -89,6 +90,10 @@ class Algorithm1Supervisor(LeafSystem):
     - ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]).
     - ``position_theta`` (1): eq. 14's theta [rad] for ``position_target``, from a
       PositionController.
+    - ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad], the
+      station's. A translation whose direction has swung more than
+      ``max_running_slew_rad`` from the shaft (the object passed its target) starts
+      again through a pause, so that the shaft never slews far with the motor on.
     - ``theta`` (1): steering angle relative to r-hat [rad], for SteeringFrame: the phase's
       constant (0 out to r_c, the kick's +-theta_dt, pi while rotating), phi_g plus the
       stroke less phi_hat in ALIGN (so that the shaft points at phi_g plus the stroke), or
@@ -161,6 +166,7 @@ class Algorithm1Supervisor(LeafSystem):
         self._valid_port = self.DeclareVectorInputPort("measurement_valid", 1)
         self._goal_port = self.DeclareVectorInputPort("goal", 3)
         self._position_theta_port = self.DeclareVectorInputPort("position_theta", 1)
+        self._shaft_port = self.DeclareVectorInputPort("steering_angle_measured", 1)
         self._history_length = max(2, round(params.rate_window_s / params.period_s) + 1)
         initial = np.zeros(_PSI_HISTORY + self._history_length)
         initial[_PHASE] = Phase.MOVE_TO_COM
@@ -226,8 +232,12 @@ class Algorithm1Supervisor(LeafSystem):
         if valid:
             s[_LAST_VALID] = t
         psi = self._record_psi(s, psi)
+        shaft = math.nan
+        if self._shaft_port.HasValue(context):
+            shaft = float(self._shaft_port.Eval(context)[0])
         now = _Readings(t, valid, r, phi, psi, *self._goal_port.Eval(context).tolist(),
-                        self._psi_rate(s))
+                        self._psi_rate(s), float(self._position_theta_port.Eval(context)[0]),
+                        shaft)
         phase = Phase(int(s[_PHASE]))
         if phase not in (Phase.DONE, Phase.FAILED):
             failure = Failure.NONE
@@ -381,6 +391,10 @@ class Algorithm1Supervisor(LeafSystem):
         if near < p.steering_hold_radius_m:
             s[_DEADBAND] = math.inf
         elif phase in _TRANSLATIONS:
+            swing = wrap_to_pi(now.phi + now.position_theta - now.shaft)  # nan: no encoder
+            if abs(swing) > p.max_running_slew_rad:
+                self._enter(s, phase, now)
+                return
             s[_DEADBAND] = p.translation_steering_deadband_rad
         else:
             s[_DEADBAND] = 0.0
@@ -424,8 +438,9 @@ class Algorithm1Supervisor(LeafSystem):
 class _Readings(typing.NamedTuple):
     """What the supervisor reads at one update: time [s], whether the estimate is fresh,
     the estimate (r [m], phi, psi
-    [rad], psi unwrapped), the goal (r_g [m], phi_g, psi_g [rad]) and psidot_hat [rad/s]
-    (nan until the history is full)."""
+    [rad], psi unwrapped), the goal (r_g [m], phi_g, psi_g [rad]), psidot_hat [rad/s]
+    (nan until the history is full), eq. 14's theta [rad] and the measured shaft angle
+    [rad] (nan if not connected)."""
 
     t: float
     valid: bool
@@ -436,3 +451,5 @@ class _Readings(typing.NamedTuple):
     phi_goal: float
     psi_goal: float
     psi_rate: float
+    position_theta: float
+    shaft: float
