@@ -227,7 +227,7 @@ def _to_rotate(bench):
 def test_the_rotation_stops_where_the_coast_will_reach_psi_g():
     """Turning towards psi_g = 1 rad at 1 rad/s with beta = 3 rad/s^2, the rotation stops
     with 1 / 6 rad (the coast) to go, not at eps_psi."""
-    p = ControllerParams()
+    p = ControllerParams(fine_alignment=False)
     bench = Bench(p, goal=(0.02, 0.5, 1.0))
     _to_rotate(bench)
     psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.5)
@@ -255,18 +255,41 @@ def test_the_pause_lasts_until_the_object_has_stopped_turning():
 
 
 def test_settled_outside_eps_psi_it_rotates_again_with_the_learnt_coast():
-    """Stopped 0.1 rad short after coasting 0.2 rad from 1 rad/s: beta = 2.5 rad/s^2,
-    and Algorithm 1's do-while rotates again."""
+    """Stopped (at 1 rad/s, 1/6 rad short of psi_g) and coasting only 0.1 rad, the object
+    settles 4 deg short: beta = 1 / (2 0.1) = 5 rad/s^2 is learnt, and Algorithm 1's
+    do-while rotates again."""
     p = ControllerParams(fine_alignment=False)
     bench = Bench(p, goal=(0.02, 0.5, 1.0))
     _to_rotate(bench)
     psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.5)
     while bench.phase == Phase.ROTATE:
         psi = _turn(bench, p.cyclic_radius_m, psi + p.period_s, 1.0, p.period_s)
-    _turn(bench, p.cyclic_radius_m, psi + 0.2, 0.0, p.phase_pause_s + p.rate_window_s + 0.05)
+    _turn(bench, p.cyclic_radius_m, psi + 0.1, 0.0, p.phase_pause_s + p.rate_window_s + 0.05)
     assert bench.phase in (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
     state = bench.context.get_discrete_state(0).value()
-    assert state[14] == pytest.approx(1.0 / (2.0 * 0.2), rel=0.05)  # the learnt beta
+    assert state[14] == pytest.approx(1.0 / (2.0 * 0.1), rel=0.05)  # the learnt beta
+
+
+def test_with_fine_alignment_the_rotation_stops_once_its_coast_ends_within_range():
+    """Turning towards psi_g = 1 rad at 1 rad/s: the coast (1/6 rad at beta = 3 rad/s^2)
+    would end within alignment_range_rad, so the rotation stops there."""
+    p = ControllerParams()
+    bench = Bench(p, goal=(0.02, 0.5, 1.0))
+    _to_rotate(bench)
+    psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.3)
+    while bench.phase == Phase.ROTATE:
+        psi = _turn(bench, p.cyclic_radius_m, psi + p.period_s, 1.0, p.period_s)
+    coast = 1.0 / (2.0 * p.coast_deceleration_rad_s2)
+    assert 1.0 - psi - coast == pytest.approx(p.alignment_range_rad, abs=2.0 * p.period_s)
+
+
+def test_a_rotation_whose_circle_collapses_into_o_is_stopped():
+    p = ControllerParams()
+    bench = Bench(p, goal=(0.02, 0.5, 3.0))
+    _to_rotate(bench)
+    bench.set(r=0.5 * p.steering_hold_radius_m, phi=0.0, psi=0.0, theta=math.pi)
+    bench.advance(p.period_s)
+    assert bench.phase == Phase.RETURN_TO_COM and bench.out("motor_command")[0] == 0.0
 
 
 def test_no_rotation_is_started_once_max_rotations_are_used():

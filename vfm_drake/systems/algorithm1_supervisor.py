@@ -139,7 +139,9 @@ class Algorithm1Supervisor(LeafSystem):
     latency and the rotor's spin-down included). This is Algorithm 1's do-while on
     |psi - psi_g| > eps_psi taken to its settled value: when the object has settled
     outside eps_psi, the rotation starts again (out to r_c, kick the short way, rotate), up
-    to ``max_rotations`` times, and then the supervisor goes on to the position.
+    to ``max_rotations`` times, and then the supervisor goes on to the position. A
+    rotation whose circle has collapsed into O (r_hat below ``steering_hold_radius_m``,
+    where phi_hat, and so the shaft's theta = pi, is mostly noise) is stopped too.
 
     Fine alignment (ours; ``fine_alignment``, on by default). The shaft's slews between
     phases turn the object through the patch (a 180 degree slew with the motor off turns
@@ -314,26 +316,31 @@ class Algorithm1Supervisor(LeafSystem):
             s[_COAST_DECELERATION] = rate * rate / (2.0 * coast)
         return not self._rotated(now) and s[_ROTATIONS] < p.max_rotations
 
-    def _rotated(self, now) -> bool:
-        """Whether psi_hat is close enough to psi_g to end the rotation: within eps_psi,
-        or with fine alignment within the alignment's range."""
+    def _rotation_tolerance(self) -> float:
+        """How close to psi_g [rad] the rotation must bring psi: eps_psi, or with fine
+        alignment the alignment's range."""
         p = self._params
-        tolerance = p.orientation_tolerance_rad
         if p.fine_alignment:
-            tolerance = max(tolerance, p.alignment_range_rad)
-        return abs(wrap_to_pi(now.psi - now.psi_goal)) <= tolerance
+            return max(p.orientation_tolerance_rad, p.alignment_range_rad)
+        return p.orientation_tolerance_rad
+
+    def _rotated(self, now) -> bool:
+        """Whether psi_hat is within the rotation's tolerance of psi_g."""
+        return abs(wrap_to_pi(now.psi - now.psi_goal)) <= self._rotation_tolerance()
 
     def _stop_rotating(self, s, now) -> bool:
-        """Whether psi_hat is within eps_psi of psi_g, or approaches it at psidot_hat and
-        would coast the rest with the motor off at the learnt deceleration."""
-        p = self._params
+        """Whether to stop the rotation: psi_hat is within eps_psi of psi_g (Algorithm 1),
+        or the object, coasting with the motor off at the learnt deceleration, would end
+        within the rotation's tolerance of psi_g, or it approaches psi_g and would coast
+        past it."""
         remaining = wrap_to_pi(now.psi_goal - now.psi)
-        if abs(remaining) <= p.orientation_tolerance_rad:
+        if abs(remaining) <= self._params.orientation_tolerance_rad:
             return True
-        rate = now.psi_rate
-        if not math.isfinite(rate) or rate * remaining <= 0.0:
-            return False
-        return abs(remaining) <= rate * rate / (2.0 * s[_COAST_DECELERATION])
+        rate = now.psi_rate if math.isfinite(now.psi_rate) else 0.0
+        coast = math.copysign(rate * rate / (2.0 * s[_COAST_DECELERATION]), rate)
+        if abs(wrap_to_pi(remaining - coast)) <= self._rotation_tolerance():
+            return True
+        return rate * remaining > 0.0 and abs(remaining) <= abs(coast)
 
     def _enter(self, s, phase, now):
         """Starts the pause before ``phase``: motor off, the phase's target set, and the
@@ -366,7 +373,8 @@ class Algorithm1Supervisor(LeafSystem):
         at_o = now.r <= p.position_tolerance_m
         dx = now.r * math.cos(now.phi) - now.r_goal * math.cos(now.phi_goal)
         dy = now.r * math.sin(now.phi) - now.r_goal * math.sin(now.phi_goal)
-        if phase in _ROTATION_PHASES and self._stop_rotating(s, now):
+        collapsed = phase == Phase.ROTATE and now.r < p.steering_hold_radius_m
+        if phase in _ROTATION_PHASES and (collapsed or self._stop_rotating(s, now)):
             s[_EXIT_PSI], s[_EXIT_RATE], s[_COASTING] = now.psi, now.psi_rate, 1.0
             s[_ROTATIONS] += 1.0
             self._enter(s, Phase.RETURN_TO_COM, now)
