@@ -3,8 +3,9 @@ trial by trial, and whether the circle of radius r_c is sustained.
 
 Each trial starts with the COM near O (within eps_r, random direction) at a random
 orientation and runs Algorithm 1 towards psi_g = psi_0 + 180 degrees with an orientation
-tolerance of zero and no early stop for the coast (an infinite coast deceleration), so
-that the supervisor stays in ROTATE (theta = pi at omega_o) once it has kicked. A trial
+tolerance of zero, no early stop for the coast (an infinite coast deceleration), no fine
+alignment and one rotation, so that the supervisor stays in ROTATE (theta = pi at omega_o)
+once it has kicked, until the circle collapses into O. A trial
 sustains the cyclic motion when, from the start of ROTATE, the COM completes three turns
 about O with r within 15 % of r_c throughout (the criterion of the core station's
 rotation tests).
@@ -36,7 +37,8 @@ def cyclic_trial(*, scenario: Scenario, seed: int, seconds: float) -> tuple[dict
     scenario = dc.replace(
         scenario, initial_state=InitialState(r_m=r0, phi_rad=phi0, psi_rad=psi0),
         controller=dc.replace(c, orientation_tolerance_rad=1e-12, timeout_s=seconds,
-                              coast_deceleration_rad_s2=math.inf),
+                              coast_deceleration_rad_s2=math.inf, fine_alignment=False,
+                              max_rotations=1),
         camera=dc.replace(scenario.camera, seed=seed))
     result = run_manipulation(scenario=scenario, goal=(0.0, 0.0, psi0 + math.pi))
     rotating = result.phases == Phase.ROTATE
