@@ -266,8 +266,8 @@ def test_settled_outside_eps_psi_it_rotates_again_with_the_learnt_coast():
         psi = _turn(bench, p.cyclic_radius_m, psi + p.period_s, 1.0, p.period_s)
     _turn(bench, p.cyclic_radius_m, psi + 0.1, 0.0, p.phase_pause_s + p.rate_window_s + 0.05)
     assert bench.phase in (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
-    state = bench.context.get_discrete_state(0).value()
-    assert state[14] == pytest.approx(1.0 / (2.0 * 0.1), rel=0.05)  # the learnt beta
+    assert bench.system.coast_deceleration(bench.context) == pytest.approx(
+        1.0 / (2.0 * 0.1), rel=0.05)
 
 
 def test_with_fine_alignment_the_rotation_stops_once_its_coast_ends_within_range():

@@ -31,9 +31,8 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     ``builder`` and connects them:
 
     - from ``estimator``: ``estimated_state`` (r, phi, psi) and ``measurement_valid``;
-    - from ``station``: ``steering_angle_measured`` (SteeringFrame, supervisor); to
-      ``station``:
-      ``steering_angle_command`` and ``motor_command``.
+    - from ``station``: ``steering_angle_measured`` (to SteeringFrame and the
+      supervisor); to ``station``: ``steering_angle_command`` and ``motor_command``.
 
     ``goal`` is (r_g [m], phi_g [rad], psi_g [rad]).
     """

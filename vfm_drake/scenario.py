@@ -219,13 +219,14 @@ class ControllerParams:
     # the motor off, examples/shaft_slew_drag.py), and with the motor on its spin can
     # run away while the shaft chases phi.
     max_running_slew_rad: float = math.radians(30.0)
-    # Between two phases the motor is off for this long [s] while the shaft turns to the
-    # next phase's direction (Algorithm 1's "omega <- 0"): the shaft's slews take about
-    # 0.1-0.2 s (15.7 rad/s, 20 ms lag).
+    # Between two phases the motor is off (Algorithm 1's "omega <- 0"): the object rests
+    # at least phase_pause_s [s], the shaft turns to the next phase's direction, and the
+    # object rests at least phase_pause_s again (the shaft's slews take about 0.1-0.2 s:
+    # 15.7 rad/s, 20 ms lag). Each rest also lasts until the object has stopped turning:
+    # psidot_hat [rad/s], the slope of psi_hat over rate_window_s [s], below
+    # settle_rate_rad_s (5 deg/s; the slope's noise is about 2.4 deg/s with the default
+    # 0.47 deg pose noise), for at most max_settle_s [s].
     phase_pause_s: float = 0.2
-    # ... and then until the object has stopped turning: psidot_hat [rad/s], the slope of
-    # psi_hat over rate_window_s [s], below settle_rate_rad_s (5 deg/s; the slope's noise
-    # is about 2.4 deg/s with the default 0.47 deg pose noise), for at most max_settle_s [s].
     rate_window_s: float = 0.2
     settle_rate_rad_s: float = math.radians(5.0)
     max_settle_s: float = 2.0
@@ -234,7 +235,8 @@ class ControllerParams:
     # by the coast psidot^2 / (2 beta). beta [rad/s^2] starts here and is learnt from each
     # coast; the default is this model's 100 mm disk, mu_k F_0 rho / I_O = 2.9 rad/s^2,
     # the slowest of the catalogue to stop (the rectangle: 14 rad/s^2), so that the first
-    # stop is early rather than late. If the object settles outside eps_psi it is rotated
+    # stop is early rather than late. If the object settles outside the rotation's
+    # tolerance (eps_psi, or alignment_range_rad with fine alignment) it is rotated
     # again, up to max_rotations rotations in all.
     coast_deceleration_rad_s2: float = 3.0
     max_rotations: int = 4

@@ -122,12 +122,14 @@ class Algorithm1Supervisor(LeafSystem):
 
     Discrete state updated every ``params.period_s`` (the camera rate). Every phase change
     passes through a pause with the motor off, Algorithm 1's "omega <- 0" between its
-    steps, during which the shaft turns to the new phase's direction. The pause lasts
-    ``phase_pause_s`` and then until the object has stopped turning (the shaft's slew
-    drags it through the patch; psidot_hat, the
-    least-squares slope of psi_hat over ``rate_window_s``, below ``settle_rate_rad_s``),
-    at most ``max_settle_s``. If psi is already within eps_psi of psi_g once at O, the
-    rotation is skipped.
+    steps. The object first comes to rest with the shaft held: ``phase_pause_s``, then
+    until psidot_hat (the least-squares slope of psi_hat over ``rate_window_s``) is below
+    ``settle_rate_rad_s``, at most ``max_settle_s``. Then the shaft turns once to the new
+    phase's direction, aimed from the still object's estimate, and the object comes to
+    rest again, since the slew drags it through the patch. If psi is already within the
+    rotation's tolerance once at O, the rotation is skipped. A translation whose
+    direction swings further than ``max_running_slew_rad`` from the measured shaft starts
+    again through such a pause.
 
     Stopping the rotation. With the motor off a spinning object coasts on: only the
     patch's torsional friction brakes it, mu F_0 rho, which for the 100 mm disk is about
@@ -198,6 +200,12 @@ class Algorithm1Supervisor(LeafSystem):
         self._deadband_port = self.DeclareVectorOutputPort(
             "steering_deadband", 1, lambda c, o: self._copy(c, o, _DEADBAND, 1),
             prerequisites_of_calc=ticket)
+
+    def coast_deceleration(self, context) -> float:
+        """The coast deceleration beta [rad/s^2] learnt so far (initially
+        ``coast_deceleration_rad_s2``), from this system's context."""
+        return float(context.get_discrete_state(self._state_index).GetAtIndex(
+            _COAST_DECELERATION))
 
     def _copy(self, context, output, start, size):
         output.SetFromVector(
@@ -343,9 +351,8 @@ class Algorithm1Supervisor(LeafSystem):
         return rate * remaining > 0.0 and abs(remaining) <= abs(coast)
 
     def _enter(self, s, phase, now):
-        """Starts the pause before ``phase``: motor off, the phase's target set, and the
-        shaft released for one period to turn to the phase's direction (held at DONE and
-        FAILED)."""
+        """Starts the pause before ``phase`` (see ``_pause_over``): motor off, the shaft
+        held, the phase's target set. At DONE and FAILED the shaft stays held."""
         p = self._params
         aligned = s[_PHASE] == Phase.ALIGN  # the shaft already points at phi_g
         s[_PHASE], s[_PHASE_START], s[_PAUSED] = phase, now.t, 1.0
@@ -387,11 +394,10 @@ class Algorithm1Supervisor(LeafSystem):
             Phase.MOVE_TO_COM: (at_o, to_goal if self._rotated(now) else Phase.INITIATE_CIRCLE),
             Phase.INITIATE_CIRCLE: (now.r >= p.cyclic_radius_m, Phase.KICK),
             Phase.KICK: (now.t - s[_PHASE_START] >= p.kick_duration_s, Phase.ROTATE),
-            Phase.ROTATE: (False, Phase.RETURN_TO_COM),
             Phase.RETURN_TO_COM: (at_o, to_goal),
             Phase.MOVE_TO_GOAL: (math.hypot(dx, dy) <= p.position_tolerance_m, Phase.DONE),
         }
-        done, next_phase = exits[phase]
+        done, next_phase = exits.get(phase, (False, phase))  # ROTATE ends above
         if done:
             self._enter(s, next_phase, now)
             return
@@ -411,7 +417,6 @@ class Algorithm1Supervisor(LeafSystem):
         else:
             command = (p.rotation_frequency_hz, 1.0, p.pulse_period_s)
         s[_FREQUENCY], s[_DUTY], s[_PERIOD] = command
-
 
     def _align(self, s, now):
         """One period of ALIGN (motor off, the shaft following every sample): strokes of
@@ -445,10 +450,9 @@ class Algorithm1Supervisor(LeafSystem):
 
 class _Readings(typing.NamedTuple):
     """What the supervisor reads at one update: time [s], whether the estimate is fresh,
-    the estimate (r [m], phi, psi
-    [rad], psi unwrapped), the goal (r_g [m], phi_g, psi_g [rad]), psidot_hat [rad/s]
-    (nan until the history is full), eq. 14's theta [rad] and the measured shaft angle
-    [rad] (nan if not connected)."""
+    the estimate (r [m], phi, psi [rad], psi unwrapped), the goal (r_g [m], phi_g, psi_g
+    [rad]), psidot_hat [rad/s] (nan until the history is full), eq. 14's theta [rad] and
+    the measured shaft angle [rad] (nan if not connected)."""
 
     t: float
     valid: bool
