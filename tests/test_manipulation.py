@@ -9,6 +9,7 @@ from vfm_drake.manipulation import run_manipulation, workspace_radius_m
 from vfm_drake.objects import OBJECT_CATALOGUE
 from vfm_drake.physics.contact import slip_threshold_frequency_hz
 from vfm_drake.scenario import InitialState
+from vfm_drake.systems.algorithm1_supervisor import Phase, wrap_to_pi
 
 
 @pytest.fixture
@@ -32,6 +33,26 @@ def test_with_perfect_sensing_algorithm_1_stops_at_the_goal_position(averaged):
     assert result.position_error_m < averaged.controller.position_tolerance_m + (
         speed * averaged.controller.period_s)
     assert result.phases[0] == 0  # MOVE_TO_COM first
+
+
+@pytest.mark.parametrize("object_name", ["disk", "rectangle"])
+def test_the_fine_alignment_leaves_the_object_at_psi_g_before_the_way_out(averaged,
+                                                                          object_name):
+    """ALIGN ends once the settled estimate (the mean of the rate window's frames) is within
+    eps_psi of psi_g: the true orientation at the start of MOVE_TO_GOAL is within eps_psi
+    plus three standard deviations of that mean."""
+    averaged.object.name = object_name
+    averaged.initial_state = InitialState(r_m=0.010, phi_rad=-0.5, psi_rad=0.0)
+    goal = (0.015, 1.0, 0.8)
+    result = run_manipulation(scenario=averaged, goal=goal)
+    assert result.success
+    assert result.phase_durations_s["align"] > 0.0
+    c = averaged.controller
+    frames = round(c.rate_window_s / c.period_s) + 1
+    bound = c.orientation_tolerance_rad + 3.0 * math.radians(
+        averaged.camera.pose_noise.orientation_sigma_deg) / math.sqrt(frames)
+    out = list(result.phases).index(Phase.MOVE_TO_GOAL)
+    assert abs(wrap_to_pi(result.states[out, 2] - goal[2])) <= bound
 
 
 def test_a_trial_that_cannot_finish_fails_with_the_reason(averaged):
