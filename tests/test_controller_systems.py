@@ -213,6 +213,15 @@ def _turn(bench, r, psi0, rate, seconds):
     return psi - rate * bench.params.period_s
 
 
+def _turn_until_stopped(bench, psi):
+    """Goes on turning at 1 rad/s from psi [rad] at r_c until ROTATE ends; returns the
+    last psi fed."""
+    p = bench.params
+    while bench.phase == Phase.ROTATE:
+        psi = _turn(bench, p.cyclic_radius_m, psi + p.period_s, 1.0, p.period_s)
+    return psi
+
+
 def _to_rotate(bench):
     """From the start to ROTATE running, with psi_hat = 0 (goal psi_g = 1 rad)."""
     p = bench.params
@@ -232,8 +241,7 @@ def test_the_rotation_stops_where_the_coast_will_reach_psi_g():
     _to_rotate(bench)
     psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.5)
     assert bench.phase == Phase.ROTATE
-    while bench.phase == Phase.ROTATE:
-        psi = _turn(bench, p.cyclic_radius_m, psi + 1.0 * p.period_s, 1.0, p.period_s)
+    psi = _turn_until_stopped(bench, psi)
     coast = 1.0 / (2.0 * p.coast_deceleration_rad_s2)
     assert 1.0 - psi == pytest.approx(coast, abs=2.0 * p.period_s)
     assert bench.phase == Phase.RETURN_TO_COM and bench.out("motor_command")[0] == 0.0
@@ -262,8 +270,7 @@ def test_settled_outside_eps_psi_it_rotates_again_with_the_learnt_coast():
     bench = Bench(p, goal=(0.02, 0.5, 1.0))
     _to_rotate(bench)
     psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.5)
-    while bench.phase == Phase.ROTATE:
-        psi = _turn(bench, p.cyclic_radius_m, psi + p.period_s, 1.0, p.period_s)
+    psi = _turn_until_stopped(bench, psi)
     _turn(bench, p.cyclic_radius_m, psi + 0.1, 0.0, p.phase_pause_s + p.rate_window_s + 0.05)
     assert bench.phase in (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
     assert bench.system.coast_deceleration(bench.context) == pytest.approx(
@@ -277,8 +284,7 @@ def test_with_fine_alignment_the_rotation_stops_once_its_coast_ends_within_range
     bench = Bench(p, goal=(0.02, 0.5, 1.0))
     _to_rotate(bench)
     psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.3)
-    while bench.phase == Phase.ROTATE:
-        psi = _turn(bench, p.cyclic_radius_m, psi + p.period_s, 1.0, p.period_s)
+    psi = _turn_until_stopped(bench, psi)
     coast = 1.0 / (2.0 * p.coast_deceleration_rad_s2)
     assert 1.0 - psi - coast == pytest.approx(p.alignment_range_rad, abs=2.0 * p.period_s)
 
@@ -297,8 +303,7 @@ def test_no_rotation_is_started_once_max_rotations_are_used():
     bench = Bench(p, goal=(0.02, 0.5, 1.0))
     _to_rotate(bench)
     psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.5)
-    while bench.phase == Phase.ROTATE:
-        psi = _turn(bench, p.cyclic_radius_m, psi + p.period_s, 1.0, p.period_s)
+    psi = _turn_until_stopped(bench, psi)
     _turn(bench, p.cyclic_radius_m, psi + 0.2, 0.0, p.phase_pause_s + p.rate_window_s + 0.05)
     assert bench.phase == Phase.RETURN_TO_COM
     assert bench.out("motor_command")[0] == p.translation_frequency_hz
