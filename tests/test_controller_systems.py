@@ -370,3 +370,19 @@ def test_the_position_controller_steers_from_the_mean_of_its_window():
     assert system.GetOutputPort("theta").Eval(context)[0] == pytest.approx(math.pi / 2)
     # A single estimate steers from itself (eq. 14).
     assert position_law_theta(0.001, -math.pi / 2, 0.01, 0.0) != pytest.approx(math.pi / 2)
+
+
+def test_the_way_out_ends_once_the_object_has_passed_the_goal_within_the_hold_radius():
+    """With the shaft held (within 2 mm of the goal) along +x, the object 1.5 mm beyond
+    the goal along x ends MOVE_TO_GOAL; 1.5 mm short of it does not."""
+    p = ControllerParams(fine_alignment=False)
+    goal = (0.02, 0.0, 0.0)
+    for x, done in ((goal[0] + 0.0015, True), (goal[0] - 0.0015, False)):
+        bench = Bench(p, goal=goal)
+        bench.system.GetInputPort("steering_angle_measured").FixValue(bench.context, [0.0])
+        bench.set(r=0.0005, phi=0.0, psi=0.0, theta=0.0)
+        bench.until(lambda: bench.phase == Phase.MOVE_TO_GOAL
+                    and bench.out("motor_command")[0] > 0.0)
+        bench.set(r=x, phi=0.0, psi=0.0, theta=0.0)
+        bench.advance(2 * p.period_s)
+        assert (bench.phase == Phase.DONE) == done

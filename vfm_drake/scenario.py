@@ -214,11 +214,14 @@ class ControllerParams:
     # an object turning about O, which it would otherwise carry on through the patch.
     translation_steering_deadband_rad: float = 0.17453292519943295  # 10 deg
     # A translation whose direction has swung further than this [rad] from the shaft (the
-    # object passed its target) pauses and re-aims with the motor off: a slew of the
-    # shaft drags the object through the patch (45 deg turns the rectangle by 8 deg with
-    # the motor off, examples/shaft_slew_drag.py), and with the motor on its spin can
-    # run away while the shaft chases phi.
-    max_running_slew_rad: float = math.radians(30.0)
+    # object passed its target) pauses and re-aims with the motor off: with the motor on
+    # such a slew can start a runaway, the spin it drags in carrying the object round O
+    # while the shaft chases phi (the rectangle flew off in 6 of 100 constant-drive
+    # Table I trials without this, 3 with it). Not lower: far from O the re-aim's own
+    # drag turns the object about O and swings the direction again (a 45 deg slew turns
+    # the rectangle by 8 deg, examples/shaft_slew_drag.py), and at 30 deg such re-aims
+    # followed each other with the motor off.
+    max_running_slew_rad: float = math.radians(90.0)
     # Between two phases the motor is off (Algorithm 1's "omega <- 0"): the object rests
     # at least phase_pause_s [s], the shaft turns to the next phase's direction, and the
     # object rests at least phase_pause_s again (the shaft's slews take about 0.1-0.2 s:

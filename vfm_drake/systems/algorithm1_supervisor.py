@@ -395,7 +395,7 @@ class Algorithm1Supervisor(LeafSystem):
             Phase.INITIATE_CIRCLE: (now.r >= p.cyclic_radius_m, Phase.KICK),
             Phase.KICK: (now.t - s[_PHASE_START] >= p.kick_duration_s, Phase.ROTATE),
             Phase.RETURN_TO_COM: (at_o, to_goal),
-            Phase.MOVE_TO_GOAL: (math.hypot(dx, dy) <= p.position_tolerance_m, Phase.DONE),
+            Phase.MOVE_TO_GOAL: (self._at_goal(now, dx, dy), Phase.DONE),
         }
         done, next_phase = exits.get(phase, (False, phase))  # ROTATE ends above
         if done:
@@ -417,6 +417,20 @@ class Algorithm1Supervisor(LeafSystem):
         else:
             command = (p.rotation_frequency_hz, 1.0, p.pulse_period_s)
         s[_FREQUENCY], s[_DUTY], s[_PERIOD] = command
+
+    def _at_goal(self, now, dx, dy) -> bool:
+        """Whether MOVE_TO_GOAL is over: the COM within eps_r of the goal, or within
+        ``steering_hold_radius_m`` of it (the shaft held) and past it along the shaft.
+        Going back would flip the shaft, and a flip far from O drags the object round O
+        through the patch (the COM moves by about r times the drag)."""
+        p = self._params
+        distance = math.hypot(dx, dy)
+        if distance <= p.position_tolerance_m:
+            return True
+        if distance >= p.steering_hold_radius_m or not math.isfinite(now.shaft):
+            return False
+        # (goal - p_hat) . u_shaft < 0: the goal is behind.
+        return -(dx * math.cos(now.shaft) + dy * math.sin(now.shaft)) < 0.0
 
     def _align(self, s, now):
         """One period of ALIGN (motor off, the shaft following every sample): strokes of
