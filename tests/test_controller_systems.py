@@ -179,8 +179,9 @@ def test_timeout_and_lost_marker_fail_with_the_motor_off():
 def test_the_shaft_is_held_where_the_steering_direction_is_noise():
     """steering_deadband: the shaft held within 2 mm of O while steering relative to
     r-hat, within 2 mm of the goal while steering to it, and whenever the motor is off
-    except for one period once the object is still in a pause (the aim); the translation
-    deadband otherwise, and none while rotating."""
+    except for one period once the object is still in a pause (the aim); otherwise, in the
+    translations, the angle at which the shaft's line from the COM misses the target by
+    eps_r, and none while rotating."""
     p = ControllerParams()
     bench = Bench(p, goal=(0.02, 0.5, 1.0))
     deadbands = []
@@ -189,7 +190,12 @@ def test_the_shaft_is_held_where_the_steering_direction_is_noise():
     pause, running = deadbands[:-1], deadbands[-1]
     assert pause.count(0.0) == 1 and pause[0] == math.inf  # one aim in the pause
     assert set(pause) == {0.0, math.inf}
-    assert running == p.translation_steering_deadband_rad
+    # 20 mm from O: a line 'running' off the direction to O passes eps_r from O.
+    assert 0.02 * math.sin(running) == pytest.approx(p.position_tolerance_m)
+    bench.set(r=0.004, phi=0.0, psi=0.0, theta=math.pi)
+    bench.advance(p.period_s)
+    assert 0.004 * math.sin(bench.out("steering_deadband")[0]) == pytest.approx(
+        p.position_tolerance_m)
     bench.set(r=0.0015, phi=0.0, psi=0.0, theta=math.pi)
     bench.advance(0.05)
     assert bench.phase == Phase.MOVE_TO_COM and bench.out("steering_deadband")[0] == math.inf
@@ -310,20 +316,24 @@ def test_no_rotation_is_started_once_max_rotations_are_used():
 
 
 def test_alignment_strokes_the_shaft_slowly_out_and_quickly_back():
-    """ALIGN at O, motor off: the shaft (theta + phi_hat) at phi_g, then turned towards
-    the error at alignment_rate_rad_s, held, and put back at once; MOVE_TO_GOAL once the
-    settled psi_hat is within eps_psi."""
+    """ALIGN at O, motor off: the shaft (theta + phi_hat) pointing from the COM to the
+    goal (eq. 14, which the test plays), then turned towards the error at
+    alignment_rate_rad_s, held, and put back at once; MOVE_TO_GOAL once the settled
+    psi_hat is within eps_psi."""
     p = ControllerParams()
     goal = (0.02, 0.5, 1.0)
     bench = Bench(p, goal=goal)
-    phi_hat = 0.3
+    r_hat, phi_hat = 0.0005, 0.3
+    towards_goal = position_law_theta(r_hat, phi_hat, goal[0], goal[1])
+    aim = phi_hat + towards_goal  # the goal's direction from the COM, not quite phi_g
+    assert abs(aim - goal[1]) > 0.005
 
     def shaft():
         return bench.out("theta")[0] + phi_hat
 
     def feed(psi, seconds):
         for _ in range(round(seconds / p.period_s)):
-            bench.set(r=0.0005, phi=phi_hat, psi=psi, theta=0.0)
+            bench.set(r=r_hat, phi=phi_hat, psi=psi, theta=towards_goal)
             bench.advance(p.period_s)
 
     def feed_until(psi, condition):
@@ -334,18 +344,18 @@ def test_alignment_strokes_the_shaft_slowly_out_and_quickly_back():
 
     psi = goal[2] - 0.1  # within the alignment's range: no rotation
     feed_until(psi, lambda: bench.phase == Phase.ALIGN)
-    feed_until(psi, lambda: shaft() - goal[1] > 1e-9)  # aimed at phi_g, then turning
+    feed_until(psi, lambda: shaft() - aim > 1e-9)  # aimed, then turning
     assert bench.out("motor_command")[0] == 0.0
     assert bench.out("steering_deadband")[0] == 0.0
-    turned = shaft() - goal[1]
+    turned = shaft() - aim
     feed(psi, 0.1)
-    assert shaft() - goal[1] == pytest.approx(  # to one sample of the ramp
+    assert shaft() - aim == pytest.approx(  # to one sample of the ramp
         turned + p.alignment_rate_rad_s * 0.1, abs=p.alignment_rate_rad_s * p.period_s)
-    feed_until(psi, lambda: shaft() - goal[1] == pytest.approx(0.1))  # the whole error
+    feed_until(psi, lambda: shaft() - aim == pytest.approx(0.1))  # the whole error
     feed(psi, 0.1)
-    assert shaft() - goal[1] == pytest.approx(0.1)  # and no further while held
+    assert shaft() - aim == pytest.approx(0.1)  # and no further while held
     psi = goal[2] - 0.005  # the object turned with the shaft
-    feed_until(psi, lambda: shaft() == pytest.approx(goal[1]))  # straight back
+    feed_until(psi, lambda: shaft() == pytest.approx(aim))  # straight back
     assert bench.phase == Phase.ALIGN and bench.out("motor_command")[0] == 0.0
     feed_until(psi, lambda: bench.phase == Phase.MOVE_TO_GOAL)  # within eps_psi now
     feed_until(psi, lambda: bench.out("motor_command")[0] > 0.0)

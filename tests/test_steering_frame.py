@@ -4,7 +4,10 @@ import math
 
 import pytest
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
 
+from vfm_drake.scenario import SteeringParams
+from vfm_drake.systems.steering_actuator import SteeringActuator
 from vfm_drake.systems.steering_frame import SteeringFrame
 
 PERIOD = 0.01
@@ -58,3 +61,60 @@ def test_the_shaft_moves_only_when_the_direction_leaves_the_deadband():
     bench = Bench(shaft=math.pi - 0.05)
     assert bench.step(0.01, math.pi - 0.05, 0.0, deadband=0.2) == pytest.approx(math.pi - 0.05)
     assert bench.step(0.01, -math.pi + 0.05, 0.0, deadband=0.2) == pytest.approx(math.pi - 0.05)
+
+
+def test_the_command_leads_the_measured_shaft_by_at_most_max_lead():
+    frame = SteeringFrame(PERIOD, max_lead_rad=0.3)
+    simulator = Simulator(frame)
+    context = simulator.get_mutable_context()
+    frame.GetInputPort("steering_angle_measured").FixValue(context, [0.0])
+    frame.GetInputPort("estimated_state").FixValue(context, [0.01, 0.0, 0.0])
+    frame.GetInputPort("theta").FixValue(context, [2.0])
+    simulator.AdvanceTo(PERIOD)
+    command = frame.GetOutputPort("steering_angle_command")
+    assert command.Eval(context)[0] == pytest.approx(0.3)
+    frame.GetInputPort("steering_angle_measured").FixValue(context, [1.9])
+    assert command.Eval(context)[0] == pytest.approx(2.0)  # within the lead: alpha itself
+    frame.GetInputPort("steering_angle_measured").FixValue(context, [2.5])
+    assert command.Eval(context)[0] == pytest.approx(2.2)  # and the other way
+
+
+def _slew(max_lead_rad, seconds=2.0):
+    """The shaft under the firmware's loop (SteeringActuator) told by a SteeringFrame to
+    turn by pi from rest; returns (time [s] to come within 1 degree, error [rad] at the
+    end)."""
+    builder = DiagramBuilder()
+    frame = builder.AddSystem(SteeringFrame(PERIOD, max_lead_rad))
+    shaft = builder.AddSystem(SteeringActuator(SteeringParams(), 0.0))
+    builder.Connect(frame.GetOutputPort("steering_angle_command"),
+                    shaft.GetInputPort("steering_angle_command"))
+    builder.Connect(shaft.GetOutputPort("steering_angle_measured"),
+                    frame.GetInputPort("steering_angle_measured"))
+    builder.ExportInput(frame.GetInputPort("theta"), "theta")
+    builder.ExportInput(frame.GetInputPort("estimated_state"), "estimated_state")
+    builder.ExportOutput(shaft.GetOutputPort("steering_angle_measured"), "measured")
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    diagram.GetInputPort("estimated_state").FixValue(context, [0.01, 0.0, 0.0])
+    diagram.GetInputPort("theta").FixValue(context, [math.pi])
+    arrived = None
+    while context.get_time() < seconds:
+        simulator.AdvanceTo(context.get_time() + 0.005)
+        error = math.pi - diagram.GetOutputPort("measured").Eval(context)[0]
+        if arrived is None and abs(error) < math.radians(1.0):
+            arrived = context.get_time()
+    return arrived, error
+
+
+def test_a_lead_limited_slew_is_as_fast_and_winds_the_firmware_loop_up_less():
+    """A command pi ahead winds the firmware's integral term up by the integral of the
+    error, about (pi / 2) T over a slew of T, while the shaft slews at full speed anyway;
+    the shaft then sits off the command and creeps back. Led by at most 20 degrees, it
+    arrives about as soon, and the error integral, 20 degrees times T, is some 4.5 times
+    smaller: so is the offset after the slew."""
+    unlimited_s, unlimited_error = _slew(math.inf)
+    limited_s, limited_error = _slew(math.radians(20.0))
+    assert limited_s <= 1.1 * unlimited_s
+    assert abs(unlimited_error) > math.radians(1.0)  # wound up: still off after 2 s
+    assert abs(limited_error) < abs(unlimited_error) / 3.0

@@ -176,6 +176,8 @@ class ControllerParams:
     # The supervisor's update period [s]: the paper's camera tracks at 60 Hz.
     period_s: float = 1.0 / 60.0
     # Tolerances eps_r [m] and eps_psi [rad] (paper, section III-B: 1 mm and 1 degree).
+    # In the translations the shaft also re-aims only when its line from the COM would miss
+    # the target by more than eps_r (Algorithm1Supervisor's steering deadband).
     position_tolerance_m: float = 0.001
     orientation_tolerance_rad: float = math.radians(1.0)
     # Rotation (lines 6-11): the rotation frequency omega_o [Hz] (paper: 168 Hz), the
@@ -208,11 +210,12 @@ class ControllerParams:
     # the pose noise's 0.56 mm per axis falls to 0.16 mm), so that the direction to a
     # target a few mm away is not the noise's (PositionController).
     position_filter_window_s: float = 0.2
-    # In the translation phases the shaft re-aims only when the direction to the target
-    # has moved by more than this [rad] (SteeringFrame's deadband): it then neither
-    # follows the estimate's frame-to-frame noise (about 0.56 mm / r) nor co-rotates with
-    # an object turning about O, which it would otherwise carry on through the patch.
-    translation_steering_deadband_rad: float = 0.17453292519943295  # 10 deg
+    # SteeringFrame's command leads the measured shaft by at most this [rad]: the
+    # firmware's PI saturates at 9.3 deg of error, and at full speed (15.7 rad/s) the shaft
+    # turns 9 deg in one 10 ms command period (the hardware station's 100 Hz), so 20 deg
+    # keeps it at full speed, while a command further ahead would only wind up the
+    # firmware's integral term (see SteeringFrame).
+    steering_max_lead_rad: float = math.radians(20.0)
     # A translation whose direction has swung further than this [rad] from the shaft (the
     # object passed its target) pauses and re-aims with the motor off: with the motor on
     # such a slew can start a runaway, the spin it drags in carrying the object round O
@@ -473,7 +476,7 @@ def _validate_controller(ctrl: ControllerParams) -> None:
     for name in ("period_s", "position_tolerance_m", "orientation_tolerance_rad",
                  "rotation_frequency_hz", "cyclic_radius_m", "kick_duration_s",
                  "translation_frequency_hz", "pulse_period_s", "timeout_s", "phase_pause_s",
-                 "steering_hold_radius_m", "translation_steering_deadband_rad",
+                 "steering_hold_radius_m", "steering_max_lead_rad",
                  "position_filter_window_s", "max_running_slew_rad",
                  "rate_window_s", "settle_rate_rad_s", "max_settle_s",
                  "coast_deceleration_rad_s2", "max_rotations", "alignment_range_rad",

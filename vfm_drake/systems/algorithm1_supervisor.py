@@ -39,8 +39,9 @@ _DEADBAND, _EXIT_PSI, _EXIT_RATE, _COAST_DECELERATION, _ROTATIONS, _COASTING = (
     11, 12, 13, 14, 15, 16)
 _ALIGN_STAGE, _STAGE_START, _STROKE, _OFFSET, _STROKES = 17, 18, 19, 20, 21
 _AIMED, _AIM_DEADBAND = 22, 23  # the pause's aim done; the deadband it is done with
-_HISTORY_COUNT = 24
-_PSI_HISTORY = 25  # then the last psi_hat samples [rad], unwrapped, oldest first
+_ALIGN_AIM = 24  # ALIGN's shaft direction without stroke [rad]: from the COM to the goal
+_HISTORY_COUNT = 25
+_PSI_HISTORY = 26  # then the last psi_hat samples [rad], unwrapped, oldest first
 
 
 class _Stroke(enum.IntEnum):
@@ -95,8 +96,8 @@ class Algorithm1Supervisor(LeafSystem):
       ``max_running_slew_rad`` from the shaft (the object passed its target) starts
       again through a pause, so that the shaft never slews far with the motor on.
     - ``theta`` (1): steering angle relative to r-hat [rad], for SteeringFrame: the phase's
-      constant (0 out to r_c, the kick's +-theta_dt, pi while rotating), phi_g plus the
-      stroke less phi_hat in ALIGN (so that the shaft points at phi_g plus the stroke), or
+      constant (0 out to r_c, the kick's +-theta_dt, pi while rotating), in ALIGN the
+      direction from the COM to the goal plus the stroke, less phi_hat, or
       in the translation phases ``position_theta`` passed straight through. Passing it
       through makes SteeringFrame add back the same phi_hat that eq. 14 subtracted, so the
       shaft points at the target; a theta sampled one camera frame earlier would carry
@@ -114,7 +115,13 @@ class Algorithm1Supervisor(LeafSystem):
         where the direction the phase steers by is mostly the estimate's noise: within
         ``steering_hold_radius_m`` of O for the phases steering relative to r-hat, of the
         goal for MOVE_TO_GOAL;
-      - ``translation_steering_deadband_rad`` in the translation phases otherwise.
+      - in the translation phases otherwise asin(eps_r / d), d the distance to the
+        target: the shaft re-aims when its line from the COM would miss the target by
+        more than eps_r. A fixed angle would be too loose far away and too tight near the
+        target, where the direction to it swings as the COM passes (the lateral error
+        over a shrinking distance). Each slew drags the object through the patch by
+        about the square of the slew's duration, so small early re-aims drag far less
+        than late large ones.
       A shaft that followed every change of phi_hat would turn to and fro with its noise
       and, through the patch, spin the object; and it would keep turning with an object
       that rotates about O, so that nothing resists that rotation (the patch's torsional
@@ -150,7 +157,9 @@ class Algorithm1Supervisor(LeafSystem):
     the 100 mm disk by 9 degrees and the rectangle by 47), and Algorithm 1 slews it at O,
     from theta = pi to the goal's direction, after the rotation. So with fine alignment
     the rotation only needs to bring psi within ``alignment_range_rad`` of psi_g, and the
-    phase ALIGN, at O with the motor off and the shaft pointing at phi_g, finishes the
+    phase ALIGN, at O with the motor off and the shaft pointing from the COM to the goal
+    (phi_g at O, as Algorithm 1 at r = 0; aimed once from the still object, since within
+    eps_r of O the COM is up to eps_r off the ray at phi_g), finishes the
     orientation with strokes: the shaft turns by the error (at most
     ``alignment_stroke_rad``) at ``alignment_rate_rad_s``, slowly enough that the object
     sticks to the patch and turns with it, is held until the object is still, and slews
@@ -220,9 +229,8 @@ class Algorithm1Supervisor(LeafSystem):
             theta = 0.0
         elif phase == Phase.KICK:
             theta = s[_KICK_SIGN] * self._params.kick_angle_rad
-        elif phase == Phase.ALIGN:  # the shaft at phi_g (Algorithm 1 at r = 0) + the stroke
-            theta = (self._goal_port.Eval(context)[1] + s[_OFFSET]
-                     - self._state_port.Eval(context)[1])
+        elif phase == Phase.ALIGN:  # the shaft at the goal from the COM, + the stroke
+            theta = s[_ALIGN_AIM] + s[_OFFSET] - self._state_port.Eval(context)[1]
         else:  # ROTATE
             theta = math.pi
         output.SetAtIndex(0, theta)
@@ -309,6 +317,8 @@ class Algorithm1Supervisor(LeafSystem):
                 self._enter(s, Phase.INITIATE_CIRCLE, now)
             else:
                 s[_DEADBAND], s[_AIMED], s[_PHASE_START] = s[_AIM_DEADBAND], 1.0, now.t
+                if s[_PHASE] == Phase.ALIGN:  # eq. 14 towards the goal
+                    s[_ALIGN_AIM] = now.phi + now.position_theta
         return False
 
     def _rotate_again(self, s, now) -> bool:
@@ -354,7 +364,7 @@ class Algorithm1Supervisor(LeafSystem):
         """Starts the pause before ``phase`` (see ``_pause_over``): motor off, the shaft
         held, the phase's target set. At DONE and FAILED the shaft stays held."""
         p = self._params
-        aligned = s[_PHASE] == Phase.ALIGN  # the shaft already points at phi_g
+        aligned = s[_PHASE] == Phase.ALIGN  # the shaft already points at the goal
         s[_PHASE], s[_PHASE_START], s[_PAUSED] = phase, now.t, 1.0
         s[_FREQUENCY], s[_DEADBAND], s[_AIM_DEADBAND] = 0.0, math.inf, 0.0
         s[_AIMED] = float(phase in (Phase.DONE, Phase.FAILED))
@@ -366,7 +376,7 @@ class Algorithm1Supervisor(LeafSystem):
         elif phase == Phase.MOVE_TO_GOAL:
             s[_TARGET_R], s[_TARGET_PHI] = now.r_goal, now.phi_goal
             if aligned:
-                s[_AIM_DEADBAND] = p.translation_steering_deadband_rad
+                s[_AIM_DEADBAND] = self._miss_deadband(math.hypot(*_from_goal(now)))
         elif phase == Phase.KICK:
             towards = wrap_to_pi(now.psi_goal - now.psi)
             sign = 1.0
@@ -378,8 +388,7 @@ class Algorithm1Supervisor(LeafSystem):
         """One period of ``phase``: its exit test, else its steering and drive."""
         p = self._params
         at_o = now.r <= p.position_tolerance_m
-        dx = now.r * math.cos(now.phi) - now.r_goal * math.cos(now.phi_goal)
-        dy = now.r * math.sin(now.phi) - now.r_goal * math.sin(now.phi_goal)
+        dx, dy = _from_goal(now)
         collapsed = phase == Phase.ROTATE and now.r < p.steering_hold_radius_m
         if phase in _ROTATION_PHASES and (collapsed or self._stop_rotating(s, now)):
             s[_EXIT_PSI], s[_EXIT_RATE], s[_COASTING] = now.psi, now.psi_rate, 1.0
@@ -409,7 +418,7 @@ class Algorithm1Supervisor(LeafSystem):
             if abs(swing) > p.max_running_slew_rad:
                 self._enter(s, phase, now)
                 return
-            s[_DEADBAND] = p.translation_steering_deadband_rad
+            s[_DEADBAND] = self._miss_deadband(near)
         else:
             s[_DEADBAND] = 0.0
         if phase in _TRANSLATIONS:
@@ -417,6 +426,12 @@ class Algorithm1Supervisor(LeafSystem):
         else:
             command = (p.rotation_frequency_hz, 1.0, p.pulse_period_s)
         s[_FREQUENCY], s[_DUTY], s[_PERIOD] = command
+
+    def _miss_deadband(self, distance: float) -> float:
+        """The translations' steering deadband [rad] at ``distance`` [m] from the target:
+        the angle by which the shaft may be off the target's direction with its line from
+        the COM still passing within eps_r of the target."""
+        return math.asin(min(1.0, self._params.position_tolerance_m / distance))
 
     def _at_goal(self, now, dx, dy) -> bool:
         """Whether MOVE_TO_GOAL is over: the COM within eps_r of the goal, or within
@@ -434,7 +449,7 @@ class Algorithm1Supervisor(LeafSystem):
 
     def _align(self, s, now):
         """One period of ALIGN (motor off, the shaft following every sample): strokes of
-        the shaft about phi_g until the settled psi_hat is within eps_psi of psi_g, or
+        the shaft about its aim at the goal until the settled psi_hat is within eps_psi of psi_g, or
         ``max_alignment_strokes`` have been made; then MOVE_TO_GOAL."""
         p = self._params
         s[_FREQUENCY], s[_DEADBAND] = 0.0, 0.0
@@ -460,6 +475,12 @@ class Algorithm1Supervisor(LeafSystem):
         elif stage == _Stroke.BACK and elapsed >= p.phase_pause_s and settled:
             stage = _Stroke.MEASURE
         s[_ALIGN_STAGE] = stage
+
+
+def _from_goal(now) -> tuple[float, float]:
+    """The estimated COM position less the goal's, (x, y) [m] in O."""
+    return (now.r * math.cos(now.phi) - now.r_goal * math.cos(now.phi_goal),
+            now.r * math.sin(now.phi) - now.r_goal * math.sin(now.phi_goal))
 
 
 class _Readings(typing.NamedTuple):
