@@ -39,7 +39,8 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     supervisor = builder.AddNamedSystem("algorithm1_supervisor", Algorithm1Supervisor(params))
     position = builder.AddNamedSystem("position_controller", PositionController(
         params.period_s, max(1, round(params.position_filter_window_s / params.period_s))))
-    frame = builder.AddNamedSystem("steering_frame", SteeringFrame(params.period_s, params.steering_max_lead_rad))
+    frame = builder.AddNamedSystem("steering_frame", SteeringFrame(
+        params.period_s, params.steering_max_lead_rad))
     goal_source = builder.AddNamedSystem("goal", ConstantVectorSource(list(goal)))
     estimate = estimator.GetOutputPort("estimated_state")
     for sink in (supervisor.GetInputPort("estimated_state"),
