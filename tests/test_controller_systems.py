@@ -208,6 +208,34 @@ def test_the_shaft_is_held_where_the_steering_direction_is_noise():
     assert bench.out("steering_deadband")[0] == 0.0
 
 
+def test_a_translation_is_aimed_again_if_its_aim_dragged_the_object_round_o():
+    """The pause's aim slews the shaft; if that slew has turned the object about O so
+    that the shaft's line from the COM misses O by more than eps_r, the shaft is aimed
+    again before the motor starts; once it points within the deadband, it is not."""
+    p = ControllerParams()
+    bench = Bench(p)
+    shaft = bench.system.GetInputPort("steering_angle_measured")
+    shaft.FixValue(bench.context, [0.0])  # not yet aimed at O (pi from phi = 0)
+    deadbands = []
+
+    def record():
+        deadbands.append(bench.out("steering_deadband")[0])
+        return deadbands[-1] == 0.0
+
+    bench.until(record)  # the first aim
+    shaft.FixValue(bench.context, [math.pi])  # the shaft turned to it ...
+    bench.set(r=0.02, phi=0.3, psi=0.0, theta=math.pi)  # ... and dragged the COM round O
+    bench.advance(p.period_s)  # past the aim's period
+    deadbands.clear()
+    bench.until(lambda: record() or bench.out("motor_command")[0] > 0.0)
+    assert deadbands[-1] == 0.0 and bench.out("motor_command")[0] == 0.0  # aimed again
+    shaft.FixValue(bench.context, [0.3 + math.pi])
+    bench.advance(p.period_s)  # past the aim's period
+    deadbands.clear()
+    bench.until(lambda: record() or bench.out("motor_command")[0] > 0.0)
+    assert bench.out("motor_command")[0] > 0.0 and 0.0 not in deadbands
+
+
 def _turn(bench, r, psi0, rate, seconds):
     """Feeds psi_hat = psi0 + rate * t [rad] at r [m], one camera period at a time;
     returns the last psi fed."""

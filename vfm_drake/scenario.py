@@ -233,6 +233,10 @@ class ControllerParams:
     # settle_rate_rad_s (5 deg/s; the slope's noise is about 2.4 deg/s with the default
     # 0.47 deg pose noise), for at most max_settle_s [s].
     phase_pause_s: float = 0.2
+    # A translation's shaft is aimed again after the rest if its aim's slew has dragged
+    # the object round O so far that the shaft's line misses the target by more than
+    # eps_r; at most this many aims per pause.
+    max_aims_per_pause: int = 4
     rate_window_s: float = 0.2
     settle_rate_rad_s: float = math.radians(5.0)
     max_settle_s: float = 2.0
@@ -481,7 +485,7 @@ def _validate_controller(ctrl: ControllerParams) -> None:
                  "rate_window_s", "settle_rate_rad_s", "max_settle_s",
                  "coast_deceleration_rad_s2", "max_rotations", "alignment_range_rad",
                  "alignment_stroke_rad", "alignment_rate_rad_s", "max_alignment_strokes",
-                 "max_estimate_loss_s"):
+                 "max_estimate_loss_s", "max_aims_per_pause"):
         _positive(getattr(ctrl, name), f"controller.{name}")
     _require(math.isfinite(ctrl.kick_angle_rad) and 0 < abs(ctrl.kick_angle_rad) < math.pi,
              "controller.kick_angle_rad", "in (0, pi) in magnitude", ctrl.kick_angle_rad)

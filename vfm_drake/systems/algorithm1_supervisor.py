@@ -40,8 +40,9 @@ _DEADBAND, _EXIT_PSI, _EXIT_RATE, _COAST_DECELERATION, _ROTATIONS, _COASTING = (
 _ALIGN_STAGE, _STAGE_START, _STROKE, _OFFSET, _STROKES = 17, 18, 19, 20, 21
 _AIMED, _AIM_DEADBAND = 22, 23  # the pause's aim done; the deadband it is done with
 _ALIGN_AIM = 24  # ALIGN's shaft direction without stroke [rad]: from the COM to the goal
-_HISTORY_COUNT = 25
-_PSI_HISTORY = 26  # then the last psi_hat samples [rad], unwrapped, oldest first
+_AIMS = 25  # aims made in this pause
+_HISTORY_COUNT = 26
+_PSI_HISTORY = 27  # then the last psi_hat samples [rad], unwrapped, oldest first
 
 
 class _Stroke(enum.IntEnum):
@@ -133,7 +134,10 @@ class Algorithm1Supervisor(LeafSystem):
     until psidot_hat (the least-squares slope of psi_hat over ``rate_window_s``) is below
     ``settle_rate_rad_s``, at most ``max_settle_s``. Then the shaft turns once to the new
     phase's direction, aimed from the still object's estimate, and the object comes to
-    rest again, since the slew drags it through the patch. If psi is already within the
+    rest again, since the slew drags it through the patch. In a translation that drag
+    turns the object about O, and with it the target's direction: if the shaft's line
+    then misses the target by more than eps_r, it is aimed again (at most
+    ``max_aims_per_pause`` aims). If psi is already within the
     rotation's tolerance once at O, the rotation is skipped. A translation whose
     direction swings further than ``max_running_slew_rad`` from the measured shaft starts
     again through such a pause.
@@ -185,6 +189,7 @@ class Algorithm1Supervisor(LeafSystem):
         initial[_PHASE] = Phase.MOVE_TO_COM
         initial[_KICK_SIGN] = 1.0
         initial[_PAUSED] = 1.0  # start with the motor off
+        initial[_AIMS] = 1.0  # the pause's aim to come
         initial[_DEADBAND] = math.inf  # the shaft held until the first valid estimate
         initial[_COAST_DECELERATION] = params.coast_deceleration_rad_s2
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
@@ -311,6 +316,10 @@ class Algorithm1Supervisor(LeafSystem):
         still = elapsed >= p.phase_pause_s - 1e-9 and (
             settled or elapsed >= p.max_settle_s - 1e-9)
         if s[_AIMED] > 0.5:
+            if still and self._aim_again(s, now):
+                s[_DEADBAND], s[_PHASE_START] = 0.0, now.t
+                s[_AIMS] += 1.0
+                return False
             return still
         if still and now.valid:
             if s[_COASTING] > 0.5 and self._rotate_again(s, now):
@@ -320,6 +329,22 @@ class Algorithm1Supervisor(LeafSystem):
                 if s[_PHASE] == Phase.ALIGN:  # eq. 14 towards the goal
                     s[_ALIGN_AIM] = now.phi + now.position_theta
         return False
+
+    def _aim_again(self, s, now) -> bool:
+        """After an aim and the rest that follows it, whether a translation's shaft must
+        be aimed again: its aim's slew has dragged the object round O through the patch
+        (a 90 degree slew turns the 14 g card by 40 degrees), so that the shaft's line from
+        the COM now misses the target by more than eps_r. Each aim drags the object by a
+        fraction of the last, so the aims converge; at most ``max_aims_per_pause``."""
+        phase = Phase(int(s[_PHASE]))
+        if (phase not in _TRANSLATIONS or phase in (Phase.DONE, Phase.FAILED)
+                or not math.isfinite(now.shaft) or s[_AIMS] >= self._params.max_aims_per_pause):
+            return False
+        distance = math.hypot(*_from_goal(now)) if phase == Phase.MOVE_TO_GOAL else now.r
+        if distance < self._params.steering_hold_radius_m:
+            return False
+        swing = wrap_to_pi(now.phi + now.position_theta - now.shaft)
+        return abs(swing) > self._miss_deadband(distance)
 
     def _rotate_again(self, s, now) -> bool:
         """At the end of the pause after a rotation: learns the coast deceleration from
@@ -368,6 +393,7 @@ class Algorithm1Supervisor(LeafSystem):
         s[_PHASE], s[_PHASE_START], s[_PAUSED] = phase, now.t, 1.0
         s[_FREQUENCY], s[_DEADBAND], s[_AIM_DEADBAND] = 0.0, math.inf, 0.0
         s[_AIMED] = float(phase in (Phase.DONE, Phase.FAILED))
+        s[_AIMS] = 1.0
         if phase in (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM):
             s[_TARGET_R], s[_TARGET_PHI] = 0.0, 0.0
         elif phase == Phase.ALIGN:
