@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
@@ -236,6 +237,23 @@ def test_a_translation_is_aimed_again_if_its_aim_dragged_the_object_round_o():
     assert bench.out("motor_command")[0] > 0.0 and 0.0 not in deadbands
 
 
+def test_the_supervisor_decides_where_the_object_is_by_its_position_estimate():
+    """One frame's estimate within eps_r of O does not end MOVE_TO_COM while the
+    position_estimate (the window's line fit) is still 3 mm out; the fit's does."""
+    p = ControllerParams()
+    bench = Bench(p)
+    fitted = bench.system.GetInputPort("position_estimate")
+    fitted.FixValue(bench.context, [0.02, 0.0])
+    bench.through_pause()
+    bench.set(r=0.0005, phi=0.0, psi=0.0, theta=math.pi)  # a frame's noise near O
+    fitted.FixValue(bench.context, [0.003, 0.0])
+    bench.advance(0.1)
+    assert bench.phase == Phase.MOVE_TO_COM and bench.out("motor_command")[0] > 0.0
+    fitted.FixValue(bench.context, [0.0005, 0.0])
+    bench.advance(p.period_s)
+    assert bench.phase != Phase.MOVE_TO_COM and bench.out("motor_command")[0] == 0.0
+
+
 def _turn(bench, r, psi0, rate, seconds):
     """Feeds psi_hat = psi0 + rate * t [rad] at r [m], one camera period at a time;
     returns the last psi fed."""
@@ -424,3 +442,41 @@ def test_the_way_out_ends_once_the_object_has_passed_the_goal_within_the_hold_ra
         bench.set(r=x, phi=0.0, psi=0.0, theta=0.0)
         bench.advance(2 * p.period_s)
         assert (bench.phase == Phase.DONE) == done
+
+
+def test_the_position_estimate_is_the_window_s_line_fit_at_the_current_sample():
+    """A COM moving at constant velocity: position_estimate is where it is now, not the
+    window mean's half a window behind; a noisy still one: the least-squares line's value
+    at the current sample (numpy.polyfit as the reference)."""
+    period, window = 0.01, 6
+    system = PositionController(period, window)
+    simulator = Simulator(system)
+    context = simulator.get_mutable_context()
+    system.GetInputPort("position_target").FixValue(context, [0.0, 0.0])
+    estimate = system.GetOutputPort("position_estimate")
+
+    samples = [0]
+
+    def feed(x, y):
+        """The estimate (x, y) [m], sampled at the next period's tick."""
+        system.GetInputPort("estimated_state").FixValue(
+            context, [math.hypot(x, y), math.atan2(y, x), 0.0])
+
+    def tick():
+        samples[0] += 1
+        simulator.AdvanceTo(samples[0] * period)  # whole periods: no float drift
+
+    for k in range(10):  # 5 mm/s along x from 2 mm, 0.05 mm per sample
+        feed(0.002 + 0.00005 * k, 0.001)
+        if k < 9:
+            tick()
+    assert list(estimate.Eval(context)) == pytest.approx([0.002 + 0.00045, 0.001], abs=1e-12)
+    rng = np.random.default_rng(3)
+    xs, ys = 0.003 + 5e-4 * rng.standard_normal((2, window))
+    for x, y in zip(xs[:-1], ys[:-1]):
+        feed(x, y)
+        tick()
+    feed(xs[-1], ys[-1])
+    k = np.arange(window)
+    expected = [np.polyval(np.polyfit(k, v, 1), k[-1]) for v in (xs, ys)]
+    assert list(estimate.Eval(context)) == pytest.approx(expected, abs=1e-12)

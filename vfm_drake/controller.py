@@ -53,6 +53,8 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     builder.Connect(supervisor.GetOutputPort("position_target"),
                     position.GetInputPort("position_target"))
     builder.Connect(position.GetOutputPort("theta"), supervisor.GetInputPort("position_theta"))
+    builder.Connect(position.GetOutputPort("position_estimate"),
+                    supervisor.GetInputPort("position_estimate"))
     builder.Connect(supervisor.GetOutputPort("theta"), frame.GetInputPort("theta"))
     builder.Connect(supervisor.GetOutputPort("steering_deadband"),
                     frame.GetInputPort("deadband"))

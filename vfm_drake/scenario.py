@@ -252,7 +252,7 @@ class ControllerParams:
     max_rotations: int = 4
     # Fine alignment (ours, phase ALIGN; False = Algorithm 1 as printed). Once at O the
     # rotation needs only bring psi within alignment_range_rad of psi_g; then, with the
-    # motor off and the shaft at phi_g, strokes of the shaft finish the orientation: the
+    # motor off and the shaft pointing at the goal, strokes of the shaft finish it: the
     # shaft turns by the error (at most alignment_stroke_rad) at alignment_rate_rad_s,
     # slowly enough that the object sticks to the patch and turns with it (the disk needs
     # below about 1 rad/s), then slews straight back, the patch slipping, so that the

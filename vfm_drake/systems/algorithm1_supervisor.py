@@ -78,6 +78,7 @@ class Algorithm1Supervisor(LeafSystem):
         - measurement_valid
         - goal
         - position_theta
+        - position_estimate (optional)
         - steering_angle_measured (optional)
         output_ports:
         - theta
@@ -92,6 +93,10 @@ class Algorithm1Supervisor(LeafSystem):
     - ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]).
     - ``position_theta`` (1): eq. 14's theta [rad] for ``position_target``, from a
       PositionController.
+    - ``position_estimate`` (2, optional): the COM position (x, y) [m] in O now, from a
+      PositionController's window, by which the supervisor decides where the object is
+      (at O, at r_c, at the goal, past it; the distances of the deadbands); without it, the
+      current estimate.
     - ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad], the
       station's. A translation whose direction has swung more than
       ``max_running_slew_rad`` from the shaft (the object passed its target) starts
@@ -183,6 +188,7 @@ class Algorithm1Supervisor(LeafSystem):
         self._valid_port = self.DeclareVectorInputPort("measurement_valid", 1)
         self._goal_port = self.DeclareVectorInputPort("goal", 3)
         self._position_theta_port = self.DeclareVectorInputPort("position_theta", 1)
+        self._position_port = self.DeclareVectorInputPort("position_estimate", 2)
         self._shaft_port = self.DeclareVectorInputPort("steering_angle_measured", 1)
         self._history_length = max(2, round(params.rate_window_s / params.period_s) + 1)
         initial = np.zeros(_PSI_HISTORY + self._history_length)
@@ -258,9 +264,12 @@ class Algorithm1Supervisor(LeafSystem):
         shaft = math.nan
         if self._shaft_port.HasValue(context):
             shaft = float(self._shaft_port.Eval(context)[0])
+        x, y = r * math.cos(phi), r * math.sin(phi)
+        if self._position_port.HasValue(context):
+            x, y = self._position_port.Eval(context).tolist()
         now = _Readings(t, valid, r, phi, psi, *self._goal_port.Eval(context).tolist(),
                         self._psi_rate(s), float(self._position_theta_port.Eval(context)[0]),
-                        shaft)
+                        shaft, x, y)
         phase = Phase(int(s[_PHASE]))
         if phase not in (Phase.DONE, Phase.FAILED):
             failure = Failure.NONE
@@ -340,7 +349,7 @@ class Algorithm1Supervisor(LeafSystem):
         if (phase not in _TRANSLATIONS or phase in (Phase.DONE, Phase.FAILED)
                 or not math.isfinite(now.shaft) or s[_AIMS] >= self._params.max_aims_per_pause):
             return False
-        distance = math.hypot(*_from_goal(now)) if phase == Phase.MOVE_TO_GOAL else now.r
+        distance = math.hypot(*_from_goal(now)) if phase == Phase.MOVE_TO_GOAL else now.r_o
         if distance < self._params.steering_hold_radius_m:
             return False
         swing = wrap_to_pi(now.phi + now.position_theta - now.shaft)
@@ -413,9 +422,9 @@ class Algorithm1Supervisor(LeafSystem):
     def _run_phase(self, phase, s, now):
         """One period of ``phase``: its exit test, else its steering and drive."""
         p = self._params
-        at_o = now.r <= p.position_tolerance_m
+        at_o = now.r_o <= p.position_tolerance_m
         dx, dy = _from_goal(now)
-        collapsed = phase == Phase.ROTATE and now.r < p.steering_hold_radius_m
+        collapsed = phase == Phase.ROTATE and now.r_o < p.steering_hold_radius_m
         if phase in _ROTATION_PHASES and (collapsed or self._stop_rotating(s, now)):
             s[_EXIT_PSI], s[_EXIT_RATE], s[_COASTING] = now.psi, now.psi_rate, 1.0
             s[_ROTATIONS] += 1.0
@@ -427,7 +436,7 @@ class Algorithm1Supervisor(LeafSystem):
         to_goal = Phase.ALIGN if p.fine_alignment else Phase.MOVE_TO_GOAL
         exits = {
             Phase.MOVE_TO_COM: (at_o, to_goal if self._rotated(now) else Phase.INITIATE_CIRCLE),
-            Phase.INITIATE_CIRCLE: (now.r >= p.cyclic_radius_m, Phase.KICK),
+            Phase.INITIATE_CIRCLE: (now.r_o >= p.cyclic_radius_m, Phase.KICK),
             Phase.KICK: (now.t - s[_PHASE_START] >= p.kick_duration_s, Phase.ROTATE),
             Phase.RETURN_TO_COM: (at_o, to_goal),
             Phase.MOVE_TO_GOAL: (self._at_goal(now, dx, dy), Phase.DONE),
@@ -436,7 +445,7 @@ class Algorithm1Supervisor(LeafSystem):
         if done:
             self._enter(s, next_phase, now)
             return
-        near = math.hypot(dx, dy) if phase == Phase.MOVE_TO_GOAL else now.r
+        near = math.hypot(dx, dy) if phase == Phase.MOVE_TO_GOAL else now.r_o
         if near < p.steering_hold_radius_m:
             s[_DEADBAND] = math.inf
         elif phase in _TRANSLATIONS:
@@ -504,16 +513,17 @@ class Algorithm1Supervisor(LeafSystem):
 
 
 def _from_goal(now) -> tuple[float, float]:
-    """The estimated COM position less the goal's, (x, y) [m] in O."""
-    return (now.r * math.cos(now.phi) - now.r_goal * math.cos(now.phi_goal),
-            now.r * math.sin(now.phi) - now.r_goal * math.sin(now.phi_goal))
+    """The COM position (``position_estimate``) less the goal's, (x, y) [m] in O."""
+    return (now.x - now.r_goal * math.cos(now.phi_goal),
+            now.y - now.r_goal * math.sin(now.phi_goal))
 
 
 class _Readings(typing.NamedTuple):
     """What the supervisor reads at one update: time [s], whether the estimate is fresh,
     the estimate (r [m], phi, psi [rad], psi unwrapped), the goal (r_g [m], phi_g, psi_g
-    [rad]), psidot_hat [rad/s] (nan until the history is full), eq. 14's theta [rad] and
-    the measured shaft angle [rad] (nan if not connected)."""
+    [rad]), psidot_hat [rad/s] (nan until the history is full), eq. 14's theta [rad], the
+    measured shaft angle [rad] (nan if not connected) and the COM position the decisions
+    use (x, y [m] in O: ``position_estimate``, or the current estimate's)."""
 
     t: float
     valid: bool
@@ -526,3 +536,10 @@ class _Readings(typing.NamedTuple):
     psi_rate: float
     position_theta: float
     shaft: float
+    x: float
+    y: float
+
+    @property
+    def r_o(self) -> float:
+        """The COM's distance from O [m] by (x, y)."""
+        return math.hypot(self.x, self.y)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from pydrake.systems.framework import LeafSystem
 
 
@@ -34,10 +36,18 @@ class PositionController(LeafSystem):
         - position_target
         output_ports:
         - theta
+        - position_estimate
 
     - ``estimated_state`` (3): (r [m], phi [rad], psi [rad]) of the object in O.
     - ``position_target`` (2): (r_goal [m], phi_goal [rad]).
     - ``theta`` (1): steering angle relative to r-hat [rad], in [-pi, pi).
+    - ``position_estimate`` (2): the COM position (x, y) [m] in O now, for deciding
+      where the object is: the least-squares line through the window's positions,
+      evaluated at the current sample. A mean would lag by half the window (at the duty
+      drive's 6 mm/s, 0.6 mm); the line does not at constant velocity, and its noise is
+      sqrt(2 (2n + 1) / (n (n + 1))) of a single estimate's (0.57 for n = 12), so that a
+      target's eps_r is not met early by one frame's noise. With ``window`` = 1 (or
+      fewer than two samples yet), the current estimate.
 
     With ``window`` = 1, stateless. With ``window`` = n > 1 the direction to the target
     is taken from the mean COM position p_bar (in O, Cartesian) of the current estimate
@@ -64,6 +74,8 @@ class PositionController(LeafSystem):
             prerequisites.add(self.discrete_state_ticket(self._history_index))
         self._theta_port = self.DeclareVectorOutputPort(
             "theta", 1, self._calc_theta, prerequisites_of_calc=prerequisites)
+        self._position_port = self.DeclareVectorOutputPort(
+            "position_estimate", 2, self._calc_position, prerequisites_of_calc=prerequisites)
 
     def _current_xy(self, context):
         r, phi, _ = self._state_port.Eval(context).tolist()
@@ -77,14 +89,30 @@ class PositionController(LeafSystem):
         history[0] = min(self._window - 1, history[0] + 1)
         discrete_state.set_value(self._history_index, history)
 
-    def _calc_theta(self, context, output):
+    def _window_xy(self, context):
+        """The window's COM positions [m], oldest first, the current estimate last, as an
+        (n, 2) array; and phi_hat [rad]."""
         x, y, phi = self._current_xy(context)
+        positions = np.array([[x, y]])
         if self._window > 1:
             history = context.get_discrete_state(self._history_index).value()
             count = int(history[0])
-            if count > 0:
-                past = history[len(history) - 2 * count:].reshape(count, 2)
-                x = (x + past[:, 0].sum()) / (count + 1)
-                y = (y + past[:, 1].sum()) / (count + 1)
+            past = history[len(history) - 2 * count:].reshape(count, 2)
+            positions = np.vstack([past, positions])
+        return positions, phi
+
+    def _calc_theta(self, context, output):
+        positions, phi = self._window_xy(context)
+        x, y = positions.mean(axis=0)
         r_goal, phi_goal = self._target_port.Eval(context).tolist()
-        output.SetAtIndex(0, _theta_from(x, y, phi, r_goal, phi_goal))
+        output.SetAtIndex(0, _theta_from(float(x), float(y), phi, r_goal, phi_goal))
+
+    def _calc_position(self, context, output):
+        positions, _ = self._window_xy(context)
+        n = len(positions)
+        if n < 2:
+            output.SetFromVector(positions[-1])
+            return
+        k = np.arange(n) - 0.5 * (n - 1)  # sample index about the window's centre
+        slope = k @ positions / (k @ k)
+        output.SetFromVector(positions.mean(axis=0) + slope * k[-1])
