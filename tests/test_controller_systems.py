@@ -237,21 +237,27 @@ def test_a_translation_is_aimed_again_if_its_aim_dragged_the_object_round_o():
     assert bench.out("motor_command")[0] > 0.0 and 0.0 not in deadbands
 
 
-def test_the_supervisor_decides_where_the_object_is_by_its_position_estimate():
-    """One frame's estimate within eps_r of O does not end MOVE_TO_COM while the
-    position_estimate (the window's line fit) is still 3 mm out; the fit's does."""
+def test_move_to_goal_decides_by_the_position_estimate():
+    """One frame's estimate within eps_r of the goal does not end MOVE_TO_GOAL while the
+    position_estimate (the window's line fit) is still 3 mm short; the fit's does."""
     p = ControllerParams()
-    bench = Bench(p)
+    goal = (0.02, 0.5, 1.0)
+    bench = Bench(p, goal=goal)
     fitted = bench.system.GetInputPort("position_estimate")
-    fitted.FixValue(bench.context, [0.02, 0.0])
-    bench.through_pause()
-    bench.set(r=0.0005, phi=0.0, psi=0.0, theta=math.pi)  # a frame's noise near O
-    fitted.FixValue(bench.context, [0.003, 0.0])
+
+    def at(r, fit_r):
+        bench.set(r=r, phi=goal[1], psi=goal[2], theta=0.0)
+        fitted.FixValue(bench.context, [fit_r * math.cos(goal[1]), fit_r * math.sin(goal[1])])
+
+    at(0.0005, 0.0005)  # at O and at psi_g: on to ALIGN, which has nothing to do
+    bench.until(lambda: bench.phase == Phase.MOVE_TO_GOAL
+                and bench.out("motor_command")[0] > 0.0)
+    at(goal[0], goal[0] - 0.003)  # a frame at the goal, the fit 3 mm short of it
     bench.advance(0.1)
-    assert bench.phase == Phase.MOVE_TO_COM and bench.out("motor_command")[0] > 0.0
-    fitted.FixValue(bench.context, [0.0005, 0.0])
+    assert bench.phase == Phase.MOVE_TO_GOAL and bench.out("motor_command")[0] > 0.0
+    at(goal[0], goal[0] - 0.0005)
     bench.advance(p.period_s)
-    assert bench.phase != Phase.MOVE_TO_COM and bench.out("motor_command")[0] == 0.0
+    assert bench.phase == Phase.DONE and bench.out("motor_command")[0] == 0.0
 
 
 def _turn(bench, r, psi0, rate, seconds):

@@ -94,9 +94,13 @@ class Algorithm1Supervisor(LeafSystem):
     - ``position_theta`` (1): eq. 14's theta [rad] for ``position_target``, from a
       PositionController.
     - ``position_estimate`` (2, optional): the COM position (x, y) [m] in O now, from a
-      PositionController's window, by which the supervisor decides where the object is
-      (at O, at r_c, at the goal, past it; the distances of the deadbands); without it, the
-      current estimate.
+      PositionController's window, by which MOVE_TO_GOAL decides where the object is
+      relative to the goal (at it, past it, the deadband's distance); without it, the
+      current estimate. One frame's noise met eps_r early: the disk stopped about 1.5 mm
+      short of its goals. The phases at O and the rotation still decide by the current
+      estimate: deciding r >= r_c by the fit ended INITIATE_CIRCLE later than a noisy
+      frame does, and the ruler's kick then took the contact past its 10 mm inradius
+      (4 drops in Table II's 10); r_c chosen per object would be the way to use it there.
     - ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad], the
       station's. A translation whose direction has swung more than
       ``max_running_slew_rad`` from the shaft (the object passed its target) starts
@@ -349,7 +353,7 @@ class Algorithm1Supervisor(LeafSystem):
         if (phase not in _TRANSLATIONS or phase in (Phase.DONE, Phase.FAILED)
                 or not math.isfinite(now.shaft) or s[_AIMS] >= self._params.max_aims_per_pause):
             return False
-        distance = math.hypot(*_from_goal(now)) if phase == Phase.MOVE_TO_GOAL else now.r_o
+        distance = math.hypot(*_from_goal(now)) if phase == Phase.MOVE_TO_GOAL else now.r
         if distance < self._params.steering_hold_radius_m:
             return False
         swing = wrap_to_pi(now.phi + now.position_theta - now.shaft)
@@ -422,9 +426,9 @@ class Algorithm1Supervisor(LeafSystem):
     def _run_phase(self, phase, s, now):
         """One period of ``phase``: its exit test, else its steering and drive."""
         p = self._params
-        at_o = now.r_o <= p.position_tolerance_m
+        at_o = now.r <= p.position_tolerance_m
         dx, dy = _from_goal(now)
-        collapsed = phase == Phase.ROTATE and now.r_o < p.steering_hold_radius_m
+        collapsed = phase == Phase.ROTATE and now.r < p.steering_hold_radius_m
         if phase in _ROTATION_PHASES and (collapsed or self._stop_rotating(s, now)):
             s[_EXIT_PSI], s[_EXIT_RATE], s[_COASTING] = now.psi, now.psi_rate, 1.0
             s[_ROTATIONS] += 1.0
@@ -436,7 +440,7 @@ class Algorithm1Supervisor(LeafSystem):
         to_goal = Phase.ALIGN if p.fine_alignment else Phase.MOVE_TO_GOAL
         exits = {
             Phase.MOVE_TO_COM: (at_o, to_goal if self._rotated(now) else Phase.INITIATE_CIRCLE),
-            Phase.INITIATE_CIRCLE: (now.r_o >= p.cyclic_radius_m, Phase.KICK),
+            Phase.INITIATE_CIRCLE: (now.r >= p.cyclic_radius_m, Phase.KICK),
             Phase.KICK: (now.t - s[_PHASE_START] >= p.kick_duration_s, Phase.ROTATE),
             Phase.RETURN_TO_COM: (at_o, to_goal),
             Phase.MOVE_TO_GOAL: (self._at_goal(now, dx, dy), Phase.DONE),
@@ -445,7 +449,7 @@ class Algorithm1Supervisor(LeafSystem):
         if done:
             self._enter(s, next_phase, now)
             return
-        near = math.hypot(dx, dy) if phase == Phase.MOVE_TO_GOAL else now.r_o
+        near = math.hypot(dx, dy) if phase == Phase.MOVE_TO_GOAL else now.r
         if near < p.steering_hold_radius_m:
             s[_DEADBAND] = math.inf
         elif phase in _TRANSLATIONS:
@@ -522,8 +526,8 @@ class _Readings(typing.NamedTuple):
     """What the supervisor reads at one update: time [s], whether the estimate is fresh,
     the estimate (r [m], phi, psi [rad], psi unwrapped), the goal (r_g [m], phi_g, psi_g
     [rad]), psidot_hat [rad/s] (nan until the history is full), eq. 14's theta [rad], the
-    measured shaft angle [rad] (nan if not connected) and the COM position the decisions
-    use (x, y [m] in O: ``position_estimate``, or the current estimate's)."""
+    measured shaft angle [rad] (nan if not connected) and the COM position MOVE_TO_GOAL
+    decides by (x, y [m] in O: ``position_estimate``, or the current estimate's)."""
 
     t: float
     valid: bool
@@ -539,7 +543,4 @@ class _Readings(typing.NamedTuple):
     x: float
     y: float
 
-    @property
-    def r_o(self) -> float:
-        """The COM's distance from O [m] by (x, y)."""
-        return math.hypot(self.x, self.y)
+
