@@ -260,6 +260,23 @@ def test_move_to_goal_decides_by_the_position_estimate():
     assert bench.phase == Phase.DONE and bench.out("motor_command")[0] == 0.0
 
 
+def test_a_way_out_to_r_c_that_stalls_ends_the_rotations():
+    """INITIATE_CIRCLE still short of r_c after max_circle_initiation_s: back to O, and on
+    to the fine alignment rather than another rotation."""
+    p = ControllerParams()
+    bench = Bench(p, goal=(0.02, 0.5, 1.0))
+    bench.set(r=0.0005, phi=0.0, psi=0.0, theta=math.pi)
+    bench.until(lambda: bench.phase == Phase.INITIATE_CIRCLE
+                and bench.out("motor_command")[0] > 0.0)
+    bench.set(r=0.003, phi=0.0, psi=0.0, theta=0.0)  # stalled at 3 mm, r_c 7.75 mm
+    bench.advance(p.max_circle_initiation_s - 0.5)
+    assert bench.phase == Phase.INITIATE_CIRCLE
+    bench.until(lambda: bench.phase == Phase.RETURN_TO_COM)
+    bench.set(r=0.0005, phi=0.0, psi=0.0, theta=math.pi)
+    bench.until(lambda: bench.phase != Phase.RETURN_TO_COM)
+    assert bench.phase == Phase.ALIGN
+
+
 def _turn(bench, r, psi0, rate, seconds):
     """Feeds psi_hat = psi0 + rate * t [rad] at r [m], one camera period at a time;
     returns the last psi fed."""

@@ -250,6 +250,10 @@ class ControllerParams:
     # again, up to max_rotations rotations in all.
     coast_deceleration_rad_s2: float = 3.0
     max_rotations: int = 4
+    # The way out to r_c (INITIATE_CIRCLE) gives up after this long [s]: omega_o cannot
+    # take the object so far out (the phone: its slip threshold is 204 Hz at r_c). The
+    # disk needs about 2 s. No rotation is tried again; the fine alignment turns it.
+    max_circle_initiation_s: float = 10.0
     # Fine alignment (ours, phase ALIGN; False = Algorithm 1 as printed). Once at O the
     # rotation needs only bring psi within alignment_range_rad of psi_g; then, with the
     # motor off and the shaft pointing at the goal, strokes of the shaft finish it: the
@@ -485,7 +489,7 @@ def _validate_controller(ctrl: ControllerParams) -> None:
                  "rate_window_s", "settle_rate_rad_s", "max_settle_s",
                  "coast_deceleration_rad_s2", "max_rotations", "alignment_range_rad",
                  "alignment_stroke_rad", "alignment_rate_rad_s", "max_alignment_strokes",
-                 "max_estimate_loss_s", "max_aims_per_pause"):
+                 "max_estimate_loss_s", "max_aims_per_pause", "max_circle_initiation_s"):
         _positive(getattr(ctrl, name), f"controller.{name}")
     _require(math.isfinite(ctrl.kick_angle_rad) and 0 < abs(ctrl.kick_angle_rad) < math.pi,
              "controller.kick_angle_rad", "in (0, pi) in magnitude", ctrl.kick_angle_rad)

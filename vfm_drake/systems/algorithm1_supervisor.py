@@ -163,7 +163,9 @@ class Algorithm1Supervisor(LeafSystem):
     outside eps_psi, the rotation starts again (out to r_c, kick the short way, rotate), up
     to ``max_rotations`` times, and then the supervisor goes on to the position. A
     rotation whose circle has collapsed into O (r_hat below ``steering_hold_radius_m``,
-    where phi_hat, and so the shaft's theta = pi, is mostly noise) is stopped too.
+    where phi_hat, and so the shaft's theta = pi, is mostly noise) is stopped too. The way
+    out to r_c that has not got there after ``max_circle_initiation_s`` (the drive at
+    omega_o too weak so far out) ends the rotations.
 
     Fine alignment (ours; ``fine_alignment``, on by default). The shaft's slews between
     phases turn the object through the patch (a 180 degree slew with the motor off turns
@@ -432,6 +434,14 @@ class Algorithm1Supervisor(LeafSystem):
         if phase in _ROTATION_PHASES and (collapsed or self._stop_rotating(s, now)):
             s[_EXIT_PSI], s[_EXIT_RATE], s[_COASTING] = now.psi, now.psi_rate, 1.0
             s[_ROTATIONS] += 1.0
+            self._enter(s, Phase.RETURN_TO_COM, now)
+            return
+        if (phase == Phase.INITIATE_CIRCLE
+                and now.t - s[_PHASE_START] >= p.max_circle_initiation_s):
+            # omega_o cannot take the object out to r_c (the phone: its slip threshold is
+            # 168 Hz at 2 mm and 204 Hz at r_c): no rotation can start, so none is tried
+            # again, and the orientation is left to the fine alignment, if any.
+            s[_ROTATIONS], s[_COASTING] = p.max_rotations, 0.0
             self._enter(s, Phase.RETURN_TO_COM, now)
             return
         if phase == Phase.ALIGN:
