@@ -233,13 +233,13 @@ class ControllerParams:
     # settle_rate_rad_s (5 deg/s; the slope's noise is about 2.4 deg/s with the default
     # 0.47 deg pose noise), for at most max_settle_s [s].
     phase_pause_s: float = 0.2
+    rate_window_s: float = 0.2
+    settle_rate_rad_s: float = math.radians(5.0)
+    max_settle_s: float = 2.0
     # A translation's shaft is aimed again after the rest if its aim's slew has dragged
     # the object round O so far that the shaft's line misses the target by more than
     # eps_r; at most this many aims per pause.
     max_aims_per_pause: int = 4
-    rate_window_s: float = 0.2
-    settle_rate_rad_s: float = math.radians(5.0)
-    max_settle_s: float = 2.0
     # Stopping the rotation (Algorithm1Supervisor): a spinning object coasts with the
     # motor off, braked only by the patch's torsional friction. The rotation stops early
     # by the coast psidot^2 / (2 beta). beta [rad/s^2] starts here and is learnt from each

@@ -146,10 +146,9 @@ class Algorithm1Supervisor(LeafSystem):
     rest again, since the slew drags it through the patch. In a translation that drag
     turns the object about O, and with it the target's direction: if the shaft's line
     then misses the target by more than eps_r, it is aimed again (at most
-    ``max_aims_per_pause`` aims). If psi is already within the
-    rotation's tolerance once at O, the rotation is skipped. A translation whose
-    direction swings further than ``max_running_slew_rad`` from the measured shaft starts
-    again through such a pause.
+    ``max_aims_per_pause`` aims). If psi is already within the rotation's tolerance once
+    at O, the rotation is skipped. A translation whose direction swings further than
+    ``max_running_slew_rad`` from the measured shaft starts again through such a pause.
 
     Stopping the rotation. With the motor off a spinning object coasts on: only the
     patch's torsional friction brakes it, mu F_0 rho, which for the 100 mm disk is about
@@ -174,8 +173,8 @@ class Algorithm1Supervisor(LeafSystem):
     the rotation only needs to bring psi within ``alignment_range_rad`` of psi_g, and the
     phase ALIGN, at O with the motor off and the shaft pointing from the COM to the goal
     (phi_g at O, as Algorithm 1 at r = 0; aimed once from the still object, since within
-    eps_r of O the COM is up to eps_r off the ray at phi_g), finishes the
-    orientation with strokes: the shaft turns by the error (at most
+    eps_r of O the COM is up to eps_r off the ray at phi_g), finishes the orientation
+    with strokes: the shaft turns by the error (at most
     ``alignment_stroke_rad``) at ``alignment_rate_rad_s``, slowly enough that the object
     sticks to the patch and turns with it, is held until the object is still, and slews
     straight back, the patch slipping, so the object keeps most of the stroke. It is the
@@ -498,8 +497,8 @@ class Algorithm1Supervisor(LeafSystem):
 
     def _align(self, s, now):
         """One period of ALIGN (motor off, the shaft following every sample): strokes of
-        the shaft about its aim at the goal until the settled psi_hat is within eps_psi of psi_g, or
-        ``max_alignment_strokes`` have been made; then MOVE_TO_GOAL."""
+        the shaft about its aim at the goal until the settled psi_hat is within eps_psi of
+        psi_g, or ``max_alignment_strokes`` have been made; then MOVE_TO_GOAL."""
         p = self._params
         s[_FREQUENCY], s[_DEADBAND] = 0.0, 0.0
         stage, elapsed = _Stroke(int(s[_ALIGN_STAGE])), now.t - s[_STAGE_START]
@@ -552,5 +551,3 @@ class _Readings(typing.NamedTuple):
     shaft: float
     x: float
     y: float
-
-
