@@ -14,10 +14,10 @@ import math
 
 import numpy as np
 
-from vfm_drake.objects import get_object
+from vfm_drake.config import InitialState, load_scenario
+from vfm_drake.config.objects import get_object
+from vfm_drake.experiments.open_loop import simulate_open_loop
 from vfm_drake.physics.averaged import AveragedContactLaw, load_calibration
-from vfm_drake.runs import simulate_open_loop
-from vfm_drake.scenario import InitialState, load_scenario
 
 
 def main():

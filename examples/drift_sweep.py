@@ -8,10 +8,10 @@ and the averaged model's mean drift speed over the second half of the run, and t
 
 import argparse
 
-from vfm_drake.objects import get_object
+from vfm_drake.config import load_scenario
+from vfm_drake.config.objects import get_object
+from vfm_drake.experiments.open_loop import drift_velocity_m_s, simulate_open_loop
 from vfm_drake.physics.contact import slip_threshold_frequency_hz
-from vfm_drake.runs import drift_velocity_m_s, simulate_open_loop
-from vfm_drake.scenario import load_scenario
 
 
 def main():

@@ -15,7 +15,7 @@ import math
 
 from pydrake.systems.analysis import Simulator
 
-from vfm_drake.scenario import InitialState, load_scenario
+from vfm_drake.config import InitialState, load_scenario
 from vfm_drake.station import make_simulation_station
 
 

@@ -2,7 +2,7 @@
 
 import pytest
 
-from vfm_drake.scenario import load_scenario
+from vfm_drake.config import load_scenario
 
 
 @pytest.fixture

@@ -3,8 +3,8 @@ law today (so a change to the law cannot leave a stale table behind)."""
 
 import pytest
 
-from vfm_drake.calibration import mean_velocity_in_similarity_units
 from vfm_drake.physics.averaged import load_calibration
+from vfm_drake.physics.averaged_calibration import mean_velocity_in_similarity_units
 from vfm_drake.physics.erm import TWO_PI
 
 

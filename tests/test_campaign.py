@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
+from vfm_drake.config.objects import OBJECT_CATALOGUE
 from vfm_drake.experiments.campaign import CSV_FIELDS, campaign_poses, run_campaign
-from vfm_drake.manipulation import workspace_radius_m
-from vfm_drake.objects import OBJECT_CATALOGUE
+from vfm_drake.physics.workspace import workspace_radius_m
 
 
 @pytest.fixture

@@ -54,7 +54,7 @@ def test_manipulate_writes_the_fixed_keys(tmp_path):
 
 
 def test_bench_writes_both_factors_and_the_machine(tmp_path, monkeypatch):
-    import vfm_drake.benchmark as benchmark
+    import vfm_drake.experiments.benchmark as benchmark
 
     monkeypatch.setattr(benchmark, "CYCLE_SECONDS", 0.1)
     monkeypatch.setattr(benchmark, "AVERAGED_SECONDS", 1.0)

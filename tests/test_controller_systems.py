@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from vfm_drake.scenario import ControllerParams
-from vfm_drake.systems.algorithm1_supervisor import Algorithm1Supervisor, Failure, Phase
-from vfm_drake.systems.position_controller import PositionController, position_law_theta
+from vfm_drake.config import ControllerParams
+from vfm_drake.control.position_controller import PositionController, position_law_theta
+from vfm_drake.control.supervisor import Algorithm1Supervisor, Failure, Phase
 
 
 @pytest.mark.parametrize("r, phi, r_g, phi_g, expected", [

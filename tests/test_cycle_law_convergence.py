@@ -2,10 +2,10 @@
 same continuous law (tests/exact_stick_slip.py)."""
 
 import pytest
-
 from exact_stick_slip import mean_drift_velocity
-from vfm_drake.calibration import mean_velocity_in_similarity_units
+
 from vfm_drake.physics.averaged import slip_threshold_ratio
+from vfm_drake.physics.averaged_calibration import mean_velocity_in_similarity_units
 
 CYCLES = 40
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
+from vfm_drake.config import ErmParams
 from vfm_drake.physics.erm import RotorLag, drive_on
-from vfm_drake.scenario import ErmParams
 from vfm_drake.systems.erm_force_source import ErmForceSource
 
 H = 5e-5

@@ -17,9 +17,9 @@ from pydrake.lcm import DrakeLcm
 from vfm_drake.cli import main
 from vfm_drake.errors import InputError
 from vfm_drake.hardware.camera_publisher import run_camera_publisher
-from vfm_drake.hardware.hardware_station import CAMERA_CHANNEL
 from vfm_drake.hardware.lcm_log import LcmLogRecorder
-from vfm_drake.hardware.vfm_lcmtypes import lcmt_vfm_status
+from vfm_drake.lcmtypes import lcmt_vfm_status
+from vfm_drake.lcmtypes.channels import CAMERA_CHANNEL
 
 
 def _url(offset):

@@ -9,11 +9,11 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
+from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.errors import InputError
+from vfm_drake.estimation.factory import make_aruco_pose_estimator
+from vfm_drake.experiments.perception_check import render_frames, sample_workspace_poses
 from vfm_drake.hardware.camera_source import VideoCaptureCameraSource
-from vfm_drake.objects import thin_object_from_params
-from vfm_drake.perception.check import render_frames, sample_workspace_poses
-from vfm_drake.perception.estimation import make_aruco_pose_estimator
 from vfm_drake.station import make_overhead_camera
 
 

@@ -14,11 +14,12 @@ import can
 import pytest
 from pydrake.lcm import DrakeLcm
 
+from vfm_drake.config import SteeringParams
 from vfm_drake.hardware import can_protocol as cp
-from vfm_drake.hardware.driver import COMMAND_CHANNEL, STATUS_CHANNEL, VfmDriver
+from vfm_drake.hardware.driver import VfmDriver
 from vfm_drake.hardware.firmware_emulator import FirmwareEmulator
-from vfm_drake.hardware.vfm_lcmtypes import lcmt_vfm_command, lcmt_vfm_status
-from vfm_drake.scenario import SteeringParams
+from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_status
+from vfm_drake.lcmtypes.channels import COMMAND_CHANNEL, STATUS_CHANNEL
 
 _S = lcmt_vfm_status
 

@@ -6,31 +6,31 @@ import subprocess
 import sys
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.common.value import AbstractValue
 from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
 from pydrake.systems.sensors import ImageRgba8U
 
 from vfm_drake.hardware.camera_publisher import add_camera_image_publisher
-from vfm_drake.hardware.hardware_station import HardwareConfig, make_hardware_station
-from vfm_drake.hardware.vfm_lcmtypes import lcmt_vfm_command, lcmt_vfm_status
+from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_status
+from vfm_drake.station.hardware import HardwareConfig, make_hardware_station
 
-HARDWARE = os.path.join(os.path.dirname(__file__), os.pardir, "vfm_drake", "hardware")
+LCMTYPES = os.path.join(os.path.dirname(__file__), os.pardir, "vfm_drake", "lcmtypes")
 
 
 def test_generated_lcm_types_match_lcm_gen(tmp_path):
     lcm_gen = os.path.join(os.path.dirname(sys.executable), "lcm-gen")
-    sources = sorted(os.path.join(HARDWARE, "lcmtypes", f)
-                     for f in os.listdir(os.path.join(HARDWARE, "lcmtypes")))
+    sources = sorted(os.path.join(LCMTYPES, f) for f in os.listdir(LCMTYPES)
+                     if f.endswith(".lcm"))
     subprocess.run([lcm_gen, "-p", "--ppath", str(tmp_path)] + sources, check=True,
                    capture_output=True)
     generated = tmp_path / "vfm_lcmtypes"
     names = sorted(os.listdir(generated))
     assert names == ["__init__.py", "lcmt_vfm_command.py", "lcmt_vfm_status.py"]
     match, mismatch, errors = filecmp.cmpfiles(
-        generated, os.path.join(HARDWARE, "vfm_lcmtypes"), names, shallow=False)
+        generated, LCMTYPES, names, shallow=False)
     assert (mismatch, errors) == ([], [])
 
 

@@ -4,12 +4,13 @@ import math
 
 import pytest
 
+from vfm_drake.config import InitialState
+from vfm_drake.config.objects import OBJECT_CATALOGUE
+from vfm_drake.control.supervisor import Phase, wrap_to_pi
 from vfm_drake.errors import InputError
-from vfm_drake.manipulation import run_manipulation, workspace_radius_m
-from vfm_drake.objects import OBJECT_CATALOGUE
 from vfm_drake.physics.contact import slip_threshold_frequency_hz
-from vfm_drake.scenario import InitialState
-from vfm_drake.systems.algorithm1_supervisor import Phase, wrap_to_pi
+from vfm_drake.physics.workspace import workspace_radius_m
+from vfm_drake.trial import run_manipulation
 
 
 @pytest.fixture

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from vfm_drake.objects import OBJECT_CATALOGUE, PLA_DENSITY_KG_M3, get_object
+from vfm_drake.config.objects import OBJECT_CATALOGUE, PLA_DENSITY_KG_M3, get_object
 from vfm_drake.errors import InputError
 
 
@@ -81,9 +81,9 @@ def test_unknown_object_names_the_choices():
 def test_a_custom_object_from_a_scenario(tmp_path):
     """A scenario may describe its own lamina: the outline is shifted to its centroid and
     gets the same mass properties and tilt force as the catalogue's."""
-    from vfm_drake.objects import thin_object_from_params
-    from vfm_drake.runs import drift_velocity_m_s, simulate_open_loop
-    from vfm_drake.scenario import load_scenario
+    from vfm_drake.config import load_scenario
+    from vfm_drake.config.objects import thin_object_from_params
+    from vfm_drake.experiments.open_loop import drift_velocity_m_s, simulate_open_loop
 
     path = tmp_path / "tag.yaml"
     path.write_text("object:\n  name: tag\n  outline_m: [[0, 0], [0.06, 0], [0.06, 0.04], "
@@ -105,8 +105,8 @@ def test_a_custom_object_from_a_scenario(tmp_path):
     ([[0, 0], [0.05, 0], [0.01, 0.01], [0, 0.05]], "convex"),
 ])
 def test_bad_custom_outlines_are_refused(outline, message):
-    from vfm_drake.objects import thin_object_from_params
-    from vfm_drake.scenario import ObjectParams
+    from vfm_drake.config import ObjectParams
+    from vfm_drake.config.objects import thin_object_from_params
 
     with pytest.raises(ValueError, match=message):
         thin_object_from_params(ObjectParams("bad", outline, 0.001, 0.01))

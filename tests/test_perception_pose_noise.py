@@ -11,14 +11,21 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
+from vfm_drake.config import validate_scenario
+from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.errors import InputError
-from vfm_drake.objects import thin_object_from_params
-from vfm_drake.perception.camera_model import (CameraModel, overhead_camera_model,
-                                               read_calibration, write_calibration)
-from vfm_drake.perception.check import render_frames
-from vfm_drake.perception.estimation import (make_marker_solver, make_pose_estimator,
-                                             make_pose_noise_estimator)
-from vfm_drake.scenario import validate_scenario
+from vfm_drake.estimation.factory import (
+    make_marker_solver,
+    make_pose_estimator,
+    make_pose_noise_estimator,
+)
+from vfm_drake.experiments.perception_check import render_frames
+from vfm_drake.perception.camera_model import (
+    CameraModel,
+    overhead_camera_model,
+    read_calibration,
+    write_calibration,
+)
 from vfm_drake.station import make_overhead_camera, make_simulation_station
 
 RATE = 60.0

@@ -8,10 +8,10 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.sensors import ImageRgba8U
 
-from vfm_drake.objects import thin_object_from_params
-from vfm_drake.perception.check import render_frames, sample_workspace_poses
-from vfm_drake.perception.estimation import make_aruco_pose_estimator, make_marker_solver
-from vfm_drake.scenario import load_scenario
+from vfm_drake.config import load_scenario
+from vfm_drake.config.objects import thin_object_from_params
+from vfm_drake.estimation.factory import make_aruco_pose_estimator, make_marker_solver
+from vfm_drake.experiments.perception_check import render_frames, sample_workspace_poses
 from vfm_drake.station import make_overhead_camera
 
 

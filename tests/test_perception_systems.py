@@ -10,10 +10,10 @@ from pydrake.geometry import FramePoseVector, GeometryFrame, SceneGraph
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.sensors import ImageRgba8U
 
-from vfm_drake.objects import OBJECT_CATALOGUE
+from vfm_drake.config import ImageDegradationParams, MarkerParams
+from vfm_drake.config.objects import OBJECT_CATALOGUE
 from vfm_drake.perception.marker import aruco_dictionary, label_fits, marker_geometry
-from vfm_drake.perception.scene import extruded_polygon_obj
-from vfm_drake.scenario import ImageDegradationParams, MarkerParams
+from vfm_drake.systems.camera_scene import extruded_polygon_obj
 from vfm_drake.systems.image_degradation import ImageDegradation
 from vfm_drake.systems.object_pose_source import ObjectPoseSource
 

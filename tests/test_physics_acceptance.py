@@ -7,9 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from vfm_drake.objects import OBJECT_CATALOGUE, STANDARD_GRAVITY_M_S2
+from vfm_drake.config.objects import OBJECT_CATALOGUE
+from vfm_drake.experiments.open_loop import drift_velocity_m_s, simulate_open_loop
 from vfm_drake.physics.contact import slip_threshold_frequency_hz
-from vfm_drake.runs import drift_velocity_m_s, simulate_open_loop
+from vfm_drake.physics.thin_object import STANDARD_GRAVITY_M_S2
 
 FIDELITIES = ["cycle", "averaged"]
 

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from vfm_drake.objects import OBJECT_CATALOGUE
+from vfm_drake.config import InitialState
+from vfm_drake.config.objects import OBJECT_CATALOGUE
 from vfm_drake.physics.planar_body import cartesian_state, polar_state
 from vfm_drake.plants.polar_object_plant import PolarObjectPlant
-from vfm_drake.scenario import InitialState
 
 H = 1e-4
 

@@ -14,12 +14,12 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
-from vfm_drake.objects import OBJECT_CATALOGUE
+from vfm_drake.config import InitialState
+from vfm_drake.config.objects import OBJECT_CATALOGUE
+from vfm_drake.experiments.open_loop import simulate_open_loop
 from vfm_drake.physics.averaged import AveragedContactLaw, load_calibration
 from vfm_drake.physics.planar_body import polar_state
 from vfm_drake.plants.polar_object_plant import PolarObjectPlant
-from vfm_drake.scenario import InitialState
-from vfm_drake.runs import simulate_open_loop
 from vfm_drake.systems.averaged_contact import AveragedVibrationContact
 from vfm_drake.systems.erm_force_source import ErmForceSource
 

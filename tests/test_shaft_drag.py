@@ -20,8 +20,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from vfm_drake.objects import thin_object_from_params
-from vfm_drake.scenario import InitialState, load_scenario
+from vfm_drake.config import InitialState, load_scenario
+from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.station import make_simulation_station
 
 R_M = 0.0005  # the COM 0.5 mm from O, as after Algorithm 1's return to O

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from pydrake.systems.sensors import ImageRgba8U
 
-from vfm_drake.runs import simulate_open_loop
+from vfm_drake.experiments.open_loop import simulate_open_loop
 from vfm_drake.station import make_simulation_station
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from vfm_drake.scenario import SteeringParams
+from vfm_drake.config import SteeringParams
 from vfm_drake.systems.steering_actuator import SteeringActuator
 
 COUNT = 2 * math.pi / 2800

@@ -6,9 +6,9 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from vfm_drake.scenario import SteeringParams
+from vfm_drake.config import SteeringParams
+from vfm_drake.control.steering_frame import SteeringFrame
 from vfm_drake.systems.steering_actuator import SteeringActuator
-from vfm_drake.systems.steering_frame import SteeringFrame
 
 PERIOD = 0.01
 

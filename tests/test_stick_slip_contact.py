@@ -5,9 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from vfm_drake.objects import OBJECT_CATALOGUE, STANDARD_GRAVITY_M_S2
+from vfm_drake.config import ContactParams
+from vfm_drake.config.objects import OBJECT_CATALOGUE
 from vfm_drake.physics.contact import CycleContactLaw, solve_friction
-from vfm_drake.scenario import ContactParams
+from vfm_drake.physics.thin_object import STANDARD_GRAVITY_M_S2
 from vfm_drake.systems.stick_slip_contact import StickSlipContact
 
 H = 5e-5

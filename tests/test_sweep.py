@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from vfm_drake.cli import main
+from vfm_drake.config.objects import OBJECT_CATALOGUE
 from vfm_drake.experiments.sweep import sweep_frequency
-from vfm_drake.objects import OBJECT_CATALOGUE
 from vfm_drake.physics.contact import slip_threshold_frequency_hz
 
 

@@ -4,8 +4,8 @@ import json
 import math
 
 from vfm_drake.cli import main
+from vfm_drake.config.objects import OBJECT_CATALOGUE
 from vfm_drake.experiments.tasks import TASKS
-from vfm_drake.objects import OBJECT_CATALOGUE
 
 
 def test_card_enters_the_slot_only_aligned_and_on_axis():
@@ -27,7 +27,7 @@ def test_ruler_tip_reaches_the_target_point():
 
 
 def test_phone_goal_is_inside_its_workspace(scenario):
-    from vfm_drake.manipulation import workspace_radius_m
+    from vfm_drake.physics.workspace import workspace_radius_m
 
     goal, succeeded = TASKS["phone"]
     scenario.object.name = "phone"

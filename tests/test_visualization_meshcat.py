@@ -4,18 +4,21 @@ import math
 
 import numpy as np
 import pytest
+from meshcat_html import html_commands
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from meshcat_html import html_commands
 from vfm_drake.cli import main
-from vfm_drake.objects import get_object
-from vfm_drake.scenario import InitialState, ObjectParams
+from vfm_drake.config import InitialState, ObjectParams
+from vfm_drake.config.objects import get_object
 from vfm_drake.station import make_simulation_station
-from vfm_drake.visualization.meshcat_visualizer import (VfmMeshcatVisualizer,
-                                                        add_vfm_visualizer, plate_mesh)
+from vfm_drake.visualization.meshcat_visualizer import (
+    VfmMeshcatVisualizer,
+    add_vfm_visualizer,
+    plate_mesh,
+)
 from vfm_drake.visualization.outputs import write_html_atomic
 
 GOAL = (0.020, math.radians(60.0), math.radians(30.0))
@@ -40,7 +43,7 @@ def _animation_track(commands, path, name):
 @pytest.fixture(scope="module")
 def replay(meshcat, tmp_path_factory):
     """A 0.3 s run of the card pushed outward, drawn with a goal, as an HTML replay."""
-    from vfm_drake.scenario import load_scenario
+    from vfm_drake.config import load_scenario
 
     scenario = load_scenario()
     scenario.object = ObjectParams(name="card")

@@ -8,9 +8,13 @@ import pytest
 from matplotlib.colors import to_rgba
 
 from vfm_drake.cli import main
-from vfm_drake.objects import get_object
-from vfm_drake.visualization.plots import (phase_segments, plot_error_histograms,
-                                           plot_state_trajectory, save_figure)
+from vfm_drake.config.objects import get_object
+from vfm_drake.visualization.plots import (
+    phase_segments,
+    plot_error_histograms,
+    plot_state_trajectory,
+    save_figure,
+)
 
 PHASES = [(0.0, 0.4, "move to com"), (0.4, 1.0, "rotate"), (1.0, 1.3, "move to com"),
           (1.3, 2.0, "move to goal")]

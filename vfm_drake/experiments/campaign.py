@@ -1,7 +1,7 @@
 """Table I: Algorithm 1 over random goals, in worker processes.
 
 Goals are uniform over the object's workspace (area-uniform in the disc of radius
-vfm_drake.manipulation.workspace_radius_m, phi and psi uniform). Trial k starts at the goal
+vfm_drake.physics.workspace.workspace_radius_m, phi and psi uniform). Trial k starts at the goal
 of trial k - 1, the paper's "initiated from the endpoint of the previous trial" taken as
 its intended endpoint: the trials are then independent, each with its own seed, so the
 results do not depend on the number of workers (the true endpoint differs from the goal
@@ -18,9 +18,10 @@ import os
 
 import numpy as np
 
-from vfm_drake.manipulation import run_manipulation, workspace_radius_m
-from vfm_drake.objects import thin_object_from_params
-from vfm_drake.scenario import InitialState, Scenario
+from vfm_drake.config import InitialState, Scenario
+from vfm_drake.config.objects import thin_object_from_params
+from vfm_drake.physics.workspace import workspace_radius_m
+from vfm_drake.trial import run_manipulation
 
 CSV_FIELDS = ("trial", "seed", "start_r_mm", "start_phi_deg", "start_psi_deg", "goal_r_mm",
               "goal_phi_deg", "goal_psi_deg", "position_error_mm", "orientation_error_deg",

@@ -18,9 +18,9 @@ import math
 
 import numpy as np
 
-from vfm_drake.manipulation import run_manipulation
-from vfm_drake.scenario import InitialState, Scenario
-from vfm_drake.systems.algorithm1_supervisor import Phase
+from vfm_drake.config import InitialState, Scenario
+from vfm_drake.control.supervisor import Phase
+from vfm_drake.trial import run_manipulation
 
 CSV_FIELDS = ("trial", "seed", "sustained", "turns", "r_min_mm", "r_max_mm",
               "rotation_deg_s", "rotate_start_s")

@@ -21,9 +21,12 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from vfm_drake.runs import (connect_true_relative_steering, drift_velocity_m_s,
-                            simulate_open_loop)
-from vfm_drake.scenario import InitialState, Scenario
+from vfm_drake.config import InitialState, Scenario
+from vfm_drake.experiments.open_loop import (
+    connect_true_relative_steering,
+    drift_velocity_m_s,
+    simulate_open_loop,
+)
 from vfm_drake.station import make_simulation_station
 
 CSV_FIELDS = ("frequency_hz", "drift_mm_s", "drift_duty_mm_s", "rotation_deg_s", "mean_r_mm")

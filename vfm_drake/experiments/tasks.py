@@ -25,10 +25,11 @@ import math
 
 import numpy as np
 
-from vfm_drake.manipulation import run_manipulation, workspace_radius_m
-from vfm_drake.objects import get_object
-from vfm_drake.scenario import InitialState, ObjectParams, Scenario
-from vfm_drake.systems.algorithm1_supervisor import wrap_to_pi
+from vfm_drake.config import InitialState, ObjectParams, Scenario
+from vfm_drake.config.objects import get_object
+from vfm_drake.control.supervisor import wrap_to_pi
+from vfm_drake.physics.workspace import workspace_radius_m
+from vfm_drake.trial import run_manipulation
 
 CSV_FIELDS = ("task", "trial", "seed", "success", "task_error", "position_error_mm",
               "orientation_error_deg", "reason", "sim_seconds")

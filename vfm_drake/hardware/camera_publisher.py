@@ -20,8 +20,8 @@ from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem
 from pydrake.systems.sensors import ImageToLcmImageArrayT, PixelType
 
 from vfm_drake.hardware.camera_source import VideoCaptureCameraSource
-from vfm_drake.hardware.hardware_station import CAMERA_CHANNEL
 from vfm_drake.hardware.signals import run_until_stopped
+from vfm_drake.lcmtypes.channels import CAMERA_CHANNEL
 
 
 def add_camera_image_publisher(builder: DiagramBuilder, image_port, *, lcm: DrakeLcm,

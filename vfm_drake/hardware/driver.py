@@ -34,10 +34,9 @@ from pydrake.lcm import DrakeLcm
 from vfm_drake.errors import InputError
 from vfm_drake.hardware import can_protocol as cp
 from vfm_drake.hardware.signals import stop_on_signals
-from vfm_drake.hardware.vfm_lcmtypes import lcmt_vfm_command, lcmt_vfm_status
+from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_status
+from vfm_drake.lcmtypes.channels import COMMAND_CHANNEL, STATUS_CHANNEL
 
-COMMAND_CHANNEL = "VFM_COMMAND"
-STATUS_CHANNEL = "VFM_STATUS"
 _S = lcmt_vfm_status
 
 
@@ -223,8 +222,8 @@ def run_driver(*, can_interface: str, can_channel: str, lcm_url: str, steering=N
     (``steering``: SteeringParams) runs in this process on the same virtual channel, since
     python-can's virtual bus does not cross processes. ``log_file`` records the LCM
     traffic (vfm_drake.hardware.lcm_log). ``ready``, if given, is called once running."""
+    from vfm_drake.config import SteeringParams
     from vfm_drake.hardware.lcm_log import LcmLogRecorder
-    from vfm_drake.scenario import SteeringParams
 
     steering = steering if steering is not None else SteeringParams()
     lcm = DrakeLcm(lcm_url)

@@ -37,7 +37,7 @@ _HOMING_DUTY = 0.5
 
 class FirmwareEmulator:
     """The VFM firmware on ``bus`` (a python-can Bus), with the shaft of ``steering``
-    (vfm_drake.scenario.SteeringParams) starting ``initial_angle_rad`` before the homing
+    (vfm_drake.config.SteeringParams) starting ``initial_angle_rad`` before the homing
     switch."""
 
     def __init__(self, bus: can.BusABC, steering, *, initial_angle_rad: float = -0.5):

@@ -1,5 +1,5 @@
 """run_hardware_manipulation: Algorithm 1 on the hardware station (``vfm-drake manipulate
---hardware``), the sibling of vfm_drake.manipulation.run_manipulation.
+--hardware``), the sibling of vfm_drake.trial.run_manipulation.
 
 The same controller (make_controller) and the ArUco estimator on the station's
 ``camera_image``; the simulator is paced to the wall clock. There is no ground truth on
@@ -18,15 +18,16 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import LogVectorOutput
 
-from vfm_drake.controller import make_controller
-from vfm_drake.hardware.hardware_station import HardwareConfig, make_hardware_station
+from vfm_drake.config import Scenario
+from vfm_drake.config.objects import thin_object_from_params
+from vfm_drake.control.controller import make_controller
+from vfm_drake.control.supervisor import Failure, Phase
+from vfm_drake.estimation.factory import make_aruco_pose_estimator
 from vfm_drake.hardware.lcm_log import LcmLogRecorder
-from vfm_drake.hardware.vfm_lcmtypes import lcmt_vfm_command
-from vfm_drake.manipulation import ManipulationResult, check_pose
-from vfm_drake.objects import thin_object_from_params
-from vfm_drake.perception.estimation import make_aruco_pose_estimator
-from vfm_drake.scenario import Scenario
-from vfm_drake.systems.algorithm1_supervisor import Failure, Phase
+from vfm_drake.lcmtypes import lcmt_vfm_command
+from vfm_drake.physics.workspace import check_pose
+from vfm_drake.station.hardware import HardwareConfig, make_hardware_station
+from vfm_drake.trial import ManipulationResult
 
 
 def run_hardware_manipulation(*, scenario: Scenario, goal, config: HardwareConfig,

@@ -23,10 +23,10 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem, LcmSubscriberSystem
 
 from vfm_drake.hardware.camera_publisher import add_camera_image_publisher
-from vfm_drake.hardware.hardware_station import HardwareConfig
 from vfm_drake.hardware.signals import run_until_stopped
-from vfm_drake.hardware.vfm_lcmtypes import lcmt_vfm_command, lcmt_vfm_status
+from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_status
 from vfm_drake.station import make_simulation_station
+from vfm_drake.station.hardware import HardwareConfig
 
 _S = lcmt_vfm_status
 # State of VfmCommandDecoder: last utime, time it changed [s], steering [rad], motor (3).

@@ -1,11 +1,8 @@
-"""Perception: the overhead camera's model, the ArUco marker on the object, and the
-estimators that turn camera frames (or, in ``pose_noise`` mode, the true state) into the
-controller's ``estimated_state`` (DESIGN.md section 4).
+"""Perception kernels, with no systems in them: the overhead camera's model (intrinsics,
+X_OC, OpenCV calibration files), the ArUco marker printed on the object, and the
+detection and solvePnP of one marker into (r, phi, psi).
 
 - ``camera_model``: intrinsics and the camera-to-O transform X_OC; OpenCV calibration YAML.
 - ``marker``: the printed marker (texture, size, pose in the object's frame B).
 - ``marker_pose``: detection and solvePnP of one marker id, and (r, phi, psi) from it.
-- ``scene``: the object, its marker, the VFM finger and the background in a SceneGraph.
-- ``estimation``: ``make_pose_estimator``, the factory the controller side uses.
-- ``check``: ``perception_check``, the rendered accuracy and speed survey of the CLI.
 """

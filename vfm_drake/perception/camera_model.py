@@ -67,7 +67,7 @@ class CameraModel:
 
 
 def overhead_camera_model(camera_params) -> CameraModel:
-    """The simulated camera of a scenario's ``camera`` (vfm_drake.scenario.CameraParams):
+    """The simulated camera of a scenario's ``camera`` (vfm_drake.config.CameraParams):
     an ideal pinhole (no distortion) at ``position_m`` in O looking straight down (-z of O),
     image x along O's x, image y along O's -y."""
     w, h = camera_params.width_px, camera_params.height_px

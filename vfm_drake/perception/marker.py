@@ -19,6 +19,8 @@ from pydrake.math import RigidTransform, RotationMatrix
 
 # Largest marker the automatic size picks [m]: 40 mm prints clearly on every catalogue
 # object but the ruler, and is about 60 px wide in the default 640x480 view.
+# Thickness of the printed label on the object's top face [m].
+LABEL_THICKNESS_M = 1e-4
 AUTO_MARKER_MAX_M = 0.040
 # Texture resolution [px per module] of the printed label.
 TEXTURE_PX_PER_MODULE = 16
@@ -104,3 +106,8 @@ def marker_geometry(marker_params, thin_object) -> MarkerGeometry:
 def label_fits(thin_object, geometry: MarkerGeometry) -> bool:
     """Whether the whole printed label lies on the object's face."""
     return all(thin_object.contains_B(x, y) for x, y in geometry.label_corners_B())
+
+
+def marker_plane_height_m(thin_object) -> float:
+    """Height of the printed marker's face above the object's underside [m]."""
+    return thin_object.thickness_m + LABEL_THICKNESS_M

@@ -5,7 +5,8 @@ Similarity. For an object translating over the contact (its COM at O), the cycle
 vfm_drake.physics.contact depends, besides the friction coefficients and the normal-force
 ratio, only on the amplitude ratio a = m l w^2 / F_0 with F_0 = f_b + M g + f_d: in units
 of F_0 for force, 1/w for time and F_0 / (M w) for velocity it has no other parameter. So
-one table, made once by ``vfm-drake calibrate-averaged`` (vfm_drake/calibration.py), serves
+one table, made once by ``vfm-drake calibrate-averaged``
+(vfm_drake/physics/averaged_calibration.py), serves
 every object, position and frequency:
 
 - drift_speed_ratio(a) = v_drift M w / F_0, the steady mean speed along the shaft;
@@ -34,8 +35,8 @@ from importlib import resources
 
 from pydrake.common.yaml import yaml_load_typed
 
-from vfm_drake.objects import ThinObject
 from vfm_drake.physics.contact import ContactLaw, delassus_shifted_solve, solve_friction
+from vfm_drake.physics.thin_object import ThinObject
 
 CALIBRATION_RESOURCE = "averaged_calibration.yaml"
 

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 
-from vfm_drake.objects import STANDARD_GRAVITY_M_S2, ThinObject
+from vfm_drake.physics.thin_object import STANDARD_GRAVITY_M_S2, ThinObject
 
 
 def delassus_shifted_solve(k, b1, b2, b3, x, y, mass, inertia, rho):

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from vfm_drake.objects import ThinObject
+from vfm_drake.config import InitialState
 from vfm_drake.physics.planar_body import cartesian_state, polar_state, step_planar_body
-from vfm_drake.scenario import InitialState
+from vfm_drake.physics.thin_object import ThinObject
 
 
 class PolarObjectPlant(LeafSystem):

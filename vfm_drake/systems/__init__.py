@@ -1,1 +1,2 @@
-"""Drake LeafSystems of the VFM station and its controller side."""
+"""The station's physics as Drake LeafSystems: the ERM force source, the steering actuator,
+the contact laws, the fused dynamics and the overhead camera."""

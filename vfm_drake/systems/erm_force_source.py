@@ -4,9 +4,13 @@ from __future__ import annotations
 
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from vfm_drake.physics.erm import (RotorLag, check_motor_command, target_rotor_speed,
-                                   vibration_forces)
-from vfm_drake.scenario import ErmParams
+from vfm_drake.config import ErmParams
+from vfm_drake.physics.erm import (
+    RotorLag,
+    check_motor_command,
+    target_rotor_speed,
+    vibration_forces,
+)
 
 
 class ErmForceSource(LeafSystem):

@@ -15,8 +15,12 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from vfm_drake.physics.erm import (RotorLag, check_motor_command, target_rotor_speed,
-                                   vibration_forces)
+from vfm_drake.physics.erm import (
+    RotorLag,
+    check_motor_command,
+    target_rotor_speed,
+    vibration_forces,
+)
 from vfm_drake.physics.planar_body import cartesian_state, polar_state, step_planar_body
 from vfm_drake.physics.steering import SteeringLoop
 

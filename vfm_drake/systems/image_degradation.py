@@ -55,7 +55,7 @@ class ImageDegradation(LeafSystem):
 
     - ``rendered_image`` (ImageRgba8U): the clean rendering.
     - ``camera_image`` (ImageRgba8U): the same size, degraded by
-      ``vfm_drake.scenario.ImageDegradationParams``. The noise of frame k (the one exposed
+      ``vfm_drake.config.ImageDegradationParams``. The noise of frame k (the one exposed
       at k / frame_rate_hz) is drawn from (seed, k), so a frame is the same whenever it is
       evaluated and every frame differs.
 

@@ -4,15 +4,22 @@ from __future__ import annotations
 
 import tempfile
 
-from pydrake.geometry import (ClippingRange, ColorRenderCamera, DepthRange,
-                              DepthRenderCamera, MakeRenderEngineVtk, RenderCameraCore,
-                              RenderEngineVtkParams, SceneGraph)
+from pydrake.geometry import (
+    ClippingRange,
+    ColorRenderCamera,
+    DepthRange,
+    DepthRenderCamera,
+    MakeRenderEngineVtk,
+    RenderCameraCore,
+    RenderEngineVtkParams,
+    SceneGraph,
+)
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
 from vfm_drake.perception.camera_model import CameraModel
-from vfm_drake.perception.scene import register_scene
+from vfm_drake.systems.camera_scene import register_scene
 from vfm_drake.systems.image_degradation import ImageDegradation
 from vfm_drake.systems.object_pose_source import ObjectPoseSource
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from vfm_drake.config import SteeringParams
 from vfm_drake.physics.steering import SteeringLoop
-from vfm_drake.scenario import SteeringParams
 
 
 class SteeringActuator(LeafSystem):

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from pydrake.systems.framework import LeafSystem
 
-from vfm_drake.objects import ThinObject
+from vfm_drake.config import ContactParams
 from vfm_drake.physics.contact import CycleContactLaw
-from vfm_drake.scenario import ContactParams
+from vfm_drake.physics.thin_object import ThinObject
 
 
 class StickSlipContact(LeafSystem):

@@ -21,8 +21,8 @@ from pydrake.geometry import Cylinder, Meshcat, MeshcatCone, Rgba, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from vfm_drake.objects import ThinObject
-from vfm_drake.scenario import ContactParams
+from vfm_drake.config import ContactParams
+from vfm_drake.physics.thin_object import ThinObject
 
 OBJECT_RGBA = Rgba(0.95, 0.50, 0.10, 1.0)
 GOAL_RGBA = Rgba(0.15, 0.75, 0.30, 0.30)

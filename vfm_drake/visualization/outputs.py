@@ -10,7 +10,7 @@ import time
 from pydrake.geometry import Meshcat
 
 from vfm_drake.errors import InputError
-from vfm_drake.visualization.files import write_atomic
+from vfm_drake.io import write_atomic
 
 
 def open_meshcat(port: int | None, *, flag: str = "--meshcat-port") -> Meshcat:

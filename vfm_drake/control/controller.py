@@ -9,10 +9,10 @@ import dataclasses as dc
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from vfm_drake.scenario import ControllerParams
-from vfm_drake.systems.algorithm1_supervisor import Algorithm1Supervisor
-from vfm_drake.systems.position_controller import PositionController
-from vfm_drake.systems.steering_frame import SteeringFrame
+from vfm_drake.config import ControllerParams
+from vfm_drake.control.position_controller import PositionController
+from vfm_drake.control.steering_frame import SteeringFrame
+from vfm_drake.control.supervisor import Algorithm1Supervisor
 
 
 @dc.dataclass

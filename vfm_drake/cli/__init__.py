@@ -58,7 +58,7 @@ def _write_csv(path: str, fields, rows) -> None:
     import csv
     import io
 
-    from vfm_drake.visualization.files import write_atomic
+    from vfm_drake.io import write_atomic
 
     text = io.StringIO()
     writer = csv.DictWriter(text, fieldnames=fields)
@@ -88,8 +88,8 @@ def _motor_args(args) -> None:
 
 
 def _scenario_for(args):
-    from vfm_drake.objects import get_object
-    from vfm_drake.scenario import ObjectParams, load_scenario
+    from vfm_drake.config import ObjectParams, load_scenario
+    from vfm_drake.config.objects import get_object
 
     scenario = load_scenario(args.scenario)
     if args.object is not None:
@@ -130,7 +130,7 @@ def _verbose(args, text: str) -> None:
 
 def _verbose_params(args, scenario) -> None:
     if getattr(args, "verbose", False):
-        from vfm_drake.scenario import scenario_as_dict
+        from vfm_drake.config import scenario_as_dict
 
         _verbose(args, "parameters: " + json.dumps(scenario_as_dict(scenario), indent=2))
 
@@ -160,7 +160,7 @@ def _visual_finish(args, meshcat, *, times, states, scenario, title, goal=None,
         write_html_atomic(meshcat, args.html)
         _say(args, f"wrote {args.html}")
     if args.plot:
-        from vfm_drake.objects import thin_object_from_params
+        from vfm_drake.config.objects import thin_object_from_params
         from vfm_drake.visualization.plots import plot_state_trajectory, save_figure
 
         save_figure(plot_state_trajectory(
@@ -178,7 +178,7 @@ def _visual_finish(args, meshcat, *, times, states, scenario, title, goal=None,
 def _open_loop_json(args, scenario, result, **fields) -> dict:
     """The JSON of an open-loop run (drift, simulate): the command, ``fields``, the
     outcome and every parameter; also reports the speed with --verbose."""
-    from vfm_drake.scenario import scenario_as_dict
+    from vfm_drake.config import scenario_as_dict
 
     _verbose(args, f"{result.sim_seconds:.3f} s simulated in {result.wall_seconds:.3f} s "
                    f"wall ({result.sim_seconds / result.wall_seconds:.1f} x real time)")
@@ -189,8 +189,8 @@ def _open_loop_json(args, scenario, result, **fields) -> dict:
 
 
 def cmd_drift(args) -> int:
-    from vfm_drake.runs import drift_velocity_m_s, simulate_open_loop
-    from vfm_drake.scenario import InitialState, validate_scenario
+    from vfm_drake.config import InitialState, validate_scenario
+    from vfm_drake.experiments.open_loop import drift_velocity_m_s, simulate_open_loop
 
     _motor_args(args)
     _check_output_path(args.json, "--json")
@@ -218,8 +218,8 @@ def cmd_drift(args) -> int:
 
 
 def cmd_simulate(args) -> int:
-    from vfm_drake.runs import simulate_open_loop
-    from vfm_drake.scenario import InitialState, validate_scenario
+    from vfm_drake.config import InitialState, validate_scenario
+    from vfm_drake.experiments.open_loop import simulate_open_loop
 
     _motor_args(args)
     for flag in ("theta_deg", "phi0_deg", "psi0_deg", "psidot0_deg_s", "phidot0_deg_s"):
@@ -259,7 +259,7 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from vfm_drake.benchmark import run_benchmark
+    from vfm_drake.experiments.benchmark import run_benchmark
 
     _check_output_path(args.json, "--json")
     out = run_benchmark(progress=None if args.quiet else lambda text: print(text))
@@ -274,8 +274,8 @@ def cmd_bench(args) -> int:
 
 
 def cmd_calibrate_averaged(args) -> int:
-    from vfm_drake.calibration import calibrate_averaged, calibration_yaml
-    from vfm_drake.scenario import load_scenario
+    from vfm_drake.config import load_scenario
+    from vfm_drake.physics.averaged_calibration import calibrate_averaged, calibration_yaml
 
     _check_output_path(args.output, "--output")
     scenario = load_scenario(args.scenario)
@@ -316,9 +316,10 @@ def _controller_args(args, scenario):
 
 
 def cmd_manipulate(args) -> int:
-    from vfm_drake.manipulation import check_pose, run_manipulation
-    from vfm_drake.objects import thin_object_from_params
-    from vfm_drake.scenario import InitialState, scenario_as_dict, validate_scenario
+    from vfm_drake.config import InitialState, scenario_as_dict, validate_scenario
+    from vfm_drake.config.objects import thin_object_from_params
+    from vfm_drake.physics.workspace import check_pose
+    from vfm_drake.trial import run_manipulation
 
     _check_output_path(args.json, "--json")
     scenario = _scenario_for(args)
@@ -346,7 +347,7 @@ def cmd_manipulate(args) -> int:
                f"{out['orientation_error_deg']:.2f} deg ({result.wall_seconds:.1f} s wall)")
     if args.json:
         write_json_atomic(args.json, out)
-    from vfm_drake.systems.algorithm1_supervisor import Phase
+    from vfm_drake.control.supervisor import Phase
     from vfm_drake.visualization.plots import phase_segments
 
     _visual_finish(args, meshcat, times=result.times, states=result.states, scenario=scenario,
@@ -356,9 +357,9 @@ def cmd_manipulate(args) -> int:
 
 
 def _manipulate_hardware(args, scenario, goal) -> int:
+    from vfm_drake.config import scenario_as_dict
     from vfm_drake.hardware.hardware_manipulation import run_hardware_manipulation
-    from vfm_drake.hardware.hardware_station import HardwareConfig
-    from vfm_drake.scenario import scenario_as_dict
+    from vfm_drake.station.hardware import HardwareConfig
 
     if args.meshcat or args.html or args.plot:
         raise InputError("--meshcat/--html/--plot are not allowed with --hardware: "
@@ -381,8 +382,8 @@ def _manipulate_hardware(args, scenario, goal) -> int:
 
 
 def cmd_sil(args) -> int:
+    from vfm_drake.config import InitialState, scenario_as_dict, validate_scenario
     from vfm_drake.hardware.sil import run_sil
-    from vfm_drake.scenario import InitialState, scenario_as_dict, validate_scenario
 
     _check_output_paths(args, "json", "log")
     scenario = _scenario_for(args)
@@ -427,8 +428,8 @@ def cmd_camera(args) -> int:
 
 
 def cmd_sweep_frequency(args) -> int:
+    from vfm_drake.config import scenario_as_dict, validate_scenario
     from vfm_drake.experiments.sweep import CSV_FIELDS, plot_sweep, sweep_frequency
-    from vfm_drake.scenario import scenario_as_dict, validate_scenario
 
     _check_output_paths(args, "json", "csv", "plot")
     for f in args.frequencies_hz:
@@ -462,9 +463,9 @@ def cmd_sweep_frequency(args) -> int:
 
 
 def cmd_cyclic(args) -> int:
+    from vfm_drake.config import scenario_as_dict, validate_scenario
+    from vfm_drake.control.supervisor import Phase
     from vfm_drake.experiments.cyclic import CSV_FIELDS, run_cyclic
-    from vfm_drake.scenario import scenario_as_dict, validate_scenario
-    from vfm_drake.systems.algorithm1_supervisor import Phase
 
     _check_output_paths(args, "json", "csv", "plot")
     if args.trials < 1:
@@ -485,9 +486,8 @@ def cmd_cyclic(args) -> int:
     if args.csv:
         _write_csv(args.csv, CSV_FIELDS, rows)
     if args.plot:
-        from vfm_drake.objects import thin_object_from_params
-        from vfm_drake.visualization.plots import (phase_segments, plot_state_trajectory,
-                                                   save_figure)
+        from vfm_drake.config.objects import thin_object_from_params
+        from vfm_drake.visualization.plots import phase_segments, plot_state_trajectory, save_figure
 
         save_figure(plot_state_trajectory(
             first.times, first.states, outline_B=thin_object_from_params(
@@ -498,8 +498,8 @@ def cmd_cyclic(args) -> int:
 
 
 def cmd_tasks(args) -> int:
+    from vfm_drake.config import scenario_as_dict, validate_scenario
     from vfm_drake.experiments.tasks import CSV_FIELDS, run_tasks
-    from vfm_drake.scenario import scenario_as_dict, validate_scenario
 
     _check_output_paths(args, "json", "csv")
     if args.trials < 1:
@@ -520,8 +520,8 @@ def cmd_tasks(args) -> int:
 
 
 def cmd_campaign(args) -> int:
+    from vfm_drake.config import scenario_as_dict, validate_scenario
     from vfm_drake.experiments.campaign import run_campaign
-    from vfm_drake.scenario import scenario_as_dict, validate_scenario
 
     _check_output_paths(args, "json", "csv", "plot")
     if args.trials < 1:
@@ -577,10 +577,9 @@ def _add_controller(p):
 
 
 def cmd_perception_check(args) -> int:
-    from vfm_drake.objects import get_object
-    from vfm_drake.perception.check import perception_check
-    from vfm_drake.scenario import (ObjectParams, load_scenario, scenario_as_dict,
-                                    validate_scenario)
+    from vfm_drake.config import ObjectParams, load_scenario, scenario_as_dict, validate_scenario
+    from vfm_drake.config.objects import get_object
+    from vfm_drake.experiments.perception_check import perception_check
 
     if args.frames < 1 or args.frames > 100000:
         raise InputError(f"--frames {args.frames} is not allowed: must be in [1, 100000]")
@@ -621,8 +620,8 @@ def _lcm_url_arg(url: str) -> str:
 
 
 def cmd_driver(args) -> int:
+    from vfm_drake.config import load_scenario
     from vfm_drake.hardware.driver import run_driver
-    from vfm_drake.scenario import load_scenario
 
     _check_output_paths(args, "json", "log")
     if not args.can_channel:
@@ -653,7 +652,7 @@ def _add_lcm(p):
 def _add_common(p, *, json_flag=True):
     p.add_argument("--scenario", metavar="FILE", default=None,
                    help="YAML scenario overriding the shipped default (see "
-                        "vfm_drake/scenario.py for every field)")
+                        "vfm_drake/config/scenario.py for every field)")
     if json_flag:
         p.add_argument("--json", metavar="FILE", default=None,
                        help="write the results and parameters as JSON")
@@ -942,5 +941,3 @@ def main(argv=None) -> int:
         return 2
 
 
-if __name__ == "__main__":
-    sys.exit(main())

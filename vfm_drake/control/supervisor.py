@@ -9,7 +9,7 @@ import typing
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from vfm_drake.scenario import ControllerParams
+from vfm_drake.config import ControllerParams
 
 
 class Phase(enum.IntEnum):

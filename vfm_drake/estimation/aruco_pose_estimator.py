@@ -5,8 +5,8 @@ from __future__ import annotations
 from pydrake.common.value import AbstractValue
 from pydrake.systems.sensors import ImageRgba8U
 
+from vfm_drake.estimation.sampled_pose_estimator import SampledPoseEstimator
 from vfm_drake.perception.marker_pose import MarkerPoseSolver
-from vfm_drake.systems.sampled_pose_estimator import SampledPoseEstimator
 
 
 class ArucoPoseEstimator(SampledPoseEstimator):

@@ -10,13 +10,12 @@ import time
 import cv2
 import numpy as np
 
-from vfm_drake.objects import thin_object_from_params
+from vfm_drake.config import Scenario
+from vfm_drake.config.objects import thin_object_from_params
+from vfm_drake.estimation.factory import make_marker_solver, marker_visibility
 from vfm_drake.perception.camera_model import overhead_camera_model
-from vfm_drake.perception.estimation import make_marker_solver, marker_visibility
-from vfm_drake.perception.marker import marker_geometry
-from vfm_drake.perception.scene import marker_plane_height_m
-from vfm_drake.runs import object_has_contact
-from vfm_drake.scenario import Scenario
+from vfm_drake.perception.marker import marker_geometry, marker_plane_height_m
+from vfm_drake.physics.workspace import object_has_contact
 from vfm_drake.station import make_overhead_camera
 
 # The workspace: the COM within 75 mm of the contact (the largest r_c of the paper's Table

@@ -18,14 +18,12 @@ import math
 
 import numpy as np
 
-from vfm_drake.objects import thin_object_from_params
-from vfm_drake.perception.camera_model import (CameraModel, overhead_camera_model,
-                                               read_calibration)
-from vfm_drake.perception.marker import MarkerGeometry, marker_geometry
+from vfm_drake.config.objects import thin_object_from_params
+from vfm_drake.estimation.aruco_pose_estimator import ArucoPoseEstimator
+from vfm_drake.estimation.pose_noise_estimator import PoseNoiseEstimator
+from vfm_drake.perception.camera_model import CameraModel, overhead_camera_model, read_calibration
+from vfm_drake.perception.marker import MarkerGeometry, marker_geometry, marker_plane_height_m
 from vfm_drake.perception.marker_pose import MarkerPoseSolver
-from vfm_drake.perception.scene import marker_plane_height_m
-from vfm_drake.systems.aruco_pose_estimator import ArucoPoseEstimator
-from vfm_drake.systems.pose_noise_estimator import PoseNoiseEstimator
 
 
 def estimator_camera_model(camera_params) -> CameraModel:

@@ -11,11 +11,12 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput
 
-from vfm_drake.objects import thin_object_from_params
+from vfm_drake.config import Scenario
+from vfm_drake.config.objects import thin_object_from_params
+from vfm_drake.control.steering_frame import SteeringFrame
 from vfm_drake.physics.planar_body import cartesian_state
-from vfm_drake.scenario import Scenario
+from vfm_drake.physics.workspace import object_has_contact
 from vfm_drake.station import make_simulation_station
-from vfm_drake.systems.steering_frame import SteeringFrame
 
 
 @dc.dataclass
@@ -31,14 +32,6 @@ class RunResult:
     def cartesian(self) -> np.ndarray:
         """(x, y, psi, vx, vy, psidot) rows."""
         return np.array([cartesian_state(*s) for s in self.states])
-
-
-def object_has_contact(thin_object, polar) -> bool:
-    """Whether the VFM contact lies inside the outline for object_state ``polar``."""
-    if polar[0] <= thin_object.inradius_m:
-        return True
-    x, y, psi = cartesian_state(*polar)[:3]
-    return thin_object.contains_B(*thin_object.contact_point_B(x, y, psi))
 
 
 def simulate_open_loop(*, scenario: Scenario, frequency_hz: float, duty_cycle: float = 1.0,

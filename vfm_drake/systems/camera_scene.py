@@ -21,13 +21,23 @@ import os
 import cv2
 import numpy as np
 from pydrake.common import MemoryFile
-from pydrake.geometry import (Box, Convex, Cylinder, GeometryFrame, GeometryInstance,
-                              InMemoryMesh, MeshSource, PerceptionProperties, RenderLabel,
-                              Rgba)
+from pydrake.geometry import (
+    Box,
+    Convex,
+    Cylinder,
+    GeometryFrame,
+    GeometryInstance,
+    InMemoryMesh,
+    MeshSource,
+    PerceptionProperties,
+    RenderLabel,
+    Rgba,
+)
 from pydrake.math import RigidTransform
 
+from vfm_drake.perception.marker import LABEL_THICKNESS_M
+
 # Label thickness [m]: a printed sticker.
-LABEL_THICKNESS_M = 1e-4
 # How far the finger reaches below the object [m], and the background's depth [m].
 FINGER_LENGTH_M = 0.04
 BACKGROUND_DEPTH_M = 0.05
@@ -95,8 +105,3 @@ def register_scene(scene_graph, source_id, thin_object, marker, finger_radius_m:
         "background"))
     scene_graph.AssignRole(source_id, background, _perception(BACKGROUND_RGBA, 4))
     return frame_id
-
-
-def marker_plane_height_m(thin_object) -> float:
-    """Height of the printed marker's face above the object's underside [m]."""
-    return thin_object.thickness_m + LABEL_THICKNESS_M

@@ -27,10 +27,8 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem, LcmSubscriberSystem
 from pydrake.systems.sensors import LcmImageArrayToImages
 
-from vfm_drake.hardware.driver import COMMAND_CHANNEL, STATUS_CHANNEL
-from vfm_drake.hardware.vfm_lcmtypes import lcmt_vfm_command, lcmt_vfm_status
-
-CAMERA_CHANNEL = "VFM_CAMERA"
+from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_status
+from vfm_drake.lcmtypes.channels import CAMERA_CHANNEL, COMMAND_CHANNEL, STATUS_CHANNEL
 
 
 @dc.dataclass

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from vfm_drake.systems.sampled_pose_estimator import SampledPoseEstimator, frame_rng
+from vfm_drake.estimation.sampled_pose_estimator import SampledPoseEstimator, frame_rng
 
 
 class PoseNoiseEstimator(SampledPoseEstimator):
@@ -29,7 +29,7 @@ class PoseNoiseEstimator(SampledPoseEstimator):
     - outputs: see SampledPoseEstimator.
 
     ``visible``, if given, is called with the true (x [m], y [m], psi [rad]) and says
-    whether the camera sees the marker (vfm_drake.perception.estimation passes the camera
+    whether the camera sees the marker (vfm_drake.estimation passes the camera
     model's test of the marker's corners); a frame with the marker out of view is invalid,
     as in the rendered mode.
     """

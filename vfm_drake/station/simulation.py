@@ -13,7 +13,7 @@ Ports of the returned Diagram (the same names as the hardware station's):
 - output ``camera_image`` (ImageRgba8U), with ``camera.mode: rendered`` only: the
   OverheadCamera's 60 Hz frames of the object and its ArUco marker, rendered only when the
   port is evaluated. With ``camera.mode: pose_noise`` the station renders nothing and the
-  port is absent rather than fake; vfm_drake.perception.estimation.make_pose_estimator
+  port is absent rather than fake; vfm_drake.estimation.make_pose_estimator
   then feeds a PoseNoiseEstimator from ``object_state``.
 """
 
@@ -21,13 +21,14 @@ from __future__ import annotations
 
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
-from vfm_drake.objects import ThinObject, thin_object_from_params
+from vfm_drake.config import Scenario
+from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.perception.camera_model import overhead_camera_model
 from vfm_drake.perception.marker import marker_geometry
 from vfm_drake.physics.averaged import AveragedContactLaw, load_calibration
 from vfm_drake.physics.contact import CycleContactLaw
+from vfm_drake.physics.thin_object import ThinObject
 from vfm_drake.plants.polar_object_plant import PolarObjectPlant
-from vfm_drake.scenario import Scenario
 from vfm_drake.systems.averaged_contact import AveragedVibrationContact
 from vfm_drake.systems.erm_force_source import ErmForceSource
 from vfm_drake.systems.fused_dynamics import FusedVfmDynamics
@@ -60,7 +61,7 @@ def make_overhead_camera(scenario: Scenario, thin_object: ThinObject) -> Overhea
 
 
 def make_simulation_station(scenario: Scenario) -> Diagram:
-    """The simulated station for a validated scenario (vfm_drake.scenario.load_scenario)."""
+    """The simulated station for a validated scenario (vfm_drake.config.load_scenario)."""
     thin_object = thin_object_from_params(scenario.object)
     law = make_contact_law(scenario, thin_object)
     builder = DiagramBuilder()

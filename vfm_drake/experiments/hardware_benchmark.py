@@ -7,7 +7,7 @@
 - the status rate the driver sustains (its own count over its run);
 - the rate the camera publisher sustains on a 640x480 video file, and a frame's size.
 
-Run ``python -m vfm_drake.hardware.benchmark [--json FILE]``.
+Run ``python -m vfm_drake.experiments.hardware_benchmark [--json FILE]``.
 """
 
 from __future__ import annotations
@@ -25,9 +25,8 @@ import cv2
 import numpy as np
 from pydrake.lcm import DrakeLcm
 
-from vfm_drake.hardware.driver import COMMAND_CHANNEL, STATUS_CHANNEL
-from vfm_drake.hardware.hardware_station import CAMERA_CHANNEL
-from vfm_drake.hardware.vfm_lcmtypes import lcmt_vfm_command, lcmt_vfm_status
+from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_status
+from vfm_drake.lcmtypes.channels import CAMERA_CHANNEL, COMMAND_CHANNEL, STATUS_CHANNEL
 
 
 def _cli(*args):

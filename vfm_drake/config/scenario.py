@@ -13,9 +13,9 @@ preload f_b and the finger radius r_d are ours; each is justified beside its fie
 
 
 import dataclasses as dc
-from typing import Optional
 import math
 from importlib import resources
+from typing import Optional
 
 from pydrake.common.yaml import yaml_load_typed
 
@@ -27,7 +27,7 @@ AVERAGED_RESISTANCES = ("calibrated", "none")
 
 @dc.dataclass
 class ObjectParams:
-    """The grasped object: a catalogue entry (vfm_drake/objects.py: disk, rectangle, card,
+    """The grasped object: a catalogue entry (vfm_drake/config/objects.py: disk, rectangle, card,
     ruler, phone), or a custom uniform lamina when ``outline_m`` is given."""
 
     name: str = "disk"
@@ -405,7 +405,7 @@ def _finite(value, field):
 
 def validate_scenario(scenario: Scenario) -> Scenario:
     """Checks every field's range; raises InputError naming the first bad field."""
-    from vfm_drake.objects import OBJECT_CATALOGUE, thin_object_from_params
+    from vfm_drake.config.objects import OBJECT_CATALOGUE, thin_object_from_params
 
     obj = scenario.object
     if obj.outline_m:
@@ -502,9 +502,13 @@ def _validate_controller(ctrl: ControllerParams) -> None:
 
 
 def _validate_camera(scenario: Scenario) -> None:
-    from vfm_drake.objects import thin_object_from_params
-    from vfm_drake.perception.marker import (aruco_dictionary, dictionary_names, label_fits,
-                                             marker_geometry)
+    from vfm_drake.config.objects import thin_object_from_params
+    from vfm_drake.perception.marker import (
+        aruco_dictionary,
+        dictionary_names,
+        label_fits,
+        marker_geometry,
+    )
 
     cam = scenario.camera
     _require(cam.mode in CAMERA_MODES, "camera.mode", " or ".join(CAMERA_MODES), cam.mode)

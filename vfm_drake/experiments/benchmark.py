@@ -12,8 +12,8 @@ from __future__ import annotations
 import os
 import platform
 
-from vfm_drake.runs import simulate_open_loop
-from vfm_drake.scenario import load_scenario
+from vfm_drake.config import load_scenario
+from vfm_drake.experiments.open_loop import simulate_open_loop
 
 CYCLE_SECONDS = 3.0
 AVERAGED_SECONDS = 60.0

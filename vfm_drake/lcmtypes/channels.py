@@ -1,0 +1,6 @@
+"""The LCM channels of the station boundary (the hardware station, the driver, the camera
+publisher and the software-in-the-loop process all use these names)."""
+
+COMMAND_CHANNEL = "VFM_COMMAND"  # lcmt_vfm_command, hardware station -> driver / SIL
+STATUS_CHANNEL = "VFM_STATUS"  # lcmt_vfm_status, driver / SIL -> hardware station
+CAMERA_CHANNEL = "VFM_CAMERA"  # drake lcmt_image_array, camera publisher / SIL -> station
