@@ -7,8 +7,9 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from vfm_drake.config import ControllerParams
+from vfm_drake.control.phases import Failure, Phase
 from vfm_drake.control.position_controller import PositionController, position_law_theta
-from vfm_drake.control.supervisor import Algorithm1Supervisor, Failure, Phase
+from vfm_drake.control.supervisor import Algorithm1Supervisor
 
 
 @pytest.mark.parametrize("r, phi, r_g, phi_g, expected", [

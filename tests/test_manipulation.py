@@ -6,8 +6,9 @@ import pytest
 
 from vfm_drake.config import InitialState
 from vfm_drake.config.objects import OBJECT_CATALOGUE
-from vfm_drake.control.supervisor import Phase, wrap_to_pi
+from vfm_drake.control.phases import Phase
 from vfm_drake.errors import InputError
+from vfm_drake.physics.angles import wrap_to_pi
 from vfm_drake.physics.contact import slip_threshold_frequency_hz
 from vfm_drake.physics.workspace import workspace_radius_m
 from vfm_drake.trial import run_manipulation

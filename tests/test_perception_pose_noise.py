@@ -1,5 +1,5 @@
 """PoseNoiseEstimator, the estimators' shared frame clock (latency, dropouts, holding),
-make_pose_estimator in both camera modes, the calibration file and the camera
+add_pose_estimator in both camera modes, the calibration file and the camera
 parameters."""
 
 import math
@@ -15,8 +15,8 @@ from vfm_drake.config import validate_scenario
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.errors import InputError
 from vfm_drake.estimation.factory import (
+    add_pose_estimator,
     make_marker_solver,
-    make_pose_estimator,
     make_pose_noise_estimator,
 )
 from vfm_drake.experiments.perception_check import render_frames
@@ -95,7 +95,7 @@ def test_pose_noise_flags_a_marker_outside_the_image(scenario):
 
 
 @pytest.mark.parametrize("mode", ["pose_noise", "rendered"])
-def test_make_pose_estimator_tracks_the_station_in_both_modes(scenario, mode):
+def test_add_pose_estimator_tracks_the_station_in_both_modes(scenario, mode):
     """Closed diagram: the station (averaged model, the card sliding outward at 240 Hz)
     and the factory's estimator; the released estimates follow the true state at their
     capture times, and the port names are the controller's."""
@@ -112,7 +112,7 @@ def test_make_pose_estimator_tracks_the_station_in_both_modes(scenario, mode):
     builder.Connect(motor.get_output_port(), station.GetInputPort("motor_command"))
     shaft = builder.AddSystem(ConstantVectorSource([0.5]))
     builder.Connect(shaft.get_output_port(), station.GetInputPort("steering_angle_command"))
-    estimator = make_pose_estimator(builder, station, scenario)
+    estimator = add_pose_estimator(builder, station, scenario)
     names = {estimator.get_output_port(i).get_name(): estimator.get_output_port(i).size()
              for i in range(estimator.num_output_ports())}
     assert names == {"estimated_state": 3, "measurement_valid": 1, "measurement_time": 1}

@@ -20,8 +20,9 @@ from pydrake.systems.primitives import LogVectorOutput
 from vfm_drake.config import Scenario
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.control.controller import make_controller
-from vfm_drake.control.supervisor import Failure, Phase, wrap_to_pi
-from vfm_drake.estimation.factory import make_pose_estimator
+from vfm_drake.control.phases import Failure, Phase
+from vfm_drake.estimation.factory import add_pose_estimator
+from vfm_drake.physics.angles import wrap_to_pi
 from vfm_drake.physics.workspace import check_pose, object_has_contact
 from vfm_drake.station import make_simulation_station
 
@@ -93,7 +94,7 @@ def run_manipulation(*, scenario: Scenario, goal, log_period_s: float = 0.02,
         start, shaft_angle_rad=start.phi_rad + math.pi))
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", make_simulation_station(scenario))
-    estimator = make_pose_estimator(builder, station, scenario)
+    estimator = add_pose_estimator(builder, station, scenario)
     controller = make_controller(builder, station=station, estimator=estimator,
                                  params=scenario.controller, goal=goal)
     supervisor = controller.supervisor

@@ -347,7 +347,7 @@ def cmd_manipulate(args) -> int:
                f"{out['orientation_error_deg']:.2f} deg ({result.wall_seconds:.1f} s wall)")
     if args.json:
         write_json_atomic(args.json, out)
-    from vfm_drake.control.supervisor import Phase
+    from vfm_drake.control.phases import Phase
     from vfm_drake.visualization.plots import phase_segments
 
     _visual_finish(args, meshcat, times=result.times, states=result.states, scenario=scenario,
@@ -464,7 +464,7 @@ def cmd_sweep_frequency(args) -> int:
 
 def cmd_cyclic(args) -> int:
     from vfm_drake.config import scenario_as_dict, validate_scenario
-    from vfm_drake.control.supervisor import Phase
+    from vfm_drake.control.phases import Phase
     from vfm_drake.experiments.cyclic import CSV_FIELDS, run_cyclic
 
     _check_output_paths(args, "json", "csv", "plot")

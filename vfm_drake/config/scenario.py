@@ -19,6 +19,8 @@ from typing import Optional
 
 from pydrake.common.yaml import yaml_load_typed
 
+from vfm_drake.config.checks import finite, positive, require
+from vfm_drake.config.controller import ControllerParams, validate_controller
 from vfm_drake.errors import InputError
 
 FIDELITIES = ("cycle", "averaged")
@@ -169,113 +171,6 @@ class SimulationParams:
     fused_block_period_s: float = 0.01
 
 
-@dc.dataclass
-class ControllerParams:
-    """Algorithm 1 of the paper and the position law of eq. 14 (section II-C)."""
-
-    # The supervisor's update period [s]: the paper's camera tracks at 60 Hz.
-    period_s: float = 1.0 / 60.0
-    # Tolerances eps_r [m] and eps_psi [rad] (paper, section III-B: 1 mm and 1 degree).
-    # In the translations the shaft also re-aims only when its line from the COM would miss
-    # the target by more than eps_r (Algorithm1Supervisor's steering deadband).
-    position_tolerance_m: float = 0.001
-    orientation_tolerance_rad: float = math.radians(1.0)
-    # Rotation (lines 6-11): the rotation frequency omega_o [Hz] (paper: 168 Hz), the
-    # cyclic radius r_c [m] reached before the kick (the paper's example circle: 7.75 mm),
-    # the kick angle theta_dt [rad] (paper: pi/6 to pi/4; we take the middle, 5 pi/24)
-    # and its duration Delta_t [s] (paper: 0.1 s).
-    rotation_frequency_hz: float = 168.0
-    cyclic_radius_m: float = 0.00775
-    kick_angle_rad: float = 5.0 * math.pi / 24.0
-    kick_duration_s: float = 0.1
-    # The paper always kicks the same way. With short_way the kick's sign is chosen so the
-    # object turns the short way to psi_g; kick_spin_sign is the sign of the object's spin
-    # that a positive kick gives (+1 in this model: the shaft's slew to +theta_dt and on to
-    # pi drags the object counter-clockwise through the patch).
-    kick_short_way: bool = True
-    kick_spin_sign: float = 1.0
-    # Translation (lines 2-5, 12-22): "duty" is the pulsed drive Omega(t) (paper: 50 %
-    # duty); "constant" the paper's comparison at a constant 240 Hz. The pulses run at the
-    # same 240 Hz; their period is ours (the paper gives none): 0.1 s, so that each 50 ms
-    # pulse brings the ERM to 92 % speed (20 ms lag) and each pause sticks the contact.
-    translation: str = "duty"
-    translation_frequency_hz: float = 240.0
-    duty_cycle: float = 0.5
-    pulse_period_s: float = 0.1
-    # Within this distance [m] of O (or of the goal, when steering to it) the supervisor
-    # holds the shaft rather than follow a direction that is mostly the estimate's noise
-    # there: four standard deviations of the default pose noise (0.5 mm).
-    steering_hold_radius_m: float = 0.002
-    # Eq. 14 steers from the mean COM position of this long [s] of estimates (12 frames:
-    # the pose noise's 0.56 mm per axis falls to 0.16 mm), so that the direction to a
-    # target a few mm away is not the noise's (PositionController).
-    position_filter_window_s: float = 0.2
-    # SteeringFrame's command leads the measured shaft by at most this [rad]: the
-    # firmware's PI saturates at 9.3 deg of error, and at full speed (15.7 rad/s) the shaft
-    # turns 9 deg in one 10 ms command period (the hardware station's 100 Hz), so 20 deg
-    # keeps it at full speed, while a command further ahead would only wind up the
-    # firmware's integral term (see SteeringFrame).
-    steering_max_lead_rad: float = math.radians(20.0)
-    # A translation whose direction has swung further than this [rad] from the shaft (the
-    # object passed its target) pauses and re-aims with the motor off: with the motor on
-    # such a slew can start a runaway, the spin it drags in carrying the object round O
-    # while the shaft chases phi (the rectangle flew off in 6 of 100 constant-drive
-    # Table I trials without this, 3 with it). Not lower: far from O the re-aim's own
-    # drag turns the object about O and swings the direction again (a 45 deg slew turns
-    # the rectangle by 8 deg, examples/shaft_slew_drag.py), and at 30 deg such re-aims
-    # followed each other with the motor off.
-    max_running_slew_rad: float = math.radians(90.0)
-    # Between two phases the motor is off (Algorithm 1's "omega <- 0"): the object rests
-    # at least phase_pause_s [s], the shaft turns to the next phase's direction, and the
-    # object rests at least phase_pause_s again (the shaft's slews take about 0.1-0.2 s:
-    # 15.7 rad/s, 20 ms lag). Each rest also lasts until the object has stopped turning:
-    # psidot_hat [rad/s], the slope of psi_hat over rate_window_s [s], below
-    # settle_rate_rad_s (5 deg/s; the slope's noise is about 2.4 deg/s with the default
-    # 0.47 deg pose noise), for at most max_settle_s [s].
-    phase_pause_s: float = 0.2
-    rate_window_s: float = 0.2
-    settle_rate_rad_s: float = math.radians(5.0)
-    max_settle_s: float = 2.0
-    # A translation's shaft is aimed again after the rest if its aim's slew has dragged
-    # the object round O so far that the shaft's line misses the target by more than
-    # eps_r; at most this many aims per pause.
-    max_aims_per_pause: int = 4
-    # Stopping the rotation (Algorithm1Supervisor): a spinning object coasts with the
-    # motor off, braked only by the patch's torsional friction. The rotation stops early
-    # by the coast psidot^2 / (2 beta). beta [rad/s^2] starts here and is learnt from each
-    # coast; the default is this model's 100 mm disk, mu_k F_0 rho / I_O = 2.9 rad/s^2,
-    # the slowest of the catalogue to stop (the rectangle: 14 rad/s^2), so that the first
-    # stop is early rather than late. If the object settles outside the rotation's
-    # tolerance (eps_psi, or alignment_range_rad with fine alignment) it is rotated
-    # again, up to max_rotations rotations in all.
-    coast_deceleration_rad_s2: float = 3.0
-    max_rotations: int = 4
-    # The way out to r_c (INITIATE_CIRCLE) gives up after this long [s]: omega_o cannot
-    # take the object so far out (the phone: its slip threshold is 204 Hz at r_c). The
-    # disk needs about 2 s. No rotation is tried again; the fine alignment turns it.
-    max_circle_initiation_s: float = 10.0
-    # Fine alignment (ours, phase ALIGN; False = Algorithm 1 as printed). Once at O the
-    # rotation needs only bring psi within alignment_range_rad of psi_g; then, with the
-    # motor off and the shaft pointing at the goal, strokes of the shaft finish it: the
-    # shaft turns by the error (at most alignment_stroke_rad) at alignment_rate_rad_s,
-    # slowly enough that the object sticks to the patch and turns with it (the disk needs
-    # below about 1 rad/s), then slews straight back, the patch slipping, so that the
-    # object keeps most of the turn (disk 94 %, rectangle 76 %:
-    # examples/shaft_slew_drag.py). Up to max_alignment_strokes strokes.
-    fine_alignment: bool = True
-    alignment_range_rad: float = math.radians(20.0)
-    alignment_stroke_rad: float = math.radians(20.0)
-    alignment_rate_rad_s: float = 0.3
-    max_alignment_strokes: int = 12
-    # A trial fails (motor off, reason reported) after this long [s], or when the marker
-    # has been lost for longer than max_estimate_loss_s [s].
-    timeout_s: float = 120.0
-    max_estimate_loss_s: float = 1.0
-
-
-TRANSLATION_MODES = ("duty", "constant")
-
-
 CAMERA_MODES = ("pose_noise", "rendered")
 CORNER_REFINEMENTS = ("subpix", "apriltag")
 
@@ -388,117 +283,81 @@ class Scenario:
     camera: CameraParams = dc.field(default_factory=CameraParams)
 
 
-def _require(condition: bool, field: str, allowed: str, value) -> None:
-    if not condition:
-        raise InputError(f"{field} = {value!r} is not allowed: must be {allowed}")
-
-
-def _positive(value, field):
-    _require(isinstance(value, (int, float)) and math.isfinite(value) and value > 0,
-             field, "a finite number > 0", value)
-
-
-def _finite(value, field):
-    _require(isinstance(value, (int, float)) and math.isfinite(value), field,
-             "a finite number", value)
-
-
 def validate_scenario(scenario: Scenario) -> Scenario:
     """Checks every field's range; raises InputError naming the first bad field."""
     from vfm_drake.config.objects import OBJECT_CATALOGUE, thin_object_from_params
 
     obj = scenario.object
     if obj.outline_m:
-        _positive(obj.thickness_m, "object.thickness_m")
-        _positive(obj.mass_kg, "object.mass_kg")
+        positive(obj.thickness_m, "object.thickness_m")
+        positive(obj.mass_kg, "object.mass_kg")
         try:
             thin_object_from_params(obj)
         except ValueError as e:
             raise InputError(f"object.outline_m is not allowed: {e}") from None
     else:
-        _require(obj.name in OBJECT_CATALOGUE, "object.name",
+        require(obj.name in OBJECT_CATALOGUE, "object.name",
                  "one of " + ", ".join(OBJECT_CATALOGUE) + " (or give object.outline_m)",
                  obj.name)
     erm = scenario.erm
-    _positive(erm.eccentric_moment_kg_m, "erm.eccentric_moment_kg_m")
-    _positive(erm.spin_up_time_constant_s, "erm.spin_up_time_constant_s")
-    _positive(erm.spin_down_time_constant_s, "erm.spin_down_time_constant_s")
-    _require(math.isfinite(erm.normal_force_ratio) and 0 <= erm.normal_force_ratio <= 1,
+    positive(erm.eccentric_moment_kg_m, "erm.eccentric_moment_kg_m")
+    positive(erm.spin_up_time_constant_s, "erm.spin_up_time_constant_s")
+    positive(erm.spin_down_time_constant_s, "erm.spin_down_time_constant_s")
+    require(math.isfinite(erm.normal_force_ratio) and 0 <= erm.normal_force_ratio <= 1,
              "erm.normal_force_ratio", "in [0, 1]", erm.normal_force_ratio)
     st = scenario.steering
     for name in ("gear_ratio", "proportional_gain_per_count", "output_limit", "control_period_s",
                  "no_load_speed_rad_s", "motor_time_constant_s"):
-        _positive(getattr(st, name), f"steering.{name}")
-    _require(math.isfinite(st.breakaway_duty) and 0 <= st.breakaway_duty < 1,
+        positive(getattr(st, name), f"steering.{name}")
+    require(math.isfinite(st.breakaway_duty) and 0 <= st.breakaway_duty < 1,
              "steering.breakaway_duty", "in [0, 1)", st.breakaway_duty)
-    _require(st.encoder_lines_per_motor_rev >= 1, "steering.encoder_lines_per_motor_rev",
+    require(st.encoder_lines_per_motor_rev >= 1, "steering.encoder_lines_per_motor_rev",
              "an integer >= 1", st.encoder_lines_per_motor_rev)
-    _require(math.isfinite(st.integral_gain_per_count_s) and st.integral_gain_per_count_s >= 0,
+    require(math.isfinite(st.integral_gain_per_count_s) and st.integral_gain_per_count_s >= 0,
              "steering.integral_gain_per_count_s", "a finite number >= 0",
              st.integral_gain_per_count_s)
     c = scenario.contact
-    _require(math.isfinite(c.grip_force_n) and c.grip_force_n >= 0, "contact.grip_force_n",
+    require(math.isfinite(c.grip_force_n) and c.grip_force_n >= 0, "contact.grip_force_n",
              "a finite number >= 0", c.grip_force_n)
-    _positive(c.static_friction, "contact.static_friction")
-    _positive(c.kinetic_friction, "contact.kinetic_friction")
-    _require(c.kinetic_friction <= c.static_friction, "contact.kinetic_friction",
+    positive(c.static_friction, "contact.static_friction")
+    positive(c.kinetic_friction, "contact.kinetic_friction")
+    require(c.kinetic_friction <= c.static_friction, "contact.kinetic_friction",
              f"<= contact.static_friction ({c.static_friction})", c.kinetic_friction)
-    _positive(c.finger_radius_m, "contact.finger_radius_m")
-    _positive(c.contact_patch_radius_m, "contact.contact_patch_radius_m")
+    positive(c.finger_radius_m, "contact.finger_radius_m")
+    positive(c.contact_patch_radius_m, "contact.contact_patch_radius_m")
     for f in dc.fields(InitialState):
-        _finite(getattr(scenario.initial_state, f.name), f"initial_state.{f.name}")
-    _require(scenario.initial_state.r_m >= 0, "initial_state.r_m", ">= 0",
+        finite(getattr(scenario.initial_state, f.name), f"initial_state.{f.name}")
+    require(scenario.initial_state.r_m >= 0, "initial_state.r_m", ">= 0",
              scenario.initial_state.r_m)
     sim = scenario.simulation
-    _require(sim.fidelity in FIDELITIES, "simulation.fidelity", " or ".join(FIDELITIES),
+    require(sim.fidelity in FIDELITIES, "simulation.fidelity", " or ".join(FIDELITIES),
              sim.fidelity)
-    _require(sim.averaged_resistance in AVERAGED_RESISTANCES, "simulation.averaged_resistance",
+    require(sim.averaged_resistance in AVERAGED_RESISTANCES, "simulation.averaged_resistance",
              " or ".join(AVERAGED_RESISTANCES), sim.averaged_resistance)
-    _positive(sim.cycle_time_step_s, "simulation.cycle_time_step_s")
-    _require(sim.cycle_time_step_s <= 2e-4, "simulation.cycle_time_step_s",
+    positive(sim.cycle_time_step_s, "simulation.cycle_time_step_s")
+    require(sim.cycle_time_step_s <= 2e-4, "simulation.cycle_time_step_s",
              "<= 2e-4 s (at least 16 steps per 300 Hz cycle)", sim.cycle_time_step_s)
-    _positive(sim.averaged_time_step_s, "simulation.averaged_time_step_s")
-    _positive(sim.fused_block_period_s, "simulation.fused_block_period_s")
+    positive(sim.averaged_time_step_s, "simulation.averaged_time_step_s")
+    positive(sim.fused_block_period_s, "simulation.fused_block_period_s")
     for name, step in (("steering.control_period_s", st.control_period_s),
                        ("simulation.averaged_time_step_s", sim.averaged_time_step_s),
                        ("simulation.cycle_time_step_s", sim.cycle_time_step_s)):
         ratio = sim.fused_block_period_s / step
-        _require(abs(ratio - round(ratio)) < 1e-9 and round(ratio) >= 1,
+        require(abs(ratio - round(ratio)) < 1e-9 and round(ratio) >= 1,
                  "simulation.fused_block_period_s",
                  f"a whole multiple of {name} ({step} s)", sim.fused_block_period_s)
     ratio = st.control_period_s / sim.cycle_time_step_s
-    _require(abs(ratio - round(ratio)) < 1e-9, "simulation.cycle_time_step_s",
+    require(abs(ratio - round(ratio)) < 1e-9, "simulation.cycle_time_step_s",
              f"a whole divisor of steering.control_period_s ({st.control_period_s} s)",
              sim.cycle_time_step_s)
     ratio = sim.averaged_time_step_s / st.control_period_s
-    _require(abs(ratio - round(ratio)) < 1e-9 and round(ratio) >= 1,
+    require(abs(ratio - round(ratio)) < 1e-9 and round(ratio) >= 1,
              "simulation.averaged_time_step_s",
              f"a whole multiple of steering.control_period_s ({st.control_period_s} s)",
              sim.averaged_time_step_s)
-    _validate_controller(scenario.controller)
+    validate_controller(scenario.controller)
     _validate_camera(scenario)
     return scenario
-
-
-def _validate_controller(ctrl: ControllerParams) -> None:
-    for name in ("period_s", "position_tolerance_m", "orientation_tolerance_rad",
-                 "rotation_frequency_hz", "cyclic_radius_m", "kick_duration_s",
-                 "translation_frequency_hz", "pulse_period_s", "timeout_s", "phase_pause_s",
-                 "steering_hold_radius_m", "steering_max_lead_rad",
-                 "position_filter_window_s", "max_running_slew_rad",
-                 "rate_window_s", "settle_rate_rad_s", "max_settle_s",
-                 "coast_deceleration_rad_s2", "max_rotations", "alignment_range_rad",
-                 "alignment_stroke_rad", "alignment_rate_rad_s", "max_alignment_strokes",
-                 "max_estimate_loss_s", "max_aims_per_pause", "max_circle_initiation_s"):
-        _positive(getattr(ctrl, name), f"controller.{name}")
-    _require(math.isfinite(ctrl.kick_angle_rad) and 0 < abs(ctrl.kick_angle_rad) < math.pi,
-             "controller.kick_angle_rad", "in (0, pi) in magnitude", ctrl.kick_angle_rad)
-    _require(ctrl.kick_spin_sign in (1.0, -1.0), "controller.kick_spin_sign", "+1 or -1",
-             ctrl.kick_spin_sign)
-    _require(ctrl.translation in TRANSLATION_MODES, "controller.translation",
-             " or ".join(TRANSLATION_MODES), ctrl.translation)
-    _require(math.isfinite(ctrl.duty_cycle) and 0 < ctrl.duty_cycle <= 1,
-             "controller.duty_cycle", "in (0, 1]", ctrl.duty_cycle)
 
 
 def _validate_camera(scenario: Scenario) -> None:
@@ -511,65 +370,65 @@ def _validate_camera(scenario: Scenario) -> None:
     )
 
     cam = scenario.camera
-    _require(cam.mode in CAMERA_MODES, "camera.mode", " or ".join(CAMERA_MODES), cam.mode)
-    _positive(cam.frame_rate_hz, "camera.frame_rate_hz")
-    _require(cam.frame_rate_hz <= 1000, "camera.frame_rate_hz", "<= 1000 Hz",
+    require(cam.mode in CAMERA_MODES, "camera.mode", " or ".join(CAMERA_MODES), cam.mode)
+    positive(cam.frame_rate_hz, "camera.frame_rate_hz")
+    require(cam.frame_rate_hz <= 1000, "camera.frame_rate_hz", "<= 1000 Hz",
              cam.frame_rate_hz)
     for name in ("width_px", "height_px"):
         value = getattr(cam, name)
-        _require(isinstance(value, int) and 16 <= value <= 4096, f"camera.{name}",
+        require(isinstance(value, int) and 16 <= value <= 4096, f"camera.{name}",
                  "an integer in [16, 4096]", value)
-    _require(math.isfinite(cam.vertical_fov_deg) and 1 <= cam.vertical_fov_deg <= 150,
+    require(math.isfinite(cam.vertical_fov_deg) and 1 <= cam.vertical_fov_deg <= 150,
              "camera.vertical_fov_deg", "in [1, 150] deg", cam.vertical_fov_deg)
-    _require(len(cam.position_m) == 3 and all(math.isfinite(v) for v in cam.position_m)
+    require(len(cam.position_m) == 3 and all(math.isfinite(v) for v in cam.position_m)
              and cam.position_m[2] > 0.02, "camera.position_m",
              "[x, y, z] with z > 0.02 m (above the object)", cam.position_m)
     if cam.calibration_file:
         from vfm_drake.perception.camera_model import read_calibration
 
         read_calibration(cam.calibration_file)  # InputError naming camera.calibration_file
-    _require(cam.corner_refinement in CORNER_REFINEMENTS, "camera.corner_refinement",
+    require(cam.corner_refinement in CORNER_REFINEMENTS, "camera.corner_refinement",
              " or ".join(CORNER_REFINEMENTS), cam.corner_refinement)
-    _require(isinstance(cam.latency_frames, int) and 0 <= cam.latency_frames <= 60,
+    require(isinstance(cam.latency_frames, int) and 0 <= cam.latency_frames <= 60,
              "camera.latency_frames", "an integer in [0, 60]", cam.latency_frames)
-    _require(math.isfinite(cam.dropout_probability) and 0 <= cam.dropout_probability < 1,
+    require(math.isfinite(cam.dropout_probability) and 0 <= cam.dropout_probability < 1,
              "camera.dropout_probability", "in [0, 1)", cam.dropout_probability)
-    _require(isinstance(cam.seed, int) and cam.seed >= 0, "camera.seed", "an integer >= 0",
+    require(isinstance(cam.seed, int) and cam.seed >= 0, "camera.seed", "an integer >= 0",
              cam.seed)
     m = cam.marker
-    _require(m.dictionary in dictionary_names(), "camera.marker.dictionary",
+    require(m.dictionary in dictionary_names(), "camera.marker.dictionary",
              "a cv2.aruco predefined dictionary such as DICT_4X4_50", m.dictionary)
     ids = aruco_dictionary(m.dictionary).bytesList.shape[0]
-    _require(isinstance(m.id, int) and 0 <= m.id < ids, "camera.marker.id",
+    require(isinstance(m.id, int) and 0 <= m.id < ids, "camera.marker.id",
              f"an integer in [0, {ids - 1}] for {m.dictionary}", m.id)
-    _require(math.isfinite(m.size_m) and 0 <= m.size_m <= 0.5, "camera.marker.size_m",
+    require(math.isfinite(m.size_m) and 0 <= m.size_m <= 0.5, "camera.marker.size_m",
              "in [0, 0.5] m (0 = automatic)", m.size_m)
-    _require(len(m.offset_m) == 2 and all(math.isfinite(v) for v in m.offset_m),
+    require(len(m.offset_m) == 2 and all(math.isfinite(v) for v in m.offset_m),
              "camera.marker.offset_m", "[x, y] in m", m.offset_m)
-    _finite(m.yaw_deg, "camera.marker.yaw_deg")
+    finite(m.yaw_deg, "camera.marker.yaw_deg")
     thin_object = thin_object_from_params(scenario.object)
     geometry = marker_geometry(m, thin_object)
-    _require(label_fits(thin_object, geometry),
+    require(label_fits(thin_object, geometry),
              "camera.marker.size_m",
              f"small enough, with offset_m, for the {geometry.label_size_m * 1e3:.1f} mm "
              f"label to lie on the {scenario.object.name}'s face", m.size_m)
-    _require(geometry.size_m >= 0.005, "camera.marker.size_m",
+    require(geometry.size_m >= 0.005, "camera.marker.size_m",
              f"at least 5 mm (the automatic size is {geometry.size_m * 1e3:.1f} mm here: "
              "move offset_m towards the COM)", m.size_m)
     d = cam.degradation
-    _require(math.isfinite(d.resolution_scale) and 0.05 <= d.resolution_scale <= 1,
+    require(math.isfinite(d.resolution_scale) and 0.05 <= d.resolution_scale <= 1,
              "camera.degradation.resolution_scale", "in [0.05, 1]", d.resolution_scale)
-    _require(math.isfinite(d.blur_sigma_px) and 0 <= d.blur_sigma_px <= 20,
+    require(math.isfinite(d.blur_sigma_px) and 0 <= d.blur_sigma_px <= 20,
              "camera.degradation.blur_sigma_px", "in [0, 20] px", d.blur_sigma_px)
-    _require(math.isfinite(d.noise_sigma_levels) and 0 <= d.noise_sigma_levels <= 128,
+    require(math.isfinite(d.noise_sigma_levels) and 0 <= d.noise_sigma_levels <= 128,
              "camera.degradation.noise_sigma_levels", "in [0, 128] grey levels",
              d.noise_sigma_levels)
-    _require(math.isfinite(d.exposure_gain) and 0 < d.exposure_gain <= 10,
+    require(math.isfinite(d.exposure_gain) and 0 < d.exposure_gain <= 10,
              "camera.degradation.exposure_gain", "in (0, 10]", d.exposure_gain)
     n = cam.pose_noise
-    _require(math.isfinite(n.position_sigma_m) and 0 <= n.position_sigma_m <= 0.1,
+    require(math.isfinite(n.position_sigma_m) and 0 <= n.position_sigma_m <= 0.1,
              "camera.pose_noise.position_sigma_m", "in [0, 0.1] m", n.position_sigma_m)
-    _require(math.isfinite(n.orientation_sigma_deg) and 0 <= n.orientation_sigma_deg <= 90,
+    require(math.isfinite(n.orientation_sigma_deg) and 0 <= n.orientation_sigma_deg <= 90,
              "camera.pose_noise.orientation_sigma_deg", "in [0, 90] deg",
              n.orientation_sigma_deg)
 

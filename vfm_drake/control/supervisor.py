@@ -10,27 +10,8 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from vfm_drake.config import ControllerParams
-
-
-class Phase(enum.IntEnum):
-    """The supervisor's phases, in the order of Algorithm 1 (line numbers of the paper)."""
-
-    MOVE_TO_COM = 0       # lines 2-5: theta = pi by eq. 14, pulsed drive
-    INITIATE_CIRCLE = 1   # line 7: theta = 0 at omega_o until r = r_c
-    KICK = 2              # line 8: theta = +-theta_dt for Delta_t
-    ROTATE = 3            # lines 9-11: theta = pi at omega_o until |psi - psi_g| < eps_psi
-    RETURN_TO_COM = 4     # lines 13-16: theta = pi by eq. 14, pulsed drive
-    ALIGN = 5             # ours: psi to within eps_psi at O by the shaft, motor off
-    MOVE_TO_GOAL = 6      # lines 18-24: eq. 14 towards (r_g, phi_g), pulsed drive
-    DONE = 7              # line 25: stopped at the goal
-    FAILED = 8            # timeout or marker lost: stopped
-
-
-class Failure(enum.IntEnum):
-    NONE = 0
-    TIMEOUT = 1
-    ESTIMATE_LOST = 2
-
+from vfm_drake.control.phases import Failure, Phase
+from vfm_drake.physics.angles import wrap_to_pi
 
 # Layout of the discrete state vector.
 _PHASE, _PHASE_START, _FREQUENCY, _DUTY, _PERIOD = 0, 1, 2, 3, 4
@@ -58,11 +39,6 @@ _ROTATION_PHASES = (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
 
 _TRANSLATIONS = (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM, Phase.MOVE_TO_GOAL, Phase.DONE,
                  Phase.FAILED)
-
-
-def wrap_to_pi(angle: float) -> float:
-    """angle [rad] wrapped to [-pi, pi)."""
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
 class Algorithm1Supervisor(LeafSystem):

@@ -1,4 +1,4 @@
-"""make_pose_estimator: the controller side's eyes, for either camera mode.
+"""add_pose_estimator: the controller side's eyes, for either camera mode.
 
 - ``camera.mode: rendered``: the station has a ``camera_image`` port (OverheadCamera); an
   ArucoPoseEstimator reads it.
@@ -85,11 +85,13 @@ def make_pose_noise_estimator(scenario) -> PoseNoiseEstimator:
         dropout_probability=cam.dropout_probability, seed=cam.seed, visible=visible)
 
 
-def make_pose_estimator(builder, station, scenario):
-    """Adds the estimator ``scenario.camera.mode`` asks for to ``builder`` (which holds
-    ``station``), connects it to the station, and returns it: its output ports are
-    ``estimated_state``, ``measurement_valid`` and ``measurement_time``."""
-    if scenario.camera.mode == "rendered":
+def add_pose_estimator(builder, station, scenario):
+    """Adds the pose estimator for ``station`` to ``builder`` (which holds it), connects it
+    and returns it: the ArUco estimator on ``camera_image`` where the station has one (the
+    hardware station; the simulation station with ``camera.mode: rendered``), else the
+    pose-noise model on ``object_state``. Its output ports are ``estimated_state``,
+    ``measurement_valid`` and ``measurement_time``."""
+    if station.HasOutputPort("camera_image"):
         estimator = builder.AddNamedSystem("aruco_pose_estimator",
                                            make_aruco_pose_estimator(scenario))
         builder.Connect(station.GetOutputPort("camera_image"),

@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from vfm_drake.config import InitialState, Scenario
-from vfm_drake.control.supervisor import Phase
+from vfm_drake.control.phases import Phase
 from vfm_drake.trial import run_manipulation
 
 CSV_FIELDS = ("trial", "seed", "sustained", "turns", "r_min_mm", "r_max_mm",

@@ -27,7 +27,7 @@ import numpy as np
 
 from vfm_drake.config import InitialState, ObjectParams, Scenario
 from vfm_drake.config.objects import get_object
-from vfm_drake.control.supervisor import wrap_to_pi
+from vfm_drake.physics.angles import wrap_to_pi
 from vfm_drake.physics.workspace import workspace_radius_m
 from vfm_drake.trial import run_manipulation
 

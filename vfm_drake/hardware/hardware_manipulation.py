@@ -21,7 +21,7 @@ from pydrake.systems.primitives import LogVectorOutput
 from vfm_drake.config import Scenario
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.control.controller import make_controller
-from vfm_drake.control.supervisor import Failure, Phase
+from vfm_drake.control.phases import Failure, Phase
 from vfm_drake.estimation.factory import make_aruco_pose_estimator
 from vfm_drake.hardware.lcm_log import LcmLogRecorder
 from vfm_drake.lcmtypes import lcmt_vfm_command

@@ -13,7 +13,7 @@ Ports of the returned Diagram (the same names as the hardware station's):
 - output ``camera_image`` (ImageRgba8U), with ``camera.mode: rendered`` only: the
   OverheadCamera's 60 Hz frames of the object and its ArUco marker, rendered only when the
   port is evaluated. With ``camera.mode: pose_noise`` the station renders nothing and the
-  port is absent rather than fake; vfm_drake.estimation.make_pose_estimator
+  port is absent rather than fake; vfm_drake.estimation.add_pose_estimator
   then feeds a PoseNoiseEstimator from ``object_state``.
 """
 
