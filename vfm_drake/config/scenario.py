@@ -15,7 +15,7 @@ preload f_b and the finger radius r_d are ours; each is justified beside its fie
 import dataclasses as dc
 import math
 from importlib import resources
-from typing import Optional
+from typing import Optional, Sequence
 
 from pydrake.common.yaml import yaml_load_typed
 
@@ -436,8 +436,11 @@ def _validate_camera(scenario: Scenario) -> None:
 DEFAULT_SCENARIO_RESOURCE = "default_scenario.yaml"
 
 
-def load_scenario(filename: Optional[str] = None) -> Scenario:
-    """Loads the shipped default scenario, then the user's YAML file over it (if given).
+def load_scenario(filename: Optional[str] = None, *, overrides: Sequence[str] = ()
+                  ) -> Scenario:
+    """Loads the shipped default scenario, then the user's YAML file over it (if given),
+    then each YAML text of ``overrides`` over that in turn (``--scenario-text '{controller:
+    {duty_cycle: 0.4}}'``): every layer names only the fields it changes.
 
     Raises InputError (one line, naming the field) on unknown keys, wrong types, values out
     of range or a missing file.
@@ -451,6 +454,8 @@ def load_scenario(filename: Optional[str] = None) -> Scenario:
         except OSError as e:
             raise InputError(f"--scenario {filename}: cannot be read ({e.strerror})") from None
         scenario = _load_yaml(text, scenario, filename)
+    for text in overrides:
+        scenario = _load_yaml(text, scenario, "--scenario-text")
     return validate_scenario(scenario)
 
 
