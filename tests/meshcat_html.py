@@ -11,9 +11,11 @@ import struct
 import numpy as np
 
 _DATA_URL = re.compile(r'data:application/octet-binary;base64,([A-Za-z0-9+/=]+)')
-# Meshcat's extension types for typed arrays (meshcat-python's geometry packing).
-_EXT_DTYPES = {0x11: "<i1", 0x12: "<u1", 0x15: "<i2", 0x16: "<u2", 0x17: "<i4", 0x18: "<u4",
-               0x19: "<f4", 0x1a: "<f8"}
+# The msgpack extension types of JavaScript's typed arrays that Meshcat reads (msgpack-lite's
+# numbering: Int8Array 0x11 ... Float64Array 0x18; Drake writes Uint32Array indices and
+# Float32Array positions and colours).
+_EXT_DTYPES = {0x11: "<i1", 0x12: "<u1", 0x13: "<i2", 0x14: "<u2", 0x15: "<i4", 0x16: "<u4",
+               0x17: "<f4", 0x18: "<f8"}
 
 
 def html_commands(html: str) -> list:

@@ -130,7 +130,8 @@ def test_the_live_meshcat_url_draws_the_object(chromium, tmp_path):
 def test_the_replay_shows_the_object_where_it_ended(chromium, tmp_path):
     """Pushed outward along phi = 30 deg, the card's centre ends up right of and above
     the contact; the replay stops at the last frame, so the orange lies off-centre that
-    way."""
+    way. The card's face is the convex hull of its orange: the marker on it and the
+    passive finger in front of it leave holes in the orange, not in the face."""
     html = tmp_path / "far.html"
     assert main([*RUN[:-4], "--seconds", "0.6", "--fidelity", "averaged", "--html", str(html),
                  "--quiet"]) == 0
@@ -138,5 +139,6 @@ def test_the_replay_shows_the_object_where_it_ended(chromium, tmp_path):
     b, g, r = image[..., 0], image[..., 1], image[..., 2]
     orange = (r > 180) & (g > 100) & (g < 200) & (b < 110) & (r - g > 45) & (g - b > 60)
     ys, xs = np.nonzero(orange)
-    assert len(xs) > 0.05 * WIDTH * HEIGHT
+    face = cv2.convexHull(np.column_stack([xs, ys]).astype(np.int32))
+    assert cv2.contourArea(face) > 0.05 * WIDTH * HEIGHT
     assert xs.mean() > WIDTH / 2 and ys.mean() < HEIGHT * 0.6

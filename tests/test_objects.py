@@ -1,5 +1,5 @@
 """The object catalogue: the paper's masses and sizes, mass properties from the outline,
-and the tilt force of eq. 7."""
+the tilt force of eq. 7, and the object's prism mesh."""
 
 import math
 
@@ -8,6 +8,7 @@ import pytest
 
 from vfm_drake.config.objects import OBJECT_CATALOGUE, PLA_DENSITY_KG_M3, get_object
 from vfm_drake.errors import InputError
+from vfm_drake.physics.thin_object import prism_mesh
 
 
 def test_paper_masses_and_thicknesses():
@@ -48,7 +49,7 @@ def test_rotational_inertia_matches_closed_forms():
 @pytest.mark.parametrize("name", sorted(OBJECT_CATALOGUE))
 def test_tilt_first_moment_equals_mass_times_distance(name):
     """Eq. 7: m1 r1 - m2 r2, from splitting the outline at the tilt axis, equals M r, so
-    f_d = M g r / r_d for any uniform shape (DESIGN.md section 3)."""
+    f_d = M g r / r_d for any uniform shape (docs/design.md, "Contact law")."""
     obj = OBJECT_CATALOGUE[name]
     rng = np.random.default_rng(7)
     for _ in range(20):
@@ -110,3 +111,25 @@ def test_bad_custom_outlines_are_refused(outline, message):
 
     with pytest.raises(ValueError, match=message):
         thin_object_from_params(ObjectParams("bad", outline, 0.001, 0.01))
+
+
+@pytest.mark.parametrize("name", ["disk", "card"])
+def test_prism_mesh_is_the_outline_extruded_closed_and_outward(name):
+    """The mesh both drawings use: the outline at z = 0 and at the thickness, every edge
+    shared by exactly two triangles (closed), and a volume by the divergence theorem of
+    area x thickness, positive (outward normals)."""
+    thin_object = OBJECT_CATALOGUE[name]
+    n = len(thin_object.outline_B)
+    vertices, triangles = prism_mesh(thin_object.outline_B, thin_object.thickness_m)
+    assert vertices.shape == (2 * n, 3) and triangles.shape == (4 * n - 4, 3)
+    np.testing.assert_array_equal(vertices[:n, :2], thin_object.outline_B)
+    np.testing.assert_array_equal(vertices[n:, :2], thin_object.outline_B)
+    assert set(vertices[:n, 2]) == {0.0} and set(vertices[n:, 2]) == {thin_object.thickness_m}
+    edges = {}
+    for a, b, c in triangles:
+        for e in ((a, b), (b, c), (c, a)):
+            edges[tuple(sorted(e))] = edges.get(tuple(sorted(e)), 0) + 1
+    assert set(edges.values()) == {2}
+    v = vertices[triangles]
+    volume = np.einsum("ij,ij->i", v[:, 0], np.cross(v[:, 1], v[:, 2])).sum() / 6.0
+    assert volume == pytest.approx(thin_object.area_m2 * thin_object.thickness_m, rel=1e-9)

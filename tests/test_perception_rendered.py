@@ -1,10 +1,12 @@
 """OverheadCamera and ArucoPoseEstimator on rendered frames: detection, accuracy against
-the degradation defaults, and what happens when the marker is lost or a frame is bad."""
+the degradation defaults, a calibration file's X_OC, and what happens when the marker is
+lost or a frame is bad."""
 
 import math
 
 import numpy as np
 import pytest
+from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.sensors import ImageRgba8U
 
@@ -12,6 +14,11 @@ from vfm_drake.config import load_scenario
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.estimation.factory import make_aruco_pose_estimator, make_marker_solver
 from vfm_drake.experiments.perception_check import render_frames, sample_workspace_poses
+from vfm_drake.perception.camera_model import (
+    CameraModel,
+    overhead_camera_model,
+    write_calibration,
+)
 from vfm_drake.station import make_overhead_camera
 
 
@@ -108,6 +115,23 @@ def test_another_id_in_view_is_ignored():
     frames, _ = render_and_measure(scenario, poses)
     scenario.camera.marker.id = 0
     assert make_marker_solver(scenario).measure(frames[0]) is None
+
+
+def test_the_estimator_uses_the_calibration_files_X_OC(tmp_path):
+    """A calibration that puts the camera 10 mm further along O's x moves the estimate of a
+    rendered frame 10 mm along x."""
+    scenario = load_scenario()
+    model = overhead_camera_model(scenario.camera)
+    shifted = model.X_OC.GetAsMatrix4()
+    shifted[0, 3] += 0.010
+    path = str(tmp_path / "shifted.yaml")
+    write_calibration(path, CameraModel(model.width_px, model.height_px, model.camera_matrix,
+                                        model.distortion, RigidTransform(shifted)))
+    frames, (exact,) = render_and_measure(scenario, np.array([[0.02, 0.0, 0.0]]))
+    scenario.camera.calibration_file = path
+    moved = make_marker_solver(scenario).measure(frames[0])
+    assert moved.X_OM.translation() - exact.X_OM.translation() == pytest.approx(
+        [0.010, 0.0, 0.0], abs=1e-9)
 
 
 def run_estimator(estimator, context, simulator, image, frame):

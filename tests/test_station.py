@@ -1,5 +1,5 @@
-"""make_simulation_station: the ports of DESIGN.md section 2, and the fused fast path
-against the separate LeafSystems."""
+"""make_simulation_station: the ports of the station boundary (docs/design.md, "Station
+boundary"), and the fused fast path against the separate LeafSystems."""
 
 import math
 
@@ -27,6 +27,13 @@ def test_ports_are_exactly_the_station_boundary(scenario, fidelity, fused):
     image = station.GetOutputPort("camera_image").Eval(station.CreateDefaultContext())
     assert isinstance(image, ImageRgba8U)
     assert (image.width(), image.height()) == (640, 480)
+
+
+def test_station_has_no_camera_port_in_pose_noise_mode(scenario):
+    station = make_simulation_station(scenario)
+    outputs = {station.get_output_port(i).get_name()
+               for i in range(station.num_output_ports())}
+    assert outputs == {"steering_angle_measured", "object_state"}
 
 
 @pytest.mark.parametrize("fidelity, seconds", [("cycle", 0.3), ("averaged", 1.0)])

@@ -2,6 +2,7 @@
 
 import math
 
+import cv2
 import numpy as np
 import pytest
 from meshcat_html import html_commands
@@ -11,14 +12,12 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from vfm_drake.cli import main
-from vfm_drake.config import InitialState, ObjectParams
+from vfm_drake.config import InitialState, MarkerParams, ObjectParams
 from vfm_drake.config.objects import get_object
+from vfm_drake.perception.marker import aruco_dictionary, marker_geometry
+from vfm_drake.physics.thin_object import prism_mesh
 from vfm_drake.station import make_simulation_station
-from vfm_drake.visualization.meshcat_visualizer import (
-    VfmMeshcatVisualizer,
-    add_vfm_visualizer,
-    plate_mesh,
-)
+from vfm_drake.visualization.meshcat_visualizer import VfmMeshcatVisualizer, add_vfm_visualizer
 from vfm_drake.visualization.outputs import write_html_atomic
 
 GOAL = (0.020, math.radians(60.0), math.radians(30.0))
@@ -60,7 +59,7 @@ def replay(meshcat, tmp_path_factory):
     add_vfm_visualizer(builder, meshcat, get_object("card"),
                        pose_output_port=station.GetOutputPort("object_state"),
                        steering_output_port=station.GetOutputPort("steering_angle_measured"),
-                       contact=scenario.contact, goal=GOAL)
+                       contact=scenario.contact, marker=scenario.camera.marker, goal=GOAL)
     simulator = Simulator(builder.Build())
     meshcat.StartRecording(frames_per_second=30.0)
     simulator.AdvanceTo(0.3)
@@ -146,19 +145,69 @@ def test_a_pose_port_of_another_size_is_refused(meshcat):
         VfmMeshcatVisualizer(meshcat, get_object("disk"), pose_input="pose")
 
 
-def test_the_plate_is_the_outline_extruded_to_its_thickness():
-    card = get_object("card")
-    vertices, faces = plate_mesh(card.outline_B, card.thickness_m)
-    assert sorted(set(np.round(vertices[2], 9))) == [0.0, round(card.thickness_m, 9)]
-    np.testing.assert_allclose(vertices[:2, :4].T, card.outline_B)
-    # A closed surface: every edge is shared by exactly two triangles.
-    edges = {}
-    for a, b, c in faces.T:
-        for e in ((a, b), (b, c), (c, a)):
-            key = tuple(sorted(e))
-            edges[key] = edges.get(key, 0) + 1
-    assert set(edges.values()) == {2}
+def drawn_mesh(commands, path):
+    """Vertices (N, 3), triangles (T, 3) and vertex colours (N, 3) or None of the mesh
+    the replay sets at ``path``."""
+    sets = [c for c in commands if c["type"] == "set_object" and c["path"] == path]
+    assert len(sets) == 1, f"{path} is set once"
+    data = sets[0]["object"]["geometries"][0]["data"]
+    colours = data["attributes"].get("color")
+    return (data["attributes"]["position"]["array"].reshape(-1, 3),
+            data["index"]["array"].reshape(-1, 3),
+            None if colours is None else colours["array"].reshape(-1, 3))
 
+
+def test_the_plate_is_the_outline_extruded_to_its_thickness(replay):
+    vertices, triangles, _ = drawn_mesh(html_commands(replay[0].read_text()),
+                                        "/vfm/object/plate")
+    card = get_object("card")
+    expected_vertices, expected_triangles = prism_mesh(card.outline_B, card.thickness_m)
+    np.testing.assert_allclose(vertices, expected_vertices, atol=1e-7)  # float32 in the page
+    np.testing.assert_array_equal(triangles, expected_triangles)
+
+
+@pytest.mark.parametrize("marker", [
+    MarkerParams(),  # the default scenario's: DICT_4X4_50, id 0, the automatic 40 mm
+    MarkerParams(dictionary="DICT_5X5_100", id=42, size_m=0.025, offset_m=[0.012, -0.006],
+                 yaw_deg=30.0),
+])
+def test_the_drawn_marker_is_the_scenarios(meshcat, marker):
+    """The marker drawn on the object is the one the camera sees: read back from the page,
+    its squares lie where the scenario puts the marker (offset, yaw, on the label's face),
+    span its size, and are an image that cv2.aruco decodes, in the scenario's dictionary,
+    as its id, upright."""
+    card = get_object("card")
+    geometry = marker_geometry(marker, card)
+    meshcat.Delete()
+    visualizer = VfmMeshcatVisualizer(meshcat, card, marker=marker, draw_steering=False,
+                                      set_camera=False)
+    simulator = Simulator(visualizer)
+    visualizer.get_pose_input_port().FixValue(simulator.get_mutable_context(), [0.0] * 6)
+    simulator.Initialize()
+    vertices_B, triangles, colours = drawn_mesh(html_commands(meshcat.StaticHtml()),
+                                                "/vfm/object/marker")
+    assert vertices_B[:, 2] == pytest.approx(card.thickness_m + 1e-4)
+    p_M = geometry.X_BM.inverse().multiply(np.column_stack(
+        [vertices_B[:, :2], np.zeros(len(vertices_B))]).T).T
+    half = geometry.size_m / 2
+    assert p_M[:, 0].min() == pytest.approx(-half, abs=1e-6)
+    assert p_M[:, 0].max() == pytest.approx(half, abs=1e-6)
+    assert p_M[:, 1].min() == pytest.approx(-half, abs=1e-6)
+    assert p_M[:, 1].max() == pytest.approx(half, abs=1e-6)
+    # Each triangle's shade, painted into the module grid (rows down M's -y).
+    k = geometry.modules
+    centres = p_M[triangles].mean(axis=1)
+    cols = np.floor((centres[:, 0] + half) / geometry.size_m * k).astype(int)
+    rows = np.floor((half - centres[:, 1]) / geometry.size_m * k).astype(int)
+    grid = np.zeros((k, k), np.uint8)
+    grid[rows, cols] = np.where(colours[triangles[:, 0], 0] > 0.5, 255, 0)
+    px = 12
+    image = cv2.copyMakeBorder(np.repeat(np.repeat(grid, px, axis=0), px, axis=1),
+                               2 * px, 2 * px, 2 * px, 2 * px, cv2.BORDER_CONSTANT, value=255)
+    detector = cv2.aruco.ArucoDetector(aruco_dictionary(marker.dictionary))
+    corners, ids, _ = detector.detectMarkers(image)
+    assert ids is not None and ids.ravel().tolist() == [marker.id]
+    assert corners[0][0, 0] == pytest.approx([2 * px, 2 * px], abs=2)  # top-left first
 
 
 def test_a_replay_starts_the_motion_when_the_object_starts_moving(meshcat):

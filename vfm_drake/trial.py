@@ -109,7 +109,7 @@ def run_manipulation(*, scenario: Scenario, goal, log_period_s: float = 0.02,
                            pose_output_port=station.GetOutputPort("object_state"),
                            steering_output_port=station.GetOutputPort(
                                "steering_angle_measured"),
-                           contact=scenario.contact, goal=goal)
+                           contact=scenario.contact, marker=scenario.camera.marker, goal=goal)
         meshcat.StartRecording(frames_per_second=30.0)
     diagram = builder.Build()
     simulator = Simulator(diagram)

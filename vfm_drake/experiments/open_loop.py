@@ -71,7 +71,7 @@ def simulate_open_loop(*, scenario: Scenario, frequency_hz: float, duty_cycle: f
                            pose_output_port=station.GetOutputPort("object_state"),
                            steering_output_port=station.GetOutputPort(
                                "steering_angle_measured"),
-                           contact=scenario.contact)
+                           contact=scenario.contact, marker=scenario.camera.marker)
         meshcat.StartRecording(frames_per_second=30.0)
     diagram = builder.Build()
     simulator = Simulator(diagram)

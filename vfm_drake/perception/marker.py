@@ -17,10 +17,10 @@ import cv2
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
+# Thickness of the printed label on the object's top face [m]: a sticker.
+LABEL_THICKNESS_M = 1e-4
 # Largest marker the automatic size picks [m]: 40 mm prints clearly on every catalogue
 # object but the ruler, and is about 60 px wide in the default 640x480 view.
-# Thickness of the printed label on the object's top face [m].
-LABEL_THICKNESS_M = 1e-4
 AUTO_MARKER_MAX_M = 0.040
 # Texture resolution [px per module] of the printed label.
 TEXTURE_PX_PER_MODULE = 16
@@ -73,11 +73,18 @@ class MarkerGeometry:
         p_M = np.array([[-s, s, 0.0], [s, s, 0.0], [s, -s, 0.0], [-s, -s, 0.0]])
         return np.array([self.X_BM.multiply(p)[:2] for p in p_M])
 
+    def module_image(self) -> np.ndarray:
+        """The black square at one pixel per module: (modules, modules) uint8, 0 black and
+        255 white, the border and the id's bits, rows running down the printed image
+        (M's -y), columns along M's +x."""
+        return cv2.aruco.generateImageMarker(aruco_dictionary(self.dictionary_name),
+                                             self.marker_id, self.modules, borderBits=1)
+
     def label_texture_rgb(self) -> np.ndarray:
-        """The printed label as an RGB image (uint8), black square and white margin."""
+        """The printed label as an RGB image (uint8), black square and white margin of one
+        module, TEXTURE_PX_PER_MODULE pixels per module."""
         px = TEXTURE_PX_PER_MODULE
-        marker = cv2.aruco.generateImageMarker(aruco_dictionary(self.dictionary_name),
-                                               self.marker_id, self.modules * px, borderBits=1)
+        marker = np.repeat(np.repeat(self.module_image(), px, axis=0), px, axis=1)
         label = cv2.copyMakeBorder(marker, px, px, px, px, cv2.BORDER_CONSTANT, value=255)
         return cv2.cvtColor(label, cv2.COLOR_GRAY2RGB)
 

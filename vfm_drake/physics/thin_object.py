@@ -174,3 +174,20 @@ def disk_outline(radius_m: float, sides: int = 256) -> np.ndarray:
     k = math.sqrt(2.0 * math.pi / (sides * math.sin(2.0 * math.pi / sides)))
     t = np.linspace(0.0, 2.0 * math.pi, sides, endpoint=False)
     return radius_m * k * np.column_stack([np.cos(t), np.sin(t)])
+
+
+def prism_mesh(outline_B: np.ndarray, thickness_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """The triangle mesh of a convex outline (N, 2) [m], counter-clockwise, extruded from
+    z = 0 to z = thickness_m: vertices (2N, 3) [m], the bottom's then the top's, and
+    triangles (4N - 4, 3) of vertex indices, counter-clockwise seen from outside (outward
+    normals): fans on the bottom and top faces, two triangles per side."""
+    outline = np.asarray(outline_B, dtype=float)
+    n = len(outline)
+    vertices = np.vstack([np.column_stack([outline, np.zeros(n)]),
+                          np.column_stack([outline, np.full(n, thickness_m)])])
+    faces = [(0, i + 1, i) for i in range(1, n - 1)]  # bottom, facing -z
+    faces += [(n, n + i, n + i + 1) for i in range(1, n - 1)]  # top, facing +z
+    for i in range(n):
+        j = (i + 1) % n
+        faces += [(i, j, n + j), (i, n + j, n + i)]
+    return vertices, np.array(faces, dtype=np.int32)

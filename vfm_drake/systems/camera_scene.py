@@ -19,7 +19,6 @@ from __future__ import annotations
 import os
 
 import cv2
-import numpy as np
 from pydrake.common import MemoryFile
 from pydrake.geometry import (
     Box,
@@ -36,8 +35,8 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform
 
 from vfm_drake.perception.marker import LABEL_THICKNESS_M
+from vfm_drake.physics.thin_object import prism_mesh
 
-# Label thickness [m]: a printed sticker.
 # How far the finger reaches below the object [m], and the background's depth [m].
 FINGER_LENGTH_M = 0.04
 BACKGROUND_DEPTH_M = 0.05
@@ -48,19 +47,12 @@ FINGER_RGBA = Rgba(0.25, 0.25, 0.25, 1.0)
 BACKGROUND_RGBA = Rgba(0.15, 0.18, 0.22, 1.0)
 
 
-def extruded_polygon_obj(outline_B: np.ndarray, thickness_m: float) -> str:
-    """Wavefront OBJ text of a convex polygon (N, 2) [m], counter-clockwise, extruded from
-    z = 0 to z = thickness_m: outward-facing triangles."""
-    n = len(outline_B)
-    lines = [f"v {x:.9g} {y:.9g} 0" for x, y in outline_B]
-    lines += [f"v {x:.9g} {y:.9g} {thickness_m:.9g}" for x, y in outline_B]
-    for i in range(1, n - 1):  # fans: bottom faces down, top faces up
-        lines.append(f"f 1 {i + 2} {i + 1}")
-        lines.append(f"f {n + 1} {n + i + 1} {n + i + 2}")
-    for i in range(n):
-        j = (i + 1) % n
-        lines.append(f"f {i + 1} {j + 1} {n + j + 1}")
-        lines.append(f"f {i + 1} {n + j + 1} {n + i + 1}")
+def extruded_polygon_obj(thin_object) -> str:
+    """Wavefront OBJ text of the object's outline extruded to its thickness
+    (vfm_drake.physics.thin_object.prism_mesh: outward-facing triangles)."""
+    vertices, triangles = prism_mesh(thin_object.outline_B, thin_object.thickness_m)
+    lines = [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in vertices]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in triangles]
     return "\n".join(lines) + "\n"
 
 
@@ -80,9 +72,8 @@ def register_scene(scene_graph, source_id, thin_object, marker, finger_radius_m:
     written as a PNG into ``texture_directory``, which must outlive the scene graph."""
     frame_id = scene_graph.RegisterFrame(source_id, GeometryFrame("object"))
     mesh = InMemoryMesh()
-    mesh.mesh_file = MemoryFile(extruded_polygon_obj(thin_object.outline_B,
-                                                     thin_object.thickness_m),
-                                ".obj", f"{thin_object.name}.obj")
+    mesh.mesh_file = MemoryFile(extruded_polygon_obj(thin_object), ".obj",
+                                f"{thin_object.name}.obj")
     body = scene_graph.RegisterGeometry(source_id, frame_id, GeometryInstance(
         RigidTransform(), Convex(MeshSource(mesh)), "object_body"))
     scene_graph.AssignRole(source_id, body, _perception(OBJECT_RGBA, 1))

@@ -15,14 +15,14 @@ from __future__ import annotations
 
 import math
 
-import cv2
 import numpy as np
 from pydrake.geometry import Cylinder, Meshcat, MeshcatCone, Rgba, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from vfm_drake.config import ContactParams
-from vfm_drake.physics.thin_object import ThinObject
+from vfm_drake.config import ContactParams, MarkerParams
+from vfm_drake.perception.marker import MarkerGeometry, marker_geometry, marker_plane_height_m
+from vfm_drake.physics.thin_object import ThinObject, prism_mesh
 
 OBJECT_RGBA = Rgba(0.95, 0.50, 0.10, 1.0)
 GOAL_RGBA = Rgba(0.15, 0.75, 0.30, 0.30)
@@ -37,42 +37,27 @@ SHAFT_LENGTH_M = 0.030
 ARROW_LENGTH_M = 0.030
 
 
-def plate_mesh(outline_B: np.ndarray, thickness_m: float) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices (3, 2N) [m] and triangles (3, 4N - 4) of a convex outline extruded from
-    z = 0 to z = thickness_m, for Meshcat.SetTriangleMesh."""
-    n = len(outline_B)
-    bottom = np.column_stack([outline_B, np.zeros(n)])
-    top = np.column_stack([outline_B, np.full(n, thickness_m)])
-    vertices = np.vstack([bottom, top]).T
-    faces = [(0, i + 1, i) for i in range(1, n - 1)]  # bottom fan, facing -z
-    faces += [(n, n + i, n + i + 1) for i in range(1, n - 1)]  # top fan, facing +z
-    for i in range(n):
-        j = (i + 1) % n
-        faces += [(i, j, n + j), (i, n + j, n + i)]
-    return vertices, np.array(faces, dtype=np.int32).T
-
-
-def aruco_marker_mesh(side_m: float, z_m: float, marker_id: int = 0
-                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Vertices, triangles and per-vertex colours of an ArUco DICT_4X4_50 marker (black
-    border included) of side ``side_m`` centred on B's origin at height ``z_m``, for
-    Meshcat.SetTriangleColorMesh."""
-    dictionary = cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_4X4_50)
-    cells = cv2.aruco.generateImageMarker(dictionary, marker_id, 6)  # one pixel per cell
+def marker_mesh(marker: MarkerGeometry, z_m: float
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Vertices (3, 4 k^2) [m] in B, triangles and per-vertex colours of the printed
+    marker's black square (its border and the id's bits, k modules across, one quad each),
+    posed at the marker's X_BM at height ``z_m``, for Meshcat.SetTriangleColorMesh. The
+    label's white margin is left out: on the drawn object no detector needs it."""
+    cells = marker.module_image()
     k = cells.shape[0]
-    step = side_m / k
-    vertices, faces, colours = [], [], []
-    for row in range(k):
-        for col in range(k):
-            x0 = -side_m / 2 + col * step
-            y0 = side_m / 2 - (row + 1) * step  # image rows run down, y runs up
-            base = len(vertices)
-            vertices += [(x0, y0, z_m), (x0 + step, y0, z_m), (x0 + step, y0 + step, z_m),
-                         (x0, y0 + step, z_m)]
-            faces += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
-            shade = 0.95 if cells[row, col] > 127 else 0.05
-            colours += [(shade, shade, shade)] * 4
-    return (np.array(vertices).T, np.array(faces, dtype=np.int32).T, np.array(colours).T)
+    step = marker.size_m / k
+    rows, cols = np.divmod(np.arange(k * k), k)
+    x0 = -marker.size_m / 2 + cols * step
+    y0 = marker.size_m / 2 - (rows + 1) * step  # image rows run down M's -y
+    x = (x0[:, None] + step * np.array([0, 1, 1, 0])).ravel()
+    y = (y0[:, None] + step * np.array([0, 0, 1, 1])).ravel()
+    vertices = marker.X_BM.multiply(np.vstack([x, y, np.zeros_like(x)]))
+    vertices[2] = z_m
+    quad = 4 * np.arange(k * k)
+    faces = np.hstack([np.vstack([quad, quad + 1, quad + 2]),
+                       np.vstack([quad, quad + 2, quad + 3])]).astype(np.int32)
+    shade = np.repeat(np.where(cells.ravel() > 127, 0.95, 0.05), 4)
+    return vertices, faces, np.tile(shade, (3, 1))
 
 
 def ribbon_mesh(points: np.ndarray, width_m: float) -> tuple[np.ndarray, np.ndarray]:
@@ -121,8 +106,10 @@ class VfmMeshcatVisualizer(LeafSystem):
     The scene, under ``/<prefix>`` in Meshcat's world frame (frame O, z normal to the
     object's plane, the VFM below the object and the passive finger above it):
 
-    - ``object``: the outline extruded to its thickness (orange), an ArUco marker on its
-      upper face at the COM; moved to (r, phi, psi) at each publish.
+    - ``object``: the outline extruded to its thickness (orange) with the scenario's ArUco
+      marker (``marker``, a scenario's camera.marker: dictionary, id, size, offset, yaw;
+      the default marker if None) on its upper face; moved to (r, phi, psi) at each
+      publish.
     - ``vfm``: the shaft and its contact patch (red disk) at O, turned to alpha, with the
       arrow ``vfm/arrow`` along the vibration direction.
     - ``passive_finger``: the roller ball and its finger above O.
@@ -145,7 +132,7 @@ class VfmMeshcatVisualizer(LeafSystem):
     """
 
     def __init__(self, meshcat: Meshcat, thin_object: ThinObject, *,
-                 contact: ContactParams | None = None,
+                 contact: ContactParams | None = None, marker: MarkerParams | None = None,
                  goal: tuple[float, float, float] | None = None,
                  pose_input: str = "object_state", draw_steering: bool = True,
                  publish_period_s: float = 1.0 / 30.0, trail_piece_s: float = 0.1,
@@ -156,6 +143,8 @@ class VfmMeshcatVisualizer(LeafSystem):
         self._meshcat = meshcat
         self._object = thin_object
         self._contact = contact if contact is not None else ContactParams()
+        self._marker = marker_geometry(marker if marker is not None else MarkerParams(),
+                                       thin_object)
         self._goal = None if goal is None else tuple(float(v) for v in goal)
         self._trail_piece_s = trail_piece_s
         self._prefix = "/" + prefix.strip("/")
@@ -188,11 +177,10 @@ class VfmMeshcatVisualizer(LeafSystem):
         meshcat = self._meshcat
         meshcat.Delete(self._prefix)
         thickness = self._object.thickness_m
-        vertices, faces = plate_mesh(self._object.outline_B, thickness)
+        vertices, faces = (a.T for a in prism_mesh(self._object.outline_B, thickness))
         meshcat.SetTriangleMesh(self._path("object/plate"), vertices, faces, OBJECT_RGBA)
-        side = min(0.030, 1.6 * self._object.inradius_m)
-        meshcat.SetTriangleColorMesh(self._path("object/marker"),
-                                     *aruco_marker_mesh(side, thickness + 5e-5))
+        meshcat.SetTriangleColorMesh(self._path("object/marker"), *marker_mesh(
+            self._marker, marker_plane_height_m(self._object)))
         if self._goal is not None:
             # A ghost 1 mm above the object's plane, so the two never z-fight where they
             # overlap.
@@ -309,18 +297,20 @@ class VfmMeshcatVisualizer(LeafSystem):
 def add_vfm_visualizer(builder, meshcat: Meshcat, thin_object: ThinObject, *,
                        pose_output_port, steering_output_port=None,
                        contact: ContactParams | None = None,
+                       marker: MarkerParams | None = None,
                        goal: tuple[float, float, float] | None = None,
                        publish_period_s: float = 1.0 / 30.0) -> VfmMeshcatVisualizer:
     """Adds a VfmMeshcatVisualizer to ``builder`` and connects it: ``pose_output_port`` is
     the simulation station's ``object_state`` (6) or an estimator's ``estimated_state``
     (3), chosen by its size; ``steering_output_port`` (optional) the station's
-    ``steering_angle_measured``."""
+    ``steering_angle_measured``; ``contact`` and ``marker`` the scenario's ``contact`` and
+    ``camera.marker``."""
     size = pose_output_port.size()
     if size not in (3, 6):
         raise ValueError(f"pose_output_port has size {size}: must be 6 (object_state) or "
                          "3 (estimated_state)")
     visualizer = builder.AddNamedSystem("meshcat_visualizer", VfmMeshcatVisualizer(
-        meshcat, thin_object, contact=contact, goal=goal,
+        meshcat, thin_object, contact=contact, marker=marker, goal=goal,
         pose_input="object_state" if size == 6 else "estimated_state",
         draw_steering=steering_output_port is not None, publish_period_s=publish_period_s))
     builder.Connect(pose_output_port, visualizer.get_pose_input_port())

@@ -1,18 +1,17 @@
-"""The perception's building blocks alone: ObjectPoseSource, ImageDegradation, the marker
-and the object's mesh."""
+"""The camera's systems alone: ObjectPoseSource, ImageDegradation and the scene's object
+mesh."""
 
 import math
 
-import cv2
 import numpy as np
 import pytest
 from pydrake.geometry import FramePoseVector, GeometryFrame, SceneGraph
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.sensors import ImageRgba8U
 
-from vfm_drake.config import ImageDegradationParams, MarkerParams
+from vfm_drake.config import ImageDegradationParams
 from vfm_drake.config.objects import OBJECT_CATALOGUE
-from vfm_drake.perception.marker import aruco_dictionary, label_fits, marker_geometry
+from vfm_drake.physics.thin_object import prism_mesh
 from vfm_drake.systems.camera_scene import extruded_polygon_obj
 from vfm_drake.systems.image_degradation import ImageDegradation
 from vfm_drake.systems.object_pose_source import ObjectPoseSource
@@ -74,34 +73,14 @@ def test_degradation_saturates_and_leaves_a_flat_image_flat_without_noise():
     assert np.all(degraded(params, image_value=80)[:, :, :3] == 80)
 
 
-def test_marker_texture_is_the_configured_id_with_a_white_margin():
-    geometry = marker_geometry(MarkerParams(id=7), OBJECT_CATALOGUE["card"])
-    texture = geometry.label_texture_rgb()
-    assert texture[0].min() == 255 and texture[:, 0].min() == 255
-    detector = cv2.aruco.ArucoDetector(aruco_dictionary("DICT_4X4_50"))
-    _, ids, _ = detector.detectMarkers(cv2.cvtColor(texture, cv2.COLOR_RGB2GRAY))
-    assert ids.ravel().tolist() == [7]
-    assert geometry.label_size_m == pytest.approx(geometry.size_m * 8 / 6)
-
-
-@pytest.mark.parametrize("name", list(OBJECT_CATALOGUE))
-def test_automatic_marker_size_fits_every_catalogue_object(name):
-    thin_object = OBJECT_CATALOGUE[name]
-    geometry = marker_geometry(MarkerParams(), thin_object)
-    assert label_fits(thin_object, geometry)
-    assert 0.005 < geometry.size_m <= 0.040
-
-
-def test_extruded_mesh_is_closed_and_outward():
-    """The mesh's volume by the divergence theorem is area x thickness (positive:
-    outward normals) for the disk and the card."""
+def test_the_scene_obj_is_the_objects_prism_mesh():
+    """The camera's object is the very mesh the kernel builds (Wavefront OBJ, 1-based)."""
     for name in ("disk", "card"):
         thin_object = OBJECT_CATALOGUE[name]
-        lines = extruded_polygon_obj(thin_object.outline_B, thin_object.thickness_m)
-        v = np.array([[float(x) for x in ln.split()[1:]] for ln in lines.splitlines()
-                      if ln.startswith("v ")])
-        faces = [[int(i) - 1 for i in ln.split()[1:]] for ln in lines.splitlines()
-                 if ln.startswith("f ")]
-        volume = sum(np.dot(v[a], np.cross(v[b], v[c])) for a, b, c in faces) / 6.0
-        assert volume == pytest.approx(thin_object.area_m2 * thin_object.thickness_m,
-                                       rel=1e-6)
+        lines = extruded_polygon_obj(thin_object).splitlines()
+        v = np.array([[float(x) for x in ln.split()[1:]] for ln in lines if ln.startswith("v ")])
+        f = np.array([[int(i) - 1 for i in ln.split()[1:]] for ln in lines
+                      if ln.startswith("f ")])
+        vertices, triangles = prism_mesh(thin_object.outline_B, thin_object.thickness_m)
+        np.testing.assert_allclose(v, vertices, rtol=1e-8, atol=1e-12)
+        np.testing.assert_array_equal(f, triangles)

@@ -1,32 +1,16 @@
-"""PoseNoiseEstimator, the estimators' shared frame clock (latency, dropouts, holding),
-add_pose_estimator in both camera modes, the calibration file and the camera
-parameters."""
+"""The pose estimators' shared frame clock (latency, dropouts, holding), the pose-noise
+model, and add_pose_estimator on the simulation station in both camera modes."""
 
 import math
 
 import numpy as np
 import pytest
-from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from vfm_drake.config import validate_scenario
-from vfm_drake.config.objects import thin_object_from_params
-from vfm_drake.errors import InputError
-from vfm_drake.estimation.factory import (
-    add_pose_estimator,
-    make_marker_solver,
-    make_pose_noise_estimator,
-)
-from vfm_drake.experiments.perception_check import render_frames
-from vfm_drake.perception.camera_model import (
-    CameraModel,
-    overhead_camera_model,
-    read_calibration,
-    write_calibration,
-)
-from vfm_drake.station import make_overhead_camera, make_simulation_station
+from vfm_drake.estimation.factory import add_pose_estimator, make_pose_noise_estimator
+from vfm_drake.station import make_simulation_station
 
 RATE = 60.0
 
@@ -139,88 +123,3 @@ def test_add_pose_estimator_tracks_the_station_in_both_modes(scenario, mode):
             assert abs(psi - psi_true) < math.radians(4.0)
             r_first = r_true if r_first is None else r_first
     assert truth_by_tick[15][0] - r_first > 2e-3  # the card really moved
-
-
-def test_station_has_no_camera_port_in_pose_noise_mode(scenario):
-    station = make_simulation_station(scenario)
-    outputs = {station.get_output_port(i).get_name()
-               for i in range(station.num_output_ports())}
-    assert outputs == {"steering_angle_measured", "object_state"}
-
-
-def test_calibration_file_round_trips_and_drives_the_estimator(scenario, tmp_path):
-    model = overhead_camera_model(scenario.camera)
-    path = str(tmp_path / "camera.yaml")
-    write_calibration(path, model)
-    read = read_calibration(path)
-    assert (read.width_px, read.height_px) == (640, 480)
-    assert read.camera_matrix == pytest.approx(model.camera_matrix)
-    assert read.X_OC.GetAsMatrix4() == pytest.approx(model.X_OC.GetAsMatrix4())
-    # A calibration that puts the camera 10 mm further along O's x moves the estimate of a
-    # rendered frame 10 mm along x: the estimator really uses the file's X_OC.
-    shifted = model.X_OC.GetAsMatrix4()
-    shifted[0, 3] += 0.010
-    shifted_path = str(tmp_path / "shifted.yaml")
-    write_calibration(shifted_path, CameraModel(model.width_px, model.height_px,
-                                                model.camera_matrix, model.distortion,
-                                                RigidTransform(shifted)))
-    camera = make_overhead_camera(scenario, thin_object_from_params(scenario.object))
-    (_, frame, _), = render_frames(camera, [(0.02, 0.0, 0.0)], RATE)
-    exact = make_marker_solver(scenario).measure(frame)
-    scenario.camera.calibration_file = shifted_path
-    moved = make_marker_solver(scenario).measure(frame)
-    assert moved.X_OM.translation() - exact.X_OM.translation() == pytest.approx(
-        [0.010, 0.0, 0.0], abs=1e-9)
-
-
-def test_bad_calibration_file_names_the_field(scenario, tmp_path):
-    with pytest.raises(InputError, match="camera.calibration_file"):
-        read_calibration(str(tmp_path / "missing.yaml"))
-    bad = tmp_path / "bad.yaml"
-    bad.write_text("%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n")
-    with pytest.raises(InputError, match="camera_matrix"):
-        read_calibration(str(bad))
-
-
-@pytest.mark.parametrize("field, value, message", [
-    ("mode", "stereo", "camera.mode"),
-    ("frame_rate_hz", 0.0, "camera.frame_rate_hz"),
-    ("width_px", 8, "camera.width_px"),
-    ("latency_frames", -1, "camera.latency_frames"),
-    ("dropout_probability", 1.0, "camera.dropout_probability"),
-    ("corner_refinement", "none", "camera.corner_refinement"),
-    ("position_m", [0.0, 0.0, -0.1], "camera.position_m"),
-])
-def test_bad_camera_parameters_name_the_field(scenario, field, value, message):
-    setattr(scenario.camera, field, value)
-    with pytest.raises(InputError, match=message.replace(".", r"\.")):
-        validate_scenario(scenario)
-
-
-@pytest.mark.parametrize("field, value, message", [
-    ("id", 50, r"camera\.marker\.id.*\[0, 49\]"),
-    ("dictionary", "DICT_9X9", r"camera\.marker\.dictionary"),
-    ("size_m", 0.3, r"camera\.marker\.size_m.*label"),
-    ("offset_m", [0.099, 0.0], r"camera\.marker\.size_m.*label"),
-])
-def test_bad_marker_parameters_name_the_field(scenario, field, value, message):
-    scenario.camera.marker.size_m = 0.04
-    setattr(scenario.camera.marker, field, value)
-    with pytest.raises(InputError, match=message):
-        validate_scenario(scenario)
-
-
-def test_bad_degradation_and_noise_name_the_field(scenario):
-    scenario.camera.degradation.resolution_scale = 0.0
-    with pytest.raises(InputError, match=r"camera\.degradation\.resolution_scale"):
-        validate_scenario(scenario)
-    scenario.camera.degradation.resolution_scale = 1.0
-    scenario.camera.pose_noise.position_sigma_m = -1e-3
-    with pytest.raises(InputError, match=r"camera\.pose_noise\.position_sigma_m"):
-        validate_scenario(scenario)
-
-
-def test_missing_calibration_file_is_caught_by_validation(scenario, tmp_path):
-    scenario.camera.calibration_file = str(tmp_path / "nope.yaml")
-    with pytest.raises(InputError, match=r"camera\.calibration_file"):
-        validate_scenario(scenario)
