@@ -21,7 +21,10 @@ as ``physics``), with the levels of the layering, lowest first:
 (b) The kernels and the scenario (physics/, perception/, config/) import nothing from
     station/, estimation/, control/, experiments/, hardware/ or cli/ (issue 11; (a)
     implies it, this names it).
-(c) No cycle among the package's modules. A package's ``__init__`` that re-exports its
+(c) The kernels build no systems: physics/ and perception/ import none of Drake's systems,
+    geometry, multibody, LCM or visualisation (pydrake.math and pydrake.common are
+    plain data and functions).
+(d) No cycle among the package's modules. A package's ``__init__`` that re-exports its
     modules is an edge like any other, so a module must import its siblings by their own
     names, not through the package's ``__init__``.
 
@@ -56,6 +59,9 @@ LEVELS = [
 ]
 LEVEL = {unit: level for level, units in enumerate(LEVELS) for unit in units}
 KERNELS_AND_SCENARIO = ("physics", "perception", "config")
+KERNELS = ("physics", "perception")
+SYSTEM_BUILDING_DRAKE = ("pydrake.systems", "pydrake.geometry", "pydrake.multibody",
+                         "pydrake.lcm", "pydrake.visualization", "pydrake.all")
 UPPER_LAYERS = ("station", "estimation", "control", "experiments", "hardware", "cli")
 
 
@@ -82,20 +88,22 @@ def _resolve(importer: str, is_package: bool, node: ast.ImportFrom) -> str:
     return ".".join(base + ([node.module] if node.module else []))
 
 
-def imports_in(source: str, module: str, is_package: bool = False):
-    """(line, imported module) for every import of a vfm_drake module in ``source``, the
-    text of ``module``."""
+def imports_in(source: str, module: str, is_package: bool = False, package: str = ROOT):
+    """(line, imported module) for every import of a module of ``package`` (vfm_drake
+    unless told) in ``source``, the text of ``module``."""
     for node in ast.walk(ast.parse(source)):
         if isinstance(node, ast.Import):
             targets = [alias.name for alias in node.names]
         elif isinstance(node, ast.ImportFrom):
             base = _resolve(module, is_package, node)
-            targets = [f"{base}.{alias.name}" if f"{base}.{alias.name}" in MODULES else base
-                       for alias in node.names]
+            # vfm_drake's names resolve to the module they are (or are in); another
+            # package's keep the name imported, e.g. pydrake.systems.framework.LeafSystem.
+            targets = [f"{base}.{alias.name}" if f"{base}.{alias.name}" in MODULES
+                       or not base.startswith(ROOT) else base for alias in node.names]
         else:
             continue
         for target in targets:
-            if target == ROOT or target.startswith(ROOT + "."):
+            if target == package or target.startswith(package + "."):
                 yield node.lineno, target
 
 
@@ -138,6 +146,16 @@ def test_kernels_and_scenario_import_no_upper_layer(unit):
                 for line, target in imports if unit_of(target) in UPPER_LAYERS]
     assert not offences, (f"{unit}/ must import nothing from "
                           f"{', '.join(UPPER_LAYERS)}:\n" + "\n".join(offences))
+
+
+@pytest.mark.parametrize("unit", KERNELS)
+def test_kernels_build_no_systems(unit):
+    offences = [f"{where(module, line)} imports {target}"
+                for module, path in MODULES.items() if unit_of(module) == unit
+                for line, target in imports_in(path.read_text(encoding="utf-8"), module,
+                                               path.name == "__init__.py", package="pydrake")
+                if target.startswith(SYSTEM_BUILDING_DRAKE)]
+    assert not offences, f"{unit}/ holds kernels only:\n" + "\n".join(offences)
 
 
 def find_cycle():
@@ -195,3 +213,5 @@ def test_the_walker_sees_nested_and_relative_imports():
     assert [t for _, t in imports_in("from .lcmt_vfm_status import lcmt_vfm_status\n",
                                      "vfm_drake.lcmtypes", is_package=True)] == [
         "vfm_drake.lcmtypes.lcmt_vfm_status"]
+    assert [t for _, t in imports_in("from pydrake import systems\n", "vfm_drake.physics.x",
+                                     package="pydrake")] == ["pydrake.systems"]

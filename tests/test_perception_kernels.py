@@ -18,7 +18,9 @@ from vfm_drake.perception.marker import (
     aruco_dictionary,
     label_fits,
     marker_geometry,
+    marker_plane_height_m,
 )
+from vfm_drake.perception.marker_pose import marker_visibility
 
 
 def test_marker_texture_is_the_configured_id_with_a_white_margin():
@@ -55,6 +57,20 @@ def test_automatic_marker_size_fits_every_catalogue_object(name):
     geometry = marker_geometry(MarkerParams(), thin_object)
     assert label_fits(thin_object, geometry)
     assert 0.005 < geometry.size_m <= 0.040
+
+
+def test_marker_visibility_is_the_whole_square_in_the_image():
+    """The default camera, 0.40 m up with a 45 degree vertical field of view, sees
+    +-0.165 m along O's y at the marker's height: the 40 mm marker on the disk is seen with
+    its COM at the contact and 0.14 m out, not at 0.15 m (a corner outside the image), nor
+    at 0.3 m."""
+    scenario = load_scenario()
+    disk = OBJECT_CATALOGUE["disk"]
+    visible = marker_visibility(overhead_camera_model(scenario.camera),
+                                marker_geometry(scenario.camera.marker, disk),
+                                marker_plane_height_m(disk))
+    assert visible(0.0, 0.0, 0.0) and visible(0.0, 0.14, 0.0)
+    assert not visible(0.0, 0.15, 0.0) and not visible(0.3, 0.0, 1.0)
 
 
 def test_calibration_file_round_trips(tmp_path):

@@ -16,17 +16,15 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.estimation.aruco_pose_estimator import ArucoPoseEstimator
 from vfm_drake.estimation.pose_noise_estimator import PoseNoiseEstimator
 from vfm_drake.perception.camera_model import CameraModel, overhead_camera_model, read_calibration
-from vfm_drake.perception.marker import MarkerGeometry, marker_geometry, marker_plane_height_m
-from vfm_drake.perception.marker_pose import MarkerPoseSolver
+from vfm_drake.perception.marker import marker_geometry, marker_plane_height_m
+from vfm_drake.perception.marker_pose import MarkerPoseSolver, marker_visibility
 
 
-def estimator_camera_model(camera_params) -> CameraModel:
+def _estimator_camera_model(camera_params) -> CameraModel:
     """The estimator's calibration: ``camera.calibration_file`` if given, else exactly the
     simulated camera."""
     if camera_params.calibration_file:
@@ -37,7 +35,7 @@ def estimator_camera_model(camera_params) -> CameraModel:
 def make_marker_solver(scenario) -> MarkerPoseSolver:
     """The detection and PnP of the scenario's marker with the estimator's calibration."""
     thin_object = thin_object_from_params(scenario.object)
-    return MarkerPoseSolver(camera=estimator_camera_model(scenario.camera),
+    return MarkerPoseSolver(camera=_estimator_camera_model(scenario.camera),
                             marker=marker_geometry(scenario.camera.marker, thin_object),
                             marker_height_m=marker_plane_height_m(thin_object),
                             corner_refinement=scenario.camera.corner_refinement)
@@ -50,24 +48,6 @@ def make_aruco_pose_estimator(scenario) -> ArucoPoseEstimator:
                               frame_rate_hz=cam.frame_rate_hz,
                               latency_frames=cam.latency_frames,
                               dropout_probability=cam.dropout_probability, seed=cam.seed)
-
-
-def marker_visibility(camera_model: CameraModel, marker: MarkerGeometry,
-                      marker_height_m: float):
-    """A function (x [m], y [m], psi [rad]) -> whether all four corners of the marker's
-    black square, on an object with its COM at (x, y) in O turned by psi, are in the
-    image."""
-    corners_B = np.array([marker.X_BM.multiply(p) for p in marker.corners_M()])
-    corners_B[:, 2] = marker_height_m
-
-    def visible(x, y, psi):
-        c, s = math.cos(psi), math.sin(psi)
-        p_O = corners_B.copy()
-        p_O[:, 0] = x + c * corners_B[:, 0] - s * corners_B[:, 1]
-        p_O[:, 1] = y + s * corners_B[:, 0] + c * corners_B[:, 1]
-        return camera_model.sees_O(p_O)
-
-    return visible
 
 
 def make_pose_noise_estimator(scenario) -> PoseNoiseEstimator:

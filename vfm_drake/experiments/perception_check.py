@@ -12,9 +12,10 @@ import numpy as np
 
 from vfm_drake.config import Scenario
 from vfm_drake.config.objects import thin_object_from_params
-from vfm_drake.estimation.factory import make_marker_solver, marker_visibility
+from vfm_drake.estimation.factory import make_marker_solver
 from vfm_drake.perception.camera_model import overhead_camera_model
 from vfm_drake.perception.marker import marker_geometry, marker_plane_height_m
+from vfm_drake.perception.marker_pose import marker_visibility
 from vfm_drake.physics.workspace import object_has_contact
 from vfm_drake.station import make_overhead_camera
 

@@ -1,7 +1,8 @@
 """From one camera frame to the object's (r, phi, psi) in O: detect the configured ArUco
 id (cv2.aruco.ArucoDetector with corner refinement), solve its pose X_CM with
 cv2.solvePnP(SOLVEPNP_IPPE_SQUARE) (OpenCV 5 has no estimatePoseSingleMarkers), then
-X_OB = X_OC X_CM X_MB and the COM's polar coordinates.
+X_OB = X_OC X_CM X_MB and the COM's polar coordinates; and the other way, whether the
+camera sees the whole marker at a given pose (marker_visibility).
 
 The marker lies on the object's top face, ``marker_height_m`` above O's plane; B's origin is
 the COM in O's plane, so the offset X_MB undoes both the printed offset X_BM and that
@@ -21,14 +22,12 @@ from pydrake.math import RigidTransform, RotationMatrix
 from vfm_drake.perception.camera_model import CameraModel
 from vfm_drake.perception.marker import MarkerGeometry, aruco_dictionary
 
-# The marker is found in a median-filtered (3 x 3 px) copy of the grey frame: sensor noise
-# otherwise breaks the adaptive threshold into thousands of speckle contours, and the
-# detector spends 10-20 ms a frame rejecting them (under 2 ms after the filter). The
-# median rounds the square's corners, so "subpix" refines them with cv2.cornerSubPix in the
-# unfiltered frame; "apriltag" is cv2.aruco's refinement in the filtered frame. The
-# cornerSubPix half-window scales with the marker in the image, 0.4 of a module clipped to
-# 2-5 px: a larger one reaches the marker's inner bit corners and drags the estimate (on
-# the ruler's 20 px marker a fixed 5 px window gave 6 mm errors).
+# The marker is found in a median-filtered (3 x 3 px) copy of the grey frame, so that sensor
+# noise does not break the adaptive threshold into speckle contours (docs/design.md,
+# "Perception"). The median rounds the square's corners, so "subpix" refines them with
+# cv2.cornerSubPix in the unfiltered frame; "apriltag" is cv2.aruco's refinement in the
+# filtered frame. The cornerSubPix half-window is 0.4 of a module in the image, clipped to
+# 2-5 px, so that it never reaches the marker's inner bit corners.
 DENOISE_KERNEL_PX = 3
 SUBPIX_WINDOW_PER_MODULE = 0.4
 SUBPIX_HALF_WINDOW_PX = (2, 5)
@@ -124,3 +123,21 @@ def measurement_from_marker_pose(X_OM: RigidTransform, X_MB: RigidTransform,
     axis = X_OB.rotation().matrix()[:, 0]
     return MarkerMeasurement(math.hypot(x, y), math.atan2(y, x),
                              math.atan2(axis[1], axis[0]), X_OM, corners_px)
+
+
+def marker_visibility(camera_model: CameraModel, marker: MarkerGeometry,
+                      marker_height_m: float):
+    """A function (x [m], y [m], psi [rad]) -> whether all four corners of the marker's
+    black square, on an object with its COM at (x, y) in O turned by psi, are in the
+    image."""
+    corners_B = np.array([marker.X_BM.multiply(p) for p in marker.corners_M()])
+    corners_B[:, 2] = marker_height_m
+
+    def visible(x, y, psi):
+        c, s = math.cos(psi), math.sin(psi)
+        p_O = corners_B.copy()
+        p_O[:, 0] = x + c * corners_B[:, 0] - s * corners_B[:, 1]
+        p_O[:, 1] = y + s * corners_B[:, 0] + c * corners_B[:, 1]
+        return camera_model.sees_O(p_O)
+
+    return visible

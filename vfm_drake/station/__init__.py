@@ -24,10 +24,22 @@ __all__ = ["HardwareConfig", "make_contact_law", "make_hardware_station",
 
 def make_station(scenario, *, hardware: bool = False, lcm: DrakeLcm | None = None,
                  hardware_config: HardwareConfig | None = None) -> Diagram:
-    """The station for a validated ``scenario``: simulated, or with ``hardware`` the one
-    that talks to the gripper over LCM (``hardware_config``'s URL and channels, through
-    ``lcm`` if given). The hardware station has no ``object_state``: there is no ground
-    truth on hardware."""
+    """The VFM station: with ``hardware=False`` (the default) the simulation station for
+    ``scenario``, with ``hardware=True`` the hardware station, the LCM interface to the
+    gripper's driver (or the software-in-the-loop process). Both have the ports
+    ``steering_angle_command``, ``motor_command``, ``steering_angle_measured`` and
+    ``camera_image`` (in simulation with ``camera.mode: rendered`` only); the simulation
+    station adds the ground truth ``object_state``, which hardware does not have.
+
+    Args:
+        scenario: a validated Scenario (vfm_drake.config.load_scenario); the hardware
+            station does not read it.
+        hardware: which station.
+        lcm: for the hardware station, the DrakeLcm to use instead of a new one on
+            ``hardware_config.lcm_url`` (e.g. a memq:// instance shared with a test).
+        hardware_config: for the hardware station, the LCM URL, channels and command
+            period (HardwareConfig's defaults if None).
+    """
     if hardware:
         return make_hardware_station(hardware_config or HardwareConfig(), lcm=lcm)
     return make_simulation_station(scenario)

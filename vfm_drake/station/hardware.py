@@ -1,6 +1,6 @@
 """make_hardware_station: the VFM behind LCM, with the simulation station's ports (less
-the ground-truth ``object_state``), so make_controller drives it unchanged (DESIGN.md
-sections 2 and 6).
+the ground-truth ``object_state``), so make_controller drives it unchanged (docs/design.md,
+"Station boundary" and "Hardware").
 
 - input ``steering_angle_command`` (1) [rad] and ``motor_command`` (3: frequency_hz,
   duty_cycle, pulse_period_s) -> VfmCommandEncoder -> LcmPublisherSystem on VFM_COMMAND

@@ -1,5 +1,5 @@
-"""make_simulation_station: the simulated VFM behind the station ports of DESIGN.md
-section 2.
+"""make_simulation_station: the simulated VFM behind the station's ports (docs/design.md,
+"Station boundary").
 
 Ports of the returned Diagram (the same names as the hardware station's):
 
@@ -61,43 +61,17 @@ def make_overhead_camera(scenario: Scenario, thin_object: ThinObject) -> Overhea
 
 
 def make_simulation_station(scenario: Scenario) -> Diagram:
-    """The simulated station for a validated scenario (vfm_drake.config.load_scenario)."""
+    """The simulated station for a validated scenario (vfm_drake.config.load_scenario):
+    the fused dynamics or the separate systems (``simulation.fused``), and the overhead
+    camera with ``camera.mode: rendered``."""
     thin_object = thin_object_from_params(scenario.object)
     law = make_contact_law(scenario, thin_object)
     builder = DiagramBuilder()
     if scenario.simulation.fused:
-        dynamics = builder.AddNamedSystem("vfm_dynamics", FusedVfmDynamics(
-            contact_law=law, erm=scenario.erm, steering=scenario.steering,
-            initial_state=scenario.initial_state,
-            block_period_s=scenario.simulation.fused_block_period_s))
-        steering_in = dynamics.GetInputPort("steering_angle_command")
-        motor_in = dynamics.GetInputPort("motor_command")
-        measured_out = dynamics.GetOutputPort("steering_angle_measured")
-        state_out = dynamics.GetOutputPort("object_state")
+        ports = _add_fused_dynamics(builder, scenario, law)
     else:
-        erm = builder.AddNamedSystem("erm_force_source", ErmForceSource(scenario.erm, law.h))
-        shaft = builder.AddNamedSystem("steering_actuator", SteeringActuator(
-            scenario.steering, scenario.initial_state.shaft_angle_rad))
-        plant = builder.AddNamedSystem("object_plant", PolarObjectPlant(
-            thin_object, law.h, scenario.initial_state))
-        if scenario.simulation.fidelity == "cycle":
-            contact = builder.AddNamedSystem("stick_slip_contact", StickSlipContact(
-                thin_object, scenario.contact, law.h))
-            builder.Connect(erm.GetOutputPort("vibration_force"),
-                            contact.GetInputPort("vibration_force"))
-        else:
-            contact = builder.AddNamedSystem("averaged_contact", AveragedVibrationContact(law))
-            builder.Connect(erm.GetOutputPort("rotor_speed"),
-                            contact.GetInputPort("rotor_speed"))
-        builder.Connect(shaft.GetOutputPort("shaft_state"), contact.GetInputPort("shaft_state"))
-        builder.Connect(plant.GetOutputPort("object_cartesian_state"),
-                        contact.GetInputPort("object_cartesian_state"))
-        builder.Connect(contact.GetOutputPort("contact_wrench"),
-                        plant.GetInputPort("contact_wrench"))
-        steering_in = shaft.GetInputPort("steering_angle_command")
-        motor_in = erm.GetInputPort("motor_command")
-        measured_out = shaft.GetOutputPort("steering_angle_measured")
-        state_out = plant.GetOutputPort("object_state")
+        ports = _add_separate_systems(builder, scenario, thin_object, law)
+    steering_in, motor_in, measured_out, state_out = ports
     builder.ExportInput(steering_in, "steering_angle_command")
     builder.ExportInput(motor_in, "motor_command")
     builder.ExportOutput(measured_out, "steering_angle_measured")
@@ -110,3 +84,40 @@ def make_simulation_station(scenario: Scenario) -> Diagram:
     diagram = builder.Build()
     diagram.set_name("vfm_simulation_station")
     return diagram
+
+
+def _add_fused_dynamics(builder, scenario: Scenario, law):
+    """FusedVfmDynamics; returns its (steering, motor) inputs and (measured angle, object
+    state) outputs."""
+    dynamics = builder.AddNamedSystem("vfm_dynamics", FusedVfmDynamics(
+        contact_law=law, erm=scenario.erm, steering=scenario.steering,
+        initial_state=scenario.initial_state,
+        block_period_s=scenario.simulation.fused_block_period_s))
+    return (dynamics.GetInputPort("steering_angle_command"),
+            dynamics.GetInputPort("motor_command"),
+            dynamics.GetOutputPort("steering_angle_measured"),
+            dynamics.GetOutputPort("object_state"))
+
+
+def _add_separate_systems(builder, scenario: Scenario, thin_object: ThinObject, law):
+    """ErmForceSource, SteeringActuator, the fidelity's contact system and PolarObjectPlant,
+    connected; returns the same four ports as _add_fused_dynamics."""
+    erm = builder.AddNamedSystem("erm_force_source", ErmForceSource(scenario.erm, law.h))
+    shaft = builder.AddNamedSystem("steering_actuator", SteeringActuator(
+        scenario.steering, scenario.initial_state.shaft_angle_rad))
+    plant = builder.AddNamedSystem("object_plant", PolarObjectPlant(
+        thin_object, law.h, scenario.initial_state))
+    if scenario.simulation.fidelity == "cycle":
+        contact = builder.AddNamedSystem("stick_slip_contact", StickSlipContact(
+            thin_object, scenario.contact, law.h))
+        builder.Connect(erm.GetOutputPort("vibration_force"),
+                        contact.GetInputPort("vibration_force"))
+    else:
+        contact = builder.AddNamedSystem("averaged_contact", AveragedVibrationContact(law))
+        builder.Connect(erm.GetOutputPort("rotor_speed"), contact.GetInputPort("rotor_speed"))
+    builder.Connect(shaft.GetOutputPort("shaft_state"), contact.GetInputPort("shaft_state"))
+    builder.Connect(plant.GetOutputPort("object_cartesian_state"),
+                    contact.GetInputPort("object_cartesian_state"))
+    builder.Connect(contact.GetOutputPort("contact_wrench"), plant.GetInputPort("contact_wrench"))
+    return (shaft.GetInputPort("steering_angle_command"), erm.GetInputPort("motor_command"),
+            shaft.GetOutputPort("steering_angle_measured"), plant.GetOutputPort("object_state"))

@@ -6,12 +6,12 @@ object occupies 0 <= z <= thickness in O and the finger (a cylinder of the conta
 finger radius) stands below it; the camera looks down on the object's top face, where the
 label lies. The background is a matte plane 50 mm below the object.
 
-The object is its catalogue outline extruded by its thickness: a Convex shape from an .obj
-built in memory. That one shape serves every outline (custom ones too) and renders exactly
-the polygon the dynamics uses, where Box and Cylinder would only fit the catalogue's
-rectangles and the disk. The label is a thin Box whose top face carries the printed marker
-as its diffuse map (RenderEngineVtk maps the whole texture onto each face of a Box, upright
-when seen from +z with the texture's top towards the box's +y).
+The object is its outline extruded to its thickness (vfm_drake.physics.thin_object's
+prism_mesh, the Meshcat drawing's too): a Convex shape from an .obj built in memory, which
+renders exactly the polygon the dynamics uses for any outline, custom ones too. The label
+is a thin Box whose top face carries the printed marker as its diffuse map (RenderEngineVtk
+maps the whole texture onto each face of a Box, upright when seen from +z with the
+texture's top towards the box's +y).
 """
 
 from __future__ import annotations

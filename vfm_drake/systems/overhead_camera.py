@@ -1,4 +1,5 @@
-"""OverheadCamera: what the 60 Hz camera above the gripper sees (DESIGN.md section 4)."""
+"""OverheadCamera: what the 60 Hz camera above the gripper sees (docs/design.md,
+"Perception")."""
 
 from __future__ import annotations
 

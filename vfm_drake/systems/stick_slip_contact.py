@@ -29,8 +29,8 @@ class StickSlipContact(LeafSystem):
     - ``contact_wrench`` (3): mean (F_x, F_y) [N] in O and torque about the COM [N m] over
       the step that starts now; PolarObjectPlant must step with the same ``time_step_s``.
 
-    Choice (DESIGN.md section 3): the plant cannot be handed a stick force, so this system
-    solves the discrete Coulomb problem of one step at the velocity level, with the
+    Stick at the velocity level (docs/design.md, "Contact law"): the plant cannot be handed
+    a stick force, so this system solves the discrete Coulomb problem of one step with the
     object's mass and inertia (vfm_drake.physics.contact): the wrench it outputs is the one
     that, integrated by the plant over the step, makes the contact stick exactly or slide
     with maximum dissipation. It has no state of its own; its output feeds through from

@@ -1,14 +1,11 @@
 """VfmMeshcatVisualizer: the station drawn on Drake's Meshcat from its pose signal.
 
-Why SetObject/SetTransform from a publish event, not SceneGraph with MeshcatVisualizer:
-the station has no SceneGraph for the object's pose (the plant is a LeafSystem integrating
-(x, y, psi)), and the hardware station has no simulated geometry at all: there the only
-pose is the camera estimate. A SceneGraph-based drawing would need a pose-to-geometry
-adapter and a different wiring on each station; a system that reads a pose vector draws
-both the same way, from ``object_state`` in simulation or ``estimated_state`` on hardware.
-It also draws what is not geometry (the vibration arrow, the COM trail, the translucent
-goal), and it costs nothing between its publish events, so it slows the simulation only at
-its publish rate (30 Hz by default) and not at all when it is not in the diagram.
+A system that reads a pose vector and calls SetObject/SetTransform from its publish events,
+not SceneGraph with MeshcatVisualizer: neither station has a SceneGraph holding the
+object's pose (the hardware station's only pose is the camera estimate), so one system
+draws both the same way, from ``object_state`` in simulation or ``estimated_state`` on
+hardware, along with what is not geometry (the vibration arrow, the COM trail, the goal).
+It costs nothing between its publish events (30 Hz by default).
 """
 
 from __future__ import annotations
