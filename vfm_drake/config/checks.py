@@ -25,6 +25,10 @@ def finite(value, field):
     require(_is_number(value), field, "a finite number", value)
 
 
+def one_of(value, field: str, choices) -> None:
+    require(value in choices, field, " or ".join(choices), value)
+
+
 def in_range(value, field: str, low: float, high: float, *, low_open: bool = False,
              high_open: bool = False, unit: str = "", note: str = "") -> None:
     """``value`` a finite number in [low, high], either end open if asked; ``unit`` and

@@ -11,33 +11,18 @@ from __future__ import annotations
 import dataclasses as dc
 import math
 
+from vfm_drake.config import schema
 from vfm_drake.config.checks import (
     finite,
     in_range,
     integer_in_range,
+    one_of,
     positive,
     require,
     whole_multiple,
 )
 from vfm_drake.config.controller import validate_controller
 from vfm_drake.config.objects import OBJECT_CATALOGUE, thin_object_from_params
-from vfm_drake.config.schema import (
-    AVERAGED_RESISTANCES,
-    CAMERA_MODES,
-    CORNER_REFINEMENTS,
-    FIDELITIES,
-    CameraParams,
-    ContactParams,
-    ErmParams,
-    ImageDegradationParams,
-    InitialState,
-    MarkerParams,
-    ObjectParams,
-    PoseNoiseParams,
-    Scenario,
-    SimulationParams,
-    SteeringParams,
-)
 from vfm_drake.errors import InputError
 from vfm_drake.perception.camera_model import read_calibration
 from vfm_drake.perception.marker import (
@@ -53,7 +38,7 @@ MAX_CYCLE_TIME_STEP_S = 2e-4
 MIN_MARKER_SIZE_M = 0.005
 
 
-def validate_scenario(scenario: Scenario) -> Scenario:
+def validate_scenario(scenario: schema.Scenario) -> schema.Scenario:
     """Checks every field's range; raises InputError naming the first bad field. Returns
     ``scenario`` itself."""
     _check_object(scenario.object)
@@ -70,7 +55,7 @@ def validate_scenario(scenario: Scenario) -> Scenario:
     return scenario
 
 
-def _check_object(obj: ObjectParams) -> None:
+def _check_object(obj: schema.ObjectParams) -> None:
     if not obj.outline_m:
         require(obj.name in OBJECT_CATALOGUE, "object.name",
                 "one of " + ", ".join(OBJECT_CATALOGUE) + " (or give object.outline_m)",
@@ -84,14 +69,14 @@ def _check_object(obj: ObjectParams) -> None:
         raise InputError(f"object.outline_m is not allowed: {e}") from None
 
 
-def _check_erm(erm: ErmParams) -> None:
+def _check_erm(erm: schema.ErmParams) -> None:
     positive(erm.eccentric_moment_kg_m, "erm.eccentric_moment_kg_m")
     positive(erm.spin_up_time_constant_s, "erm.spin_up_time_constant_s")
     positive(erm.spin_down_time_constant_s, "erm.spin_down_time_constant_s")
     in_range(erm.normal_force_ratio, "erm.normal_force_ratio", 0, 1)
 
 
-def _check_steering(st: SteeringParams) -> None:
+def _check_steering(st: schema.SteeringParams) -> None:
     for name in ("gear_ratio", "proportional_gain_per_count", "output_limit", "control_period_s",
                  "no_load_speed_rad_s", "motor_time_constant_s"):
         positive(getattr(st, name), f"steering.{name}")
@@ -102,7 +87,7 @@ def _check_steering(st: SteeringParams) -> None:
             st.integral_gain_per_count_s)
 
 
-def _check_contact(c: ContactParams) -> None:
+def _check_contact(c: schema.ContactParams) -> None:
     require(math.isfinite(c.grip_force_n) and c.grip_force_n >= 0, "contact.grip_force_n",
             "a finite number >= 0", c.grip_force_n)
     positive(c.static_friction, "contact.static_friction")
@@ -113,19 +98,18 @@ def _check_contact(c: ContactParams) -> None:
     positive(c.contact_patch_radius_m, "contact.contact_patch_radius_m")
 
 
-def _check_initial_state(s: InitialState) -> None:
-    for f in dc.fields(InitialState):
+def _check_initial_state(s: schema.InitialState) -> None:
+    for f in dc.fields(schema.InitialState):
         finite(getattr(s, f.name), f"initial_state.{f.name}")
     require(s.r_m >= 0, "initial_state.r_m", ">= 0", s.r_m)
 
 
-def _check_simulation(sim: SimulationParams, st: SteeringParams) -> None:
+def _check_simulation(sim: schema.SimulationParams, st: schema.SteeringParams) -> None:
     """The fields, and the steps' alignment: the fused block is a whole multiple of every
     step, the cycle step divides the steering tick, the averaged step is a multiple of it."""
-    require(sim.fidelity in FIDELITIES, "simulation.fidelity", " or ".join(FIDELITIES),
-            sim.fidelity)
-    require(sim.averaged_resistance in AVERAGED_RESISTANCES, "simulation.averaged_resistance",
-            " or ".join(AVERAGED_RESISTANCES), sim.averaged_resistance)
+    one_of(sim.fidelity, "simulation.fidelity", schema.FIDELITIES)
+    one_of(sim.averaged_resistance, "simulation.averaged_resistance",
+           schema.AVERAGED_RESISTANCES)
     positive(sim.cycle_time_step_s, "simulation.cycle_time_step_s")
     require(sim.cycle_time_step_s <= MAX_CYCLE_TIME_STEP_S, "simulation.cycle_time_step_s",
             f"<= {MAX_CYCLE_TIME_STEP_S:g} s (at least 16 steps per 300 Hz cycle)",
@@ -147,8 +131,8 @@ def _check_simulation(sim: SimulationParams, st: SteeringParams) -> None:
             sim.averaged_time_step_s)
 
 
-def _check_camera(cam: CameraParams) -> None:
-    require(cam.mode in CAMERA_MODES, "camera.mode", " or ".join(CAMERA_MODES), cam.mode)
+def _check_camera(cam: schema.CameraParams) -> None:
+    one_of(cam.mode, "camera.mode", schema.CAMERA_MODES)
     positive(cam.frame_rate_hz, "camera.frame_rate_hz")
     require(cam.frame_rate_hz <= 1000, "camera.frame_rate_hz", "<= 1000 Hz",
             cam.frame_rate_hz)
@@ -160,14 +144,13 @@ def _check_camera(cam: CameraParams) -> None:
             "[x, y, z] with z > 0.02 m (above the object)", cam.position_m)
     if cam.calibration_file:
         read_calibration(cam.calibration_file)  # InputError naming camera.calibration_file
-    require(cam.corner_refinement in CORNER_REFINEMENTS, "camera.corner_refinement",
-            " or ".join(CORNER_REFINEMENTS), cam.corner_refinement)
+    one_of(cam.corner_refinement, "camera.corner_refinement", schema.CORNER_REFINEMENTS)
     integer_in_range(cam.latency_frames, "camera.latency_frames", 0, 60)
     in_range(cam.dropout_probability, "camera.dropout_probability", 0, 1, high_open=True)
     integer_in_range(cam.seed, "camera.seed", 0)
 
 
-def _check_marker(m: MarkerParams, obj: ObjectParams) -> None:
+def _check_marker(m: schema.MarkerParams, obj: schema.ObjectParams) -> None:
     """The marker's fields, and its printed label on the (already checked) object's face."""
     require(m.dictionary in dictionary_names(), "camera.marker.dictionary",
             "a cv2.aruco predefined dictionary such as DICT_4X4_50", m.dictionary)
@@ -188,7 +171,7 @@ def _check_marker(m: MarkerParams, obj: ObjectParams) -> None:
             f"{geometry.size_m * 1e3:.1f} mm here: move offset_m towards the COM)", m.size_m)
 
 
-def _check_degradation(d: ImageDegradationParams) -> None:
+def _check_degradation(d: schema.ImageDegradationParams) -> None:
     in_range(d.resolution_scale, "camera.degradation.resolution_scale", 0.05, 1)
     in_range(d.blur_sigma_px, "camera.degradation.blur_sigma_px", 0, 20, unit="px")
     in_range(d.noise_sigma_levels, "camera.degradation.noise_sigma_levels", 0, 128,
@@ -196,7 +179,7 @@ def _check_degradation(d: ImageDegradationParams) -> None:
     in_range(d.exposure_gain, "camera.degradation.exposure_gain", 0, 10, low_open=True)
 
 
-def _check_pose_noise(n: PoseNoiseParams) -> None:
+def _check_pose_noise(n: schema.PoseNoiseParams) -> None:
     in_range(n.position_sigma_m, "camera.pose_noise.position_sigma_m", 0, 0.1, unit="m")
     in_range(n.orientation_sigma_deg, "camera.pose_noise.orientation_sigma_deg", 0, 90,
              unit="deg")
