@@ -15,9 +15,10 @@ as ``physics``), with the levels of the layering, lowest first:
 (a) A module may import modules of its own unit and of any unit on a lower level, never
     of a unit on a higher level. Units that share a level (errors and io; systems and
     plants; experiments and hardware) are peers, not layers: the project's table gives no
-    peer a job that builds on the other's, so peers never import each other. The package's
-    root (``vfm_drake/__init__.py``, the version) and ``vfm_drake.data`` (resources, read
-    with importlib.resources) sit below everything and import nothing of the package.
+    peer a job that builds on the other's, so peers never import each other unless
+    ALLOWED_PEER_IMPORTS names the pair (it names none). The package's root
+    (``vfm_drake/__init__.py``, the version) and ``vfm_drake.data`` (resources, read with
+    importlib.resources) sit below everything and import nothing of the package.
 (b) The kernels and the scenario (physics/, perception/, config/) import nothing from
     station/, estimation/, control/, experiments/, hardware/ or cli/ (issue 11; (a)
     implies it, this names it).
@@ -58,6 +59,8 @@ LEVELS = [
     ("cli",),
 ]
 LEVEL = {unit: level for level, units in enumerate(LEVELS) for unit in units}
+# (importer, imported) peers allowed to import one another: none in the project's table.
+ALLOWED_PEER_IMPORTS: set[tuple[str, str]] = set()
 KERNELS_AND_SCENARIO = ("physics", "perception", "config")
 KERNELS = ("physics", "perception")
 SYSTEM_BUILDING_DRAKE = ("pydrake.systems", "pydrake.geometry", "pydrake.multibody",
@@ -133,7 +136,7 @@ def test_imports_run_downward_only():
                 offences.append(f"{where(module, line)} imports {target}: {unit} (level "
                                 f"{LEVEL[unit]}) may not import {other} (level "
                                 f"{LEVEL[other]}, above it)")
-            elif LEVEL[other] == LEVEL[unit]:
+            elif LEVEL[other] == LEVEL[unit] and (unit, other) not in ALLOWED_PEER_IMPORTS:
                 offences.append(f"{where(module, line)} imports {target}: {unit} and "
                                 f"{other} are peers on level {LEVEL[unit]}")
     assert not offences, "imports that do not run downward:\n" + "\n".join(offences)
