@@ -92,9 +92,8 @@ class ContactParams:
     # Radius r_d of the vibrating finger [m], the lever arm of eq. 7's tilt couple: a 10 mm
     # ERM inside a PLA wall and a TPU sleeve, about 16 mm across.
     finger_radius_m: float = 0.008
-    # Radius of the sleeve's contact patch [m], which sets the torsional friction: a Hertz
-    # estimate gives 0.6 mm, 2 mm allows for the sleeve's flattening (docs/design.md,
-    # "Contact law").
+    # Radius of the sleeve's contact patch [m], setting the torsional friction: a Hertz
+    # estimate gives 0.6 mm, 2 mm allows for the sleeve flattening (docs/design.md, "Contact law").
     contact_patch_radius_m: float = 0.002
 
     @property
