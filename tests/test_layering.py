@@ -44,7 +44,8 @@ ROOT = "vfm_drake"
 
 LEVELS = [
     ("__root__", "data"),
-    ("errors", "io"),
+    ("errors",),
+    ("io",),
     ("physics",),
     ("perception",),
     ("config",),
