@@ -96,6 +96,7 @@ def test_bad_input_is_one_line_and_exit_2(args, field):
     ("contact:\n  static_friction: lots\n", "lots"),
     ("contact:\n  kinetic_friction: 0.9\n", "contact.kinetic_friction"),
     ("simulation:\n  fidelity: exact\n", "simulation.fidelity"),
+    ("contact: {static_friction: 0.6\n", "is not YAML"),
     ("object:\n  name: spoon\n", "object.name"),
     ("object:\n  outline_m: [[0, 0], [1, 0]]\n  thickness_m: 0.001\n  mass_kg: 0.01\n",
      "object.outline_m"),
@@ -125,3 +126,53 @@ def test_help_exits_0(command):
     result = run_cli(*command, "--help")
     assert result.returncode == 0
     assert "usage" in result.stdout
+
+
+DRIFT = ["drift", "--frequency-hz", "0", "--seconds", "0.1", "--fidelity", "averaged"]
+
+
+def test_scenario_layers_apply_in_order_file_texts_then_flags(tmp_path):
+    """Each layer names only what it changes; a later layer wins: --scenario, then each
+    --scenario-text in order, then the shorthand flags."""
+    scenario = tmp_path / "lab.yaml"
+    scenario.write_text("controller:\n  duty_cycle: 0.5\n  translation: constant\n"
+                        "contact:\n  grip_force_n: 0.6\n")
+    out = tmp_path / "drift.json"
+    assert main([*DRIFT, "--scenario", str(scenario),
+                 "--scenario-text", "{controller: {duty_cycle: 0.4}}",
+                 "--scenario-text", "{controller: {duty_cycle: 0.3}, "
+                                    "simulation: {fidelity: cycle}}",
+                 "--json", str(out), "--quiet"]) == 0
+    params = json.loads(out.read_text())["params"]
+    assert params["controller"]["duty_cycle"] == 0.3            # the last text
+    assert params["controller"]["translation"] == "constant"    # the file, untouched
+    assert params["contact"]["grip_force_n"] == 0.6             # the file
+    assert params["contact"]["static_friction"] == 0.6          # the shipped default
+    assert params["simulation"]["fidelity"] == "averaged"       # --fidelity, last
+
+
+@pytest.mark.parametrize("text, named", [
+    ("{controller: {duty_cycl: 0.4}}", "duty_cycl"),
+    ("{controller: {duty_cycle: 1.4}}", "controller.duty_cycle"),
+    ("{controller: {duty_cycle: lots}}", "lots"),
+    ("{controller: ", "--scenario-text"),
+])
+def test_a_bad_scenario_text_names_the_field_and_exits_2(text, named, capsys):
+    assert main([*DRIFT, "--scenario-text", text]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and named in err, err
+
+
+def test_every_command_with_a_scenario_takes_scenario_text_with_an_example():
+    from vfm_drake.cli import build_parser
+    from vfm_drake.cli.arguments import SCENARIO_TEXT_EXAMPLE
+
+    parser = build_parser()
+    commands = parser._subparsers._group_actions[0].choices
+    with_scenario = {name for name, p in commands.items()
+                     if "--scenario" in p._option_string_actions}
+    assert {"manipulate", "campaign", "tasks", "cyclic", "sweep-frequency", "drift",
+            "simulate", "calibrate-averaged", "perception-check", "driver",
+            "sil"} <= with_scenario
+    for name in with_scenario:
+        assert SCENARIO_TEXT_EXAMPLE in " ".join(commands[name].format_help().split())

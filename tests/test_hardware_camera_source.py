@@ -12,7 +12,7 @@ from pydrake.systems.framework import DiagramBuilder
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.errors import InputError
 from vfm_drake.estimation.factory import make_aruco_pose_estimator
-from vfm_drake.experiments.perception_check import render_frames, sample_workspace_poses
+from vfm_drake.experiments.perception_check import render_frames, sample_survey_poses
 from vfm_drake.hardware.camera_source import VideoCaptureCameraSource
 from vfm_drake.station import make_overhead_camera
 
@@ -20,7 +20,7 @@ from vfm_drake.station import make_overhead_camera
 def test_replayed_video_gives_the_rendered_poses(scenario, tmp_path):
     scenario.camera.latency_frames = 0
     rate = scenario.camera.frame_rate_hz
-    poses = sample_workspace_poses(scenario, 8, np.random.default_rng(5))
+    poses = sample_survey_poses(scenario, 8, np.random.default_rng(5))
     camera = make_overhead_camera(scenario, thin_object_from_params(scenario.object))
     video = str(tmp_path / "replay.avi")
     writer = cv2.VideoWriter(video, cv2.VideoWriter_fourcc(*"FFV1"), rate, (640, 480))

@@ -1,4 +1,5 @@
-"""run_manipulation: Algorithm 1 closed loop through the pose estimator, and its failures."""
+"""run_trial on the simulated station: Algorithm 1 closed loop through the pose estimator,
+its failures, and the Quick start."""
 
 import math
 
@@ -11,7 +12,7 @@ from vfm_drake.errors import InputError
 from vfm_drake.physics.angles import wrap_to_pi
 from vfm_drake.physics.contact import slip_threshold_frequency_hz
 from vfm_drake.physics.workspace import workspace_radius_m
-from vfm_drake.trial import run_manipulation
+from vfm_drake.trial import run_trial
 
 
 @pytest.fixture
@@ -27,7 +28,7 @@ def test_with_perfect_sensing_algorithm_1_stops_at_the_goal_position(averaged):
     averaged.camera.pose_noise.position_sigma_m = 0.0
     averaged.camera.pose_noise.orientation_sigma_deg = 0.0
     averaged.initial_state = InitialState(r_m=0.010, phi_rad=-0.5, psi_rad=0.3)
-    result = run_manipulation(scenario=averaged, goal=(0.015, 1.0, 0.3))
+    result = run_trial(scenario=averaged, goal=(0.015, 1.0, 0.3))
     assert result.success and result.reason == "reached the goal"
     durations = result.phase_durations_s
     assert durations["move_to_com"] > 0 and durations["move_to_goal"] > 0
@@ -46,7 +47,7 @@ def test_the_fine_alignment_leaves_the_object_at_psi_g_before_the_way_out(averag
     averaged.object.name = object_name
     averaged.initial_state = InitialState(r_m=0.010, phi_rad=-0.5, psi_rad=0.0)
     goal = (0.015, 1.0, 0.8)
-    result = run_manipulation(scenario=averaged, goal=goal)
+    result = run_trial(scenario=averaged, goal=goal)
     assert result.success
     assert result.phase_durations_s["align"] > 0.0
     c = averaged.controller
@@ -60,7 +61,7 @@ def test_the_fine_alignment_leaves_the_object_at_psi_g_before_the_way_out(averag
 def test_a_trial_that_cannot_finish_fails_with_the_reason(averaged):
     averaged.controller.timeout_s = 1.0
     averaged.initial_state = InitialState(r_m=0.010, phi_rad=0.0, psi_rad=0.0)
-    result = run_manipulation(scenario=averaged, goal=(0.015, 1.0, 2.0))
+    result = run_trial(scenario=averaged, goal=(0.015, 1.0, 2.0))
     assert not result.success and result.reason == "timeout" and not result.dropped
     assert result.sim_seconds == pytest.approx(1.0, abs=0.05)
     summary = result.summary()
@@ -90,4 +91,4 @@ def test_workspace_radius(scenario):
                                          ((-0.001, 0.0, 0.0), "--goal r")])
 def test_bad_goals_are_refused(averaged, goal, field):
     with pytest.raises(InputError, match=field):
-        run_manipulation(scenario=averaged, goal=goal)
+        run_trial(scenario=averaged, goal=goal)

@@ -11,7 +11,7 @@ from pydrake.systems.sensors import ImageRgba8U
 from vfm_drake.config import load_scenario
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.estimation.factory import make_aruco_pose_estimator, make_marker_solver
-from vfm_drake.experiments.perception_check import render_frames, sample_workspace_poses
+from vfm_drake.experiments.perception_check import render_frames, sample_survey_poses
 from vfm_drake.station import make_overhead_camera
 
 
@@ -40,7 +40,7 @@ def render_and_measure(scenario, poses):
 @pytest.fixture(scope="module")
 def default_run():
     scenario = load_scenario()
-    poses = sample_workspace_poses(scenario, 150, np.random.default_rng(11))
+    poses = sample_survey_poses(scenario, 150, np.random.default_rng(11))
     frames, measurements = render_and_measure(scenario, poses)
     return scenario, poses, frames, measurements
 
@@ -80,7 +80,7 @@ def test_an_undegraded_image_gives_an_unbiased_estimate():
     slip between Drake's and OpenCV's pixel conventions would be 0.35 mm) and sub-mm,
     sub-degree errors."""
     scenario = undegraded_scenario()
-    poses = sample_workspace_poses(scenario, 30, np.random.default_rng(3))
+    poses = sample_survey_poses(scenario, 30, np.random.default_rng(3))
     _, measurements = render_and_measure(scenario, poses)
     errors = np.array(planar_errors(poses, measurements))
     assert np.abs(errors[:, :2].mean(axis=0)).max() < 0.1e-3

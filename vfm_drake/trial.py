@@ -1,9 +1,14 @@
-"""run_manipulation: one closed-loop trial of Algorithm 1 on the simulation station, the
-library function behind ``vfm-drake manipulate`` and the experiments.
+"""run_trial: one closed-loop trial of Algorithm 1 on the simulated or the hardware
+station, the library function behind ``vfm-drake manipulate [--hardware]`` and the
+experiments; and the pieces every run shares: the shaft-start policy, the monitor and the
+advance loop.
 
-The diagram is the one of DESIGN.md section 2: station -> pose estimator (rendered ArUco
-camera or the pose_noise model) -> make_controller -> station. The true object_state is
-read only to report the result and to detect a drop.
+The diagram (docs/design.md, "Station boundary"): make_station -> add_pose_estimator
+(rendered ArUco camera, or the pose_noise model on the simulated station) ->
+make_controller -> the station. The simulated station's true ``object_state`` is read only
+to report the result and to detect a drop. The hardware station has none: there the
+result's states are the estimates, a drop is never detected, and ``summary()`` says so
+(``state_source``).
 """
 
 from __future__ import annotations
@@ -13,24 +18,38 @@ import math
 import time
 
 import numpy as np
+from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import LogVectorOutput
 
-from vfm_drake.config import Scenario
+from vfm_drake.config import InitialState, Scenario
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.control.controller import make_controller
 from vfm_drake.control.phases import Failure, Phase
-from vfm_drake.estimation.factory import add_pose_estimator
+from vfm_drake.estimation import add_pose_estimator
+from vfm_drake.lcmtypes import lcmt_vfm_command
 from vfm_drake.physics.angles import wrap_to_pi
 from vfm_drake.physics.workspace import check_pose, object_has_contact
-from vfm_drake.station import make_simulation_station
+from vfm_drake.station import HardwareConfig, make_station
+from vfm_drake.visualization.outputs import publish_recording, start_recording
+
+GROUND_TRUTH = "object_state (simulation: ground truth)"
+ESTIMATE_ONLY = ("estimate (hardware: no ground truth; errors are estimated and a drop is "
+                 "not detected)")
+# How often a trial's loop returns to report progress [s of simulated time]; on hardware
+# (paced to the wall clock) more often.
+_CHUNK_S = 1.0
+_HARDWARE_CHUNK_S = 0.5
+_FAILURE_REASONS = {Failure.TIMEOUT: "timeout", Failure.ESTIMATE_LOST: "marker lost"}
 
 
 @dc.dataclass
 class ManipulationResult:
     """One trial. Angles in radians, lengths in metres; ``times``/``states``/``estimates``/
-    ``phases`` are the logs (object_state rows, estimated_state rows, Phase indices)."""
+    ``phases`` are the logs (object_state rows, estimated_state rows, Phase indices).
+    Without ground truth (hardware) ``final_state`` and ``states`` are the estimates with
+    zero velocities and ``dropped`` is False."""
 
     goal: tuple
     final_state: np.ndarray
@@ -45,6 +64,7 @@ class ManipulationResult:
     states: np.ndarray
     estimates: np.ndarray
     phases: np.ndarray
+    state_source: str  # GROUND_TRUTH or ESTIMATE_ONLY
 
     @property
     def position_error_m(self) -> float:
@@ -74,97 +94,164 @@ class ManipulationResult:
             "phase_durations_s": self.phase_durations_s,
             "sim_seconds": self.sim_seconds,
             "wall_seconds": self.wall_seconds,
+            "state_source": self.state_source,
         }
 
 
-def run_manipulation(*, scenario: Scenario, goal, log_period_s: float = 0.02,
-                     progress=None, meshcat=None) -> ManipulationResult:
-    """Runs Algorithm 1 from ``scenario.initial_state`` to ``goal`` = (r_g [m], phi_g [rad],
-    psi_g [rad]) until the supervisor is DONE or FAILED, the object drops, or
-    ``scenario.controller.timeout_s`` passes; the motor is off at the end in every case.
+def shaft_towards_contact(initial_state: InitialState) -> InitialState:
+    """The shaft-start policy of a trial: ``initial_state`` with the shaft along -r-hat
+    (phi + pi), the steering of Algorithm 1's first phase (MOVE_TO_COM, theta = pi)."""
+    return dc.replace(initial_state, shaft_angle_rad=initial_state.phi_rad + math.pi)
 
-    The shaft starts aligned with the first phase's steering (towards O). ``progress``, if
-    given, gets the fraction of the timeout done; ``meshcat`` draws and records the run.
-    """
-    thin_object = thin_object_from_params(scenario.object)
-    start = scenario.initial_state
-    check_pose((start.r_m, start.phi_rad, start.psi_rad), "--start", scenario, thin_object)
-    check_pose(tuple(goal), "--goal", scenario, thin_object)
-    scenario = dc.replace(scenario, initial_state=dc.replace(
-        start, shaft_angle_rad=start.phi_rad + math.pi))
-    builder = DiagramBuilder()
-    station = builder.AddNamedSystem("station", make_simulation_station(scenario))
-    estimator = add_pose_estimator(builder, station, scenario)
-    controller = make_controller(builder, station=station, estimator=estimator,
-                                 params=scenario.controller, goal=goal)
-    supervisor = controller.supervisor
-    state_log = LogVectorOutput(station.GetOutputPort("object_state"), builder, log_period_s)
-    estimate_log = LogVectorOutput(estimator.GetOutputPort("estimated_state"), builder,
-                                   log_period_s)
-    phase_log = LogVectorOutput(supervisor.GetOutputPort("phase"), builder, log_period_s)
-    if meshcat is not None:
-        from vfm_drake.visualization.meshcat_visualizer import add_vfm_visualizer
 
-        add_vfm_visualizer(builder, meshcat, thin_object,
-                           pose_output_port=station.GetOutputPort("object_state"),
-                           steering_output_port=station.GetOutputPort(
-                               "steering_angle_measured"),
-                           contact=scenario.contact, goal=goal)
-        meshcat.StartRecording(frames_per_second=30.0)
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    root = simulator.get_mutable_context()
-    station_context = station.GetMyContextFromRoot(root)
-    supervisor_context = supervisor.GetMyContextFromRoot(root)
-    dropped = [False]
+class RunMonitor:
+    """The simulator monitor of every run: ends it when the object has dropped (the contact
+    has left its outline; only with ``thin_object``, which needs the station's ground-truth
+    ``object_state``) or when ``supervisor`` (if given) is DONE or FAILED. Installs itself
+    on ``simulator``; ``dropped`` tells afterwards."""
 
-    def monitor(context):
-        if not object_has_contact(thin_object,
-                                  station.GetOutputPort("object_state").Eval(station_context)):
-            dropped[0] = True
-            return EventStatus.ReachedTermination(station, "object dropped")
-        phase = supervisor.GetOutputPort("phase").Eval(supervisor_context)[0]
-        if phase >= Phase.DONE:
-            return EventStatus.ReachedTermination(supervisor, Phase(int(phase)).name)
+    def __init__(self, simulator: Simulator, *, station, thin_object=None, supervisor=None):
+        root = simulator.get_context()
+        self.dropped = False
+        self._thin_object = thin_object
+        self._station = station
+        self._state = None
+        if thin_object is not None:
+            self._state = station.GetOutputPort("object_state")
+            self._station_context = station.GetMyContextFromRoot(root)
+        self._supervisor = supervisor
+        if supervisor is not None:
+            self._supervisor_context = supervisor.GetMyContextFromRoot(root)
+        simulator.set_monitor(self)
+
+    def phase(self) -> Phase:
+        return Phase(int(self._supervisor.GetOutputPort("phase").Eval(
+            self._supervisor_context)[0]))
+
+    def failure(self) -> Failure:
+        return Failure(int(self._supervisor.GetOutputPort("failure").Eval(
+            self._supervisor_context)[0]))
+
+    def __call__(self, root_context):
+        if self._state is not None and not object_has_contact(
+                self._thin_object, self._state.Eval(self._station_context)):
+            self.dropped = True
+            return EventStatus.ReachedTermination(self._station, "object dropped")
+        if self._supervisor is not None and self.phase() >= Phase.DONE:
+            return EventStatus.ReachedTermination(self._supervisor, self.phase().name)
         return EventStatus.Succeeded()
 
-    simulator.set_monitor(monitor)
-    timeout = scenario.controller.timeout_s
+
+def advance(simulator: Simulator, end_s: float, *, chunk_s: float, progress=None,
+            progress_span_s: float | None = None) -> float:
+    """Initializes ``simulator`` and advances it to ``end_s`` [s] in chunks of ``chunk_s``,
+    calling ``progress`` after each with the fraction done (time / ``progress_span_s``,
+    default ``end_s``, at most 1); stops early at a termination (the monitor's). Returns
+    the wall seconds it took."""
+    context = simulator.get_context()
+    span = progress_span_s or end_s
     wall_start = time.perf_counter()
     simulator.Initialize()
-    chunk = 1.0
-    while root.get_time() < timeout + scenario.controller.period_s:
-        status = simulator.AdvanceTo(min(root.get_time() + chunk,
-                                         timeout + 2 * scenario.controller.period_s))
+    while context.get_time() < end_s:
+        status = simulator.AdvanceTo(min(context.get_time() + chunk_s, end_s))
         if progress:
-            progress(min(1.0, root.get_time() / timeout))
+            progress(min(1.0, context.get_time() / span))
         if status.reason() != status.ReturnReason.kReachedBoundaryTime:
             break
-    wall = time.perf_counter() - wall_start
-    if meshcat is not None:
-        meshcat.StopRecording()
-        meshcat.PublishRecording()
-    phase = Phase(int(supervisor.GetOutputPort("phase").Eval(supervisor_context)[0]))
-    failure = Failure(int(supervisor.GetOutputPort("failure").Eval(supervisor_context)[0]))
-    if dropped[0]:
-        reason = "dropped"
-    elif phase == Phase.DONE:
-        reason = "reached the goal"
-    elif failure != Failure.NONE:
-        reason = {Failure.TIMEOUT: "timeout", Failure.ESTIMATE_LOST: "marker lost"}[failure]
+    return time.perf_counter() - wall_start
+
+
+def trial_reason(*, dropped: bool, phase: Phase, failure: Failure) -> str:
+    """The result's ``reason``: dropped, reached the goal, marker lost or timeout."""
+    if dropped:
+        return "dropped"
+    if phase == Phase.DONE:
+        return "reached the goal"
+    return _FAILURE_REASONS.get(failure, "timeout")
+
+
+def run_trial(*, scenario: Scenario, goal, hardware: bool = False,
+              hardware_config: HardwareConfig | None = None, lcm: DrakeLcm | None = None,
+              log_period_s: float = 0.02, progress=None, meshcat=None) -> ManipulationResult:
+    """Runs Algorithm 1 to ``goal`` = (r_g [m], phi_g [rad], psi_g [rad]) until the
+    supervisor is DONE or FAILED, the object drops, or ``scenario.controller.timeout_s``
+    passes.
+
+    Simulated (``hardware=False``): from ``scenario.initial_state`` with the shaft by
+    shaft_towards_contact. Hardware: the station talks LCM by ``hardware_config`` (through
+    ``lcm`` if given), the simulator is paced to the wall clock, and a motor-off command is
+    published at the end whatever happens (an exception included); record the traffic
+    with hardware.lcm_log around the call. ``progress`` gets the fraction of the timeout
+    done; ``meshcat`` draws and records the run (on hardware, the estimate).
+    """
+    thin_object = thin_object_from_params(scenario.object)
+    check_pose(tuple(goal), "--goal", scenario, thin_object)
+    config = hardware_config or HardwareConfig()
+    if hardware:
+        lcm = lcm or DrakeLcm(config.lcm_url)
     else:
-        reason = "timeout"
-    states = state_log.FindLog(root).data().T.copy()
-    estimates = estimate_log.FindLog(root).data().T.copy()
-    phases = phase_log.FindLog(root).data()[0].copy()
-    times = state_log.FindLog(root).sample_times().copy()
-    durations = {p.name.lower(): float(np.sum(phases[:-1] == p) * log_period_s)
-                 for p in Phase if p < Phase.DONE}
+        start = scenario.initial_state
+        check_pose((start.r_m, start.phi_rad, start.psi_rad), "--start", scenario,
+                   thin_object)
+        scenario = dc.replace(scenario, initial_state=shaft_towards_contact(start))
+    builder = DiagramBuilder()
+    station = builder.AddNamedSystem("station", make_station(
+        scenario, hardware=hardware, lcm=lcm, hardware_config=config))
+    estimator = add_pose_estimator(builder, station, scenario)
+    supervisor = make_controller(builder, station=station, estimator=estimator,
+                                 params=scenario.controller, goal=goal).supervisor
+    truth = station.HasOutputPort("object_state")
+    pose_port = station.GetOutputPort("object_state") if truth else estimator.GetOutputPort(
+        "estimated_state")
+    logs = {name: LogVectorOutput(port, builder, log_period_s) for name, port in (
+        ("states", pose_port), ("estimates", estimator.GetOutputPort("estimated_state")),
+        ("phases", supervisor.GetOutputPort("phase")))}
+    if meshcat is not None:
+        start_recording(builder, meshcat, scenario=scenario, station=station,
+                        pose_port=pose_port, goal=goal)
+    simulator = Simulator(builder.Build())
+    root = simulator.get_mutable_context()
+    monitor = RunMonitor(simulator, station=station, supervisor=supervisor,
+                         thin_object=thin_object if truth else None)
+    timeout, period = scenario.controller.timeout_s, scenario.controller.period_s
+    if hardware:
+        simulator.set_target_realtime_rate(1.0)
+    try:
+        wall = advance(simulator, timeout + 2 * period,
+                       chunk_s=_HARDWARE_CHUNK_S if hardware else _CHUNK_S,
+                       progress=progress, progress_span_s=timeout)
+    finally:
+        if hardware:
+            _publish_motor_off(lcm, config, station, root, scenario)
+    if meshcat is not None:
+        publish_recording(meshcat)
+    data = {name: log.FindLog(root).data() for name, log in logs.items()}
+    phases = data["phases"][0].copy()
+    phase, failure = monitor.phase(), monitor.failure()
+    final_estimate = estimator.GetOutputPort("estimated_state").Eval(
+        estimator.GetMyContextFromRoot(root)).copy()
+    final_state = pose_port.Eval(station.GetMyContextFromRoot(root)).copy() if truth else (
+        np.concatenate([final_estimate, np.zeros(3)]))
+    states = data["states"].T.copy()
     return ManipulationResult(
-        goal=tuple(float(g) for g in goal),
-        final_state=station.GetOutputPort("object_state").Eval(station_context).copy(),
-        final_estimate=estimator.GetOutputPort("estimated_state").Eval(
-            estimator.GetMyContextFromRoot(root)).copy(),
-        success=(phase == Phase.DONE and not dropped[0]), dropped=dropped[0], reason=reason,
-        phase_durations_s=durations, sim_seconds=root.get_time(), wall_seconds=wall,
-        times=times, states=states, estimates=estimates, phases=phases)
+        goal=tuple(float(g) for g in goal), final_state=final_state,
+        final_estimate=final_estimate, success=phase == Phase.DONE and not monitor.dropped,
+        dropped=monitor.dropped,
+        reason=trial_reason(dropped=monitor.dropped, phase=phase, failure=failure),
+        phase_durations_s={p.name.lower(): float(np.sum(phases[:-1] == p) * log_period_s)
+                           for p in Phase if p < Phase.DONE},
+        sim_seconds=root.get_time(), wall_seconds=wall,
+        times=logs["phases"].FindLog(root).sample_times().copy(),
+        states=states if truth else np.hstack([states, np.zeros_like(states)]),
+        estimates=data["estimates"].T.copy(), phases=phases,
+        state_source=GROUND_TRUTH if truth else ESTIMATE_ONLY)
+
+
+def _publish_motor_off(lcm: DrakeLcm, config: HardwareConfig, station, root, scenario):
+    """The hardware fail-safe: the motor off, the shaft held where it was last measured."""
+    off = lcmt_vfm_command()
+    off.utime = int(1e6 * root.get_time()) + 1
+    off.steering_angle_rad = float(station.GetOutputPort("steering_angle_measured").Eval(
+        station.GetMyContextFromRoot(root))[0])
+    off.pulse_period_s = scenario.controller.pulse_period_s
+    lcm.Publish(config.command_channel, off.encode())

@@ -10,18 +10,17 @@ by the previous trial's error, a millimetre or a degree or two).
 
 from __future__ import annotations
 
-import csv
 import dataclasses as dc
 import math
 import multiprocessing
-import os
 
 import numpy as np
 
 from vfm_drake.config import InitialState, Scenario
 from vfm_drake.config.objects import thin_object_from_params
+from vfm_drake.io import write_csv
 from vfm_drake.physics.workspace import workspace_radius_m
-from vfm_drake.trial import run_manipulation
+from vfm_drake.trial import run_trial
 
 CSV_FIELDS = ("trial", "seed", "start_r_mm", "start_phi_deg", "start_psi_deg", "goal_r_mm",
               "goal_phi_deg", "goal_psi_deg", "position_error_mm", "orientation_error_deg",
@@ -40,12 +39,12 @@ def campaign_poses(scenario: Scenario, trials: int, seed: int) -> list:
     return poses
 
 
-def _run_trial(job):
+def _campaign_trial(job):
     scenario, trial, seed, start, goal = job
     scenario = dc.replace(scenario, initial_state=InitialState(
         r_m=start[0], phi_rad=start[1], psi_rad=start[2]))
     scenario.camera = dc.replace(scenario.camera, seed=seed)
-    result = run_manipulation(scenario=scenario, goal=goal)
+    result = run_trial(scenario=scenario, goal=goal)
     return {
         "trial": trial, "seed": seed,
         "start_r_mm": 1e3 * start[0], "start_phi_deg": math.degrees(start[1]),
@@ -63,44 +62,32 @@ def run_campaign(*, scenario: Scenario, trials: int, seed: int = 0, workers: int
                  csv_path: str | None = None, progress=None) -> tuple[dict, list]:
     """Runs the trials on ``workers`` processes; returns (summary, rows sorted by trial).
 
-    Rows are appended to ``csv_path`` as they finish (flushed each time), so an interrupted
-    campaign keeps what it had. ``progress`` gets the fraction done.
+    ``csv_path``, if given, is rewritten (atomically, sorted by trial) each time a trial
+    finishes, so an interrupted campaign keeps what it had. ``progress`` gets the
+    fraction done.
     """
     poses = campaign_poses(scenario, trials, seed)
     jobs = [(scenario, k, seed * 100_003 + k, poses[k], poses[k + 1]) for k in range(trials)]
     rows = []
-    handle = None
+
+    def record(row):
+        rows.append(row)
+        rows.sort(key=lambda row: row["trial"])
+        if csv_path:
+            write_csv(csv_path, CSV_FIELDS, rows)
+        if progress:
+            progress(len(rows) / trials)
+
     if csv_path:
-        handle = open(csv_path, "w", newline="", encoding="utf-8")
-        writer = csv.DictWriter(handle, fieldnames=CSV_FIELDS)
-        writer.writeheader()
-        handle.flush()
-    try:
-        if workers > 1:
-            context = multiprocessing.get_context("spawn")
-            with context.Pool(workers) as pool:
-                for row in pool.imap_unordered(_run_trial, jobs):
-                    rows.append(row)
-                    _record(handle, row, progress, len(rows), trials)
-        else:
-            for job in jobs:
-                row = _run_trial(job)
-                rows.append(row)
-                _record(handle, row, progress, len(rows), trials)
-    finally:
-        if handle:
-            handle.close()
-    rows.sort(key=lambda row: row["trial"])
+        write_csv(csv_path, CSV_FIELDS, rows)
+    if workers > 1:
+        with multiprocessing.get_context("spawn").Pool(workers) as pool:
+            for row in pool.imap_unordered(_campaign_trial, jobs):
+                record(row)
+    else:
+        for job in jobs:
+            record(_campaign_trial(job))
     return summarize(scenario, rows), rows
-
-
-def _record(handle, row, progress, done, total):
-    if handle:
-        csv.DictWriter(handle, fieldnames=CSV_FIELDS).writerow(row)
-        handle.flush()
-        os.fsync(handle.fileno())
-    if progress:
-        progress(done / total)
 
 
 def summarize(scenario: Scenario, rows: list) -> dict:

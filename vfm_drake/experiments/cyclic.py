@@ -20,7 +20,7 @@ import numpy as np
 
 from vfm_drake.config import InitialState, Scenario
 from vfm_drake.control.phases import Phase
-from vfm_drake.trial import run_manipulation
+from vfm_drake.trial import run_trial
 
 CSV_FIELDS = ("trial", "seed", "sustained", "turns", "r_min_mm", "r_max_mm",
               "rotation_deg_s", "rotate_start_s")
@@ -40,7 +40,7 @@ def cyclic_trial(*, scenario: Scenario, seed: int, seconds: float) -> tuple[dict
                               coast_deceleration_rad_s2=math.inf, fine_alignment=False,
                               max_rotations=1),
         camera=dc.replace(scenario.camera, seed=seed))
-    result = run_manipulation(scenario=scenario, goal=(0.0, 0.0, psi0 + math.pi))
+    result = run_trial(scenario=scenario, goal=(0.0, 0.0, psi0 + math.pi))
     rotating = result.phases == Phase.ROTATE
     row = {"trial": 0, "seed": seed, "sustained": False, "turns": 0.0, "r_min_mm": math.nan,
            "r_max_mm": math.nan, "rotation_deg_s": math.nan, "rotate_start_s": math.nan}

@@ -1,22 +1,25 @@
-"""Library functions that build and run station diagrams; the command line is a thin layer
-over these, and the tests call them directly."""
+"""Open-loop runs of the station (``vfm-drake drift`` and ``simulate``, the sweep, the
+benchmark): the motor at a constant command, the shaft at a fixed angle or at a constant
+angle to the true r-hat, logged, ending early if the object drops."""
 
 from __future__ import annotations
 
 import dataclasses as dc
-import time
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder, EventStatus
+from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput
 
 from vfm_drake.config import Scenario
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.control.steering_frame import SteeringFrame
 from vfm_drake.physics.planar_body import cartesian_state
-from vfm_drake.physics.workspace import object_has_contact
 from vfm_drake.station import make_simulation_station
+from vfm_drake.trial import RunMonitor, advance
+from vfm_drake.visualization.outputs import publish_recording, start_recording
+
+_PROGRESS_CHUNKS = 50  # progress reports per run
 
 
 @dc.dataclass
@@ -45,8 +48,8 @@ def simulate_open_loop(*, scenario: Scenario, frequency_hz: float, duty_cycle: f
 
     Stops early when the object drops (the contact leaves its outline). ``progress``, if
     given, is called with the fraction done. ``meshcat`` (a pydrake Meshcat), if given,
-    draws the run live through VfmMeshcatVisualizer and records it: the recording is
-    published to it at the end, ready for Meshcat.StaticHtml.
+    draws the run live and records it: the recording is published to it at the end,
+    ready for Meshcat.StaticHtml.
     """
     if (theta_rad is None) == (alpha_rad is None):
         raise ValueError("give exactly one of theta_rad and alpha_rad")
@@ -65,38 +68,16 @@ def simulate_open_loop(*, scenario: Scenario, frequency_hz: float, duty_cycle: f
                                        scenario.simulation.fused_block_period_s)
     logger = LogVectorOutput(station.GetOutputPort("object_state"), builder, log_period_s)
     if meshcat is not None:
-        from vfm_drake.visualization.meshcat_visualizer import add_vfm_visualizer
-
-        add_vfm_visualizer(builder, meshcat, thin_object_from_params(scenario.object),
-                           pose_output_port=station.GetOutputPort("object_state"),
-                           steering_output_port=station.GetOutputPort(
-                               "steering_angle_measured"),
-                           contact=scenario.contact)
-        meshcat.StartRecording(frames_per_second=30.0)
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    thin_object = thin_object_from_params(scenario.object)
-    state_port = station.GetOutputPort("object_state")
-    dropped = [False]
-
-    def monitor(root_context):
-        polar = state_port.Eval(station.GetMyContextFromRoot(root_context))
-        if not object_has_contact(thin_object, polar):
-            dropped[0] = True
-            return EventStatus.ReachedTermination(station, "object dropped")
-        return EventStatus.Succeeded()
-
-    simulator.set_monitor(monitor)
-    wall_start = time.perf_counter()
-    simulator.Initialize()
-    advance_with_progress(simulator, seconds, progress)
-    wall = time.perf_counter() - wall_start
+        start_recording(builder, meshcat, scenario=scenario, station=station)
+    simulator = Simulator(builder.Build())
+    monitor = RunMonitor(simulator, station=station,
+                         thin_object=thin_object_from_params(scenario.object))
+    wall = advance(simulator, seconds, chunk_s=seconds / _PROGRESS_CHUNKS, progress=progress)
     if meshcat is not None:
-        meshcat.StopRecording()
-        meshcat.PublishRecording()
+        publish_recording(meshcat)
     log = logger.FindLog(simulator.get_context())
     return RunResult(times=log.sample_times().copy(), states=log.data().T.copy(),
-                     dropped=dropped[0], sim_seconds=simulator.get_context().get_time(),
+                     dropped=monitor.dropped, sim_seconds=simulator.get_context().get_time(),
                      wall_seconds=wall)
 
 
@@ -113,18 +94,6 @@ def connect_true_relative_steering(builder, station, theta_port, period_s: float
                     frame.GetInputPort("steering_angle_measured"))
     builder.Connect(frame.GetOutputPort("steering_angle_command"),
                     station.GetInputPort("steering_angle_command"))
-
-
-def advance_with_progress(simulator: Simulator, seconds: float, progress=None,
-                          chunks: int = 50) -> None:
-    """AdvanceTo(seconds) in chunks, reporting the fraction done; stops at a termination."""
-    context = simulator.get_context()
-    for k in range(1, chunks + 1):
-        status = simulator.AdvanceTo(seconds * k / chunks)
-        if progress:
-            progress(context.get_time() / seconds)
-        if status.reason() != status.ReturnReason.kReachedBoundaryTime:
-            return
 
 
 def drift_velocity_m_s(result: RunResult) -> float:

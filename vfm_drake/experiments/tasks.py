@@ -29,7 +29,7 @@ from vfm_drake.config import InitialState, ObjectParams, Scenario
 from vfm_drake.config.objects import get_object
 from vfm_drake.physics.angles import wrap_to_pi
 from vfm_drake.physics.workspace import workspace_radius_m
-from vfm_drake.trial import run_manipulation
+from vfm_drake.trial import run_trial
 
 CSV_FIELDS = ("task", "trial", "seed", "success", "task_error", "position_error_mm",
               "orientation_error_deg", "reason", "sim_seconds")
@@ -83,7 +83,7 @@ def run_tasks(*, scenario: Scenario, trials: int = 10, seed: int = 0,
                                  psi_rad=rng.uniform(-math.pi, math.pi))
             trial = dc.replace(task_scenario, initial_state=start,
                                camera=dc.replace(scenario.camera, seed=trial_seed))
-            result = run_manipulation(scenario=trial, goal=goal)
+            result = run_trial(scenario=trial, goal=goal)
             ok, error = succeeded(result.final_state, goal)
             ok = ok and not result.dropped
             wins += ok

@@ -1,5 +1,5 @@
-"""The visual outputs of a command-line run: a Meshcat server, its self-contained HTML
-replay, and serving the live scene until the user interrupts."""
+"""The visual outputs of a run: a Meshcat server, the run drawn and recorded on it, its
+self-contained HTML replay, and serving the live scene until the user interrupts."""
 
 from __future__ import annotations
 
@@ -9,8 +9,12 @@ import time
 
 from pydrake.geometry import Meshcat
 
+from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.errors import InputError
-from vfm_drake.io import write_atomic
+from vfm_drake.io import write_text
+from vfm_drake.visualization.meshcat_visualizer import add_vfm_visualizer
+
+RECORDING_FRAMES_PER_SECOND = 30.0
 
 
 def open_meshcat(port: int | None, *, flag: str = "--meshcat-port") -> Meshcat:
@@ -33,12 +37,31 @@ def open_meshcat(port: int | None, *, flag: str = "--meshcat-port") -> Meshcat:
         logger.setLevel(level)
 
 
+def start_recording(builder, meshcat: Meshcat, *, scenario, station, pose_port=None,
+                    goal=None) -> None:
+    """Draws the run on ``meshcat`` (VfmMeshcatVisualizer: the scenario's object at
+    ``pose_port``, default the station's ``object_state``, the shaft at the station's
+    ``steering_angle_measured``, the goal if given) and starts recording it."""
+    if pose_port is None:
+        pose_port = station.GetOutputPort("object_state")
+    add_vfm_visualizer(builder, meshcat, thin_object_from_params(scenario.object),
+                       pose_output_port=pose_port,
+                       steering_output_port=station.GetOutputPort("steering_angle_measured"),
+                       contact=scenario.contact, goal=goal)
+    meshcat.StartRecording(frames_per_second=RECORDING_FRAMES_PER_SECOND)
+
+
+def publish_recording(meshcat: Meshcat) -> None:
+    """Stops the recording and publishes it: the replay on the Animation controls, and
+    what write_html_atomic then saves."""
+    meshcat.StopRecording()
+    meshcat.PublishRecording()
+
+
 def write_html_atomic(meshcat: Meshcat, path: str) -> None:
     """Writes Meshcat.StaticHtml() (the scene and its published recording, with meshcat's
-    JavaScript inlined: it opens offline) to ``path`` through a temporary file and a
-    rename."""
-    html = meshcat.StaticHtml()
-    write_atomic(path, lambda f: f.write(html), binary=False)
+    JavaScript inlined: it opens offline) to ``path`` atomically (vfm_drake.io)."""
+    write_text(path, meshcat.StaticHtml())
 
 
 def serve_until_interrupted() -> None:

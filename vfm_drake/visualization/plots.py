@@ -8,11 +8,12 @@ matplotlib's object API on the Agg canvas: no display and no pyplot global state
   supervisor's phases shaded (the paper's state-trajectory figure), and the COM path in
   the plane of frame O.
 - ``plot_error_histograms``: a campaign's final errors, one histogram per quantity.
-- ``save_figure``: a PNG written atomically (temporary file, then rename).
+- ``save_figure``: a PNG written atomically (vfm_drake.io).
 """
 
 from __future__ import annotations
 
+import io
 import math
 from collections.abc import Mapping, Sequence
 
@@ -21,7 +22,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
-from vfm_drake.io import write_atomic
+from vfm_drake.io import write_bytes
 
 PHASE_COLOURS = ("#4e79a7", "#f28e2b", "#59a14f", "#e15759", "#76b7b2", "#edc948",
                  "#b07aa1", "#ff9da7", "#9c755f", "#bab0ac")
@@ -194,9 +195,11 @@ def plot_error_histograms(errors: Mapping[str, np.ndarray], *, bins: int = 20,
 
 
 def save_figure(fig: Figure, path: str, *, dpi: int = 110) -> None:
-    """Writes ``fig`` as a PNG through a temporary file and a rename, so a reader never
-    sees half a file and an existing file survives a failure."""
-    write_atomic(path, lambda f: fig.savefig(f, format="png", dpi=dpi), binary=True)
+    """Writes ``fig`` as a PNG atomically (vfm_drake.io), so a reader never sees half a
+    file and an existing file survives a failure."""
+    png = io.BytesIO()
+    fig.savefig(png, format="png", dpi=dpi)
+    write_bytes(path, png.getvalue())
 
 
 def phase_segments(times: np.ndarray, phase_log: np.ndarray, names) -> list[tuple]:
