@@ -8,59 +8,17 @@ import signal
 import subprocess
 import sys
 import time
-import uuid
 
 import can
 import pytest
-from pydrake.lcm import DrakeLcm
+from hardware_rig import Rig, end_process
 
 from vfm_drake.config import SteeringParams
 from vfm_drake.hardware import can_protocol as cp
-from vfm_drake.hardware.driver import VfmDriver
-from vfm_drake.hardware.firmware_emulator import FirmwareEmulator
-from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_status
-from vfm_drake.lcmtypes.channels import COMMAND_CHANNEL, STATUS_CHANNEL
+from vfm_drake.lcmtypes import lcmt_vfm_status
+from vfm_drake.lcmtypes.channels import COMMAND_CHANNEL
 
 _S = lcmt_vfm_status
-
-
-class Rig:
-    """A driver, an emulator and a spare bus node on one virtual CAN channel, a memq LCM,
-    and a clock advanced by ``run``."""
-
-    def __init__(self, home=True):
-        channel = f"vfm-test-{uuid.uuid4().hex}"
-        self.buses = [can.Bus(interface="virtual", channel=channel) for _ in range(3)]
-        self.lcm = DrakeLcm("memq://")
-        self.statuses = []
-        self.lcm.Subscribe(STATUS_CHANNEL, lambda data: self.statuses.append(
-            lcmt_vfm_status.decode(data)))
-        self.emulator = FirmwareEmulator(self.buses[0], SteeringParams())
-        self.driver = VfmDriver(lcm=self.lcm, bus=self.buses[1], home=home)
-        self.spare = self.buses[2]
-        self.t = 0.0
-
-    def command(self, angle_rad=0.0, frequency_hz=0.0, duty=1.0, period_s=0.1):
-        c = lcmt_vfm_command()
-        c.utime = int(1e6 * self.t)
-        c.steering_angle_rad, c.motor_frequency_hz = angle_rad, frequency_hz
-        c.duty_cycle, c.pulse_period_s = duty, period_s
-        self.lcm.Publish(COMMAND_CHANNEL, c.encode())
-
-    def run(self, seconds, command=None):
-        """Advances both by ``seconds`` in 1 ms steps, publishing ``command`` (kwargs of
-        ``command()``) every 10 ms if given."""
-        end = self.t + seconds
-        while self.t < end - 1e-12:
-            self.t += 0.001
-            if command is not None and round(self.t * 1000) % 10 == 0:
-                self.command(**command)
-            self.driver.spin_once(self.t)
-            self.emulator.step_to(self.t)
-
-    def close(self):
-        for bus in self.buses:
-            bus.shutdown()
 
 
 @pytest.fixture
@@ -132,8 +90,8 @@ def test_vibration_follows_commands_and_stops_within_150_ms(rig):
 
 def test_malformed_lcm_and_can_are_counted_and_ignored(rig):
     rig.run(1.0)
-    rig.lcm.Publish(COMMAND_CHANNEL, b"\x00\x01garbage")
-    rig.lcm.Publish(COMMAND_CHANNEL, b"")
+    rig.lcm.publish(COMMAND_CHANNEL, b"\x00\x01garbage")
+    rig.lcm.publish(COMMAND_CHANNEL, b"")
     for data in (b"\x20\x00", bytes([0x55] + [0] * 7), b"\x20\x00\x00\x00\x00\x00\xc0\x7f"):
         rig.spare.send(can.Message(arbitration_id=cp.NODE_ID, is_extended_id=False,
                                    data=data))
@@ -183,11 +141,7 @@ def test_sigterm_sends_stop(tmp_path):
         process.wait(timeout=30)
         assert process.returncode == 0
     finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait()
-        process.stdout.close()
-        process.stderr.close()
+        end_process(process)
     summary = json.loads(summary_file.read_text())
     assert summary["emulator"]["last_command_code"] == cp.CMD_STOP
     assert not summary["emulator"]["running"]

@@ -20,6 +20,7 @@ from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem
 from pydrake.systems.sensors import ImageToLcmImageArrayT, PixelType
 
 from vfm_drake.hardware.camera_source import VideoCaptureCameraSource
+from vfm_drake.hardware.lcm_url import check_lcm_url
 from vfm_drake.hardware.signals import run_until_stopped
 from vfm_drake.lcmtypes.channels import CAMERA_CHANNEL
 
@@ -49,7 +50,7 @@ def run_camera_publisher(*, device: str, lcm_url: str, frame_rate_hz: float = 60
     the frames published and the rate sustained [Hz]."""
     from vfm_drake.hardware.lcm_log import LcmLogRecorder
 
-    lcm = DrakeLcm(lcm_url)
+    lcm = DrakeLcm(check_lcm_url(lcm_url))
     recorder = LcmLogRecorder(lcm_url, log_file) if log_file else None
     builder = DiagramBuilder()
     builder.AddNamedSystem("lcm_interface", LcmInterfaceSystem(lcm))

@@ -1,5 +1,6 @@
-"""The VFM firmware's CAN protocol (DESIGN.md section 1), byte for byte as the public
-firmware (noamnh/VFM_Firmware, CAN_Communication.cpp) speaks it, plus our ERM extension.
+"""The VFM firmware's CAN protocol (docs/design.md, "Hardware"), byte for byte as the
+public firmware (noamnh/VFM_Firmware, CAN_Communication.cpp) speaks it, plus our ERM
+extension.
 
 Every frame is a classic 8-byte data frame on the node id 0x201, in both directions (the
 firmware replies with its own id; a CAN controller does not receive its own frames, so the
@@ -16,7 +17,8 @@ direction is never ambiguous on a two-node bus). Byte 0 is the command code:
 | 0xFF | (reply only) unknown command | | |
 
 The ERM drive request (0x22): byte 1 duty cycle in 1/255 (0..255), bytes 2..3 uint16
-pulse period [ms] (1..65535), bytes 4..7 float32 frequency [Hz] (0 = off).
+pulse period [ms] (1..65535), bytes 4..7 float32 frequency [Hz] (0 = off); its ranges are
+``vibration_error``'s.
 
 Numbers are little-endian (the STM32's memcpy). The firmware parses bytes 2..3 of the
 position commands as a "vibration" field it never applies; we send zeros there and carry
@@ -41,7 +43,9 @@ CMD_INCREMENTAL = 0x21
 CMD_VIBRATION = 0x22
 REPLY_UNKNOWN = 0xFF
 COMMANDS = (CMD_START, CMD_STOP, CMD_HOME, CMD_ABSOLUTE, CMD_INCREMENTAL, CMD_VIBRATION)
-# The ERM extension's ranges: what fits its bytes.
+# The ERM extension's ranges: what fits its bytes (the period in whole ms of a uint16), and
+# a frequency bound well above the ERM's (the controller drives it at 168 to 240 Hz).
+MIN_PULSE_PERIOD_S = 0.001
 MAX_PULSE_PERIOD_S = 65.535
 MAX_FREQUENCY_HZ = 1000.0
 
@@ -80,16 +84,27 @@ def decode(message: can.Message, *, allowed=COMMANDS + (REPLY_UNKNOWN,)) -> Fram
     return Frame(code, flag, period_ms, value)
 
 
-def vibration_frame(frequency_hz: float, duty_cycle: float, pulse_period_s: float) -> Frame:
-    """The 0x22 request for an ERM drive; raises ValueError when a value does not fit."""
-    if not (math.isfinite(frequency_hz) and 0.0 <= frequency_hz <= MAX_FREQUENCY_HZ):
-        raise ValueError(f"frequency {frequency_hz} Hz: must be in [0, {MAX_FREQUENCY_HZ}]")
+def vibration_error(frequency_hz: float, duty_cycle: float, pulse_period_s: float):
+    """Why an ERM drive with ``frequency_hz`` > 0 [Hz], ``duty_cycle`` and
+    ``pulse_period_s`` [s] does not fit the 0x22 request (a one-line reason), or None."""
+    if not (math.isfinite(frequency_hz) and 0.0 < frequency_hz <= MAX_FREQUENCY_HZ):
+        return f"motor_frequency_hz {frequency_hz}: must be in (0, {MAX_FREQUENCY_HZ}] Hz"
     if not (math.isfinite(duty_cycle) and 0.0 <= duty_cycle <= 1.0):
-        raise ValueError(f"duty cycle {duty_cycle}: must be in [0, 1]")
-    if not (math.isfinite(pulse_period_s) and 0.0 < pulse_period_s <= MAX_PULSE_PERIOD_S):
-        raise ValueError(f"pulse period {pulse_period_s} s: must be in (0, "
-                         f"{MAX_PULSE_PERIOD_S}]")
-    return Frame(CMD_VIBRATION, round(255 * duty_cycle), max(1, round(1e3 * pulse_period_s)),
+        return f"duty_cycle {duty_cycle}: must be in [0, 1]"
+    if not (math.isfinite(pulse_period_s)
+            and MIN_PULSE_PERIOD_S <= pulse_period_s <= MAX_PULSE_PERIOD_S):
+        return (f"pulse_period_s {pulse_period_s}: must be in [{MIN_PULSE_PERIOD_S}, "
+                f"{MAX_PULSE_PERIOD_S}] s")
+    return None
+
+
+def vibration_frame(frequency_hz: float, duty_cycle: float, pulse_period_s: float) -> Frame:
+    """The 0x22 request for an ERM drive (``frequency_hz`` > 0); raises ValueError with
+    ``vibration_error``'s reason when a value does not fit."""
+    error = vibration_error(frequency_hz, duty_cycle, pulse_period_s)
+    if error is not None:
+        raise ValueError(error)
+    return Frame(CMD_VIBRATION, round(255 * duty_cycle), round(1e3 * pulse_period_s),
                  frequency_hz)
 
 

@@ -3,8 +3,11 @@ bus (vfm_drake.hardware.can_protocol), for the driver's tests and for
 ``vfm-drake driver --can-interface virtual``.
 
 - Home (0x19) turns the shaft at 0.5 duty (the firmware's homing) until the optical switch
-  at the raw angle 0, zeroes the encoder there and only then replies.
-- Start (0x17) is refused (reply byte 1 = 0) until homed; then the position loop runs.
+  at the raw angle 0, zeroes the encoder there, sets the target to 0 and only then replies.
+- Start (0x17) is refused (reply byte 1 = 0) until homed; then the position loop runs. As
+  in the firmware, whose Controller::start only sets RUN (PID::start runs once, when the
+  gains are set at boot), a start keeps the target and the PI integral: after a stop and
+  a start the loop resumes where it stood.
 - Absolute/incremental position (0x20/0x21) set the loop's target and reply with the
   encoder reading; the loop is vfm_drake.physics.steering.SteeringLoop (the firmware's PI
   on counts and the geared motor) ticking at its control period.
@@ -60,6 +63,11 @@ class FirmwareEmulator:
         self._stop = threading.Event()
         self._lock = threading.Lock()
 
+    @property
+    def integral(self) -> float:
+        """The position loop's integral term i [PID output units]."""
+        return self._integral
+
     def measured_angle_rad(self) -> float:
         """The encoder reading relative to home [rad] (0 before homing)."""
         return self._loop.measured_angle(self.alpha_rad) if self.homed else 0.0
@@ -85,9 +93,6 @@ class FirmwareEmulator:
         position = self.measured_angle_rad()
         if frame.code == cp.CMD_START:
             self.running = self.homed
-            if self.running:
-                self._target_rad = position
-                self._integral = 0.0
             self._reply(cp.Frame(cp.CMD_START, int(self.running)))
         elif frame.code == cp.CMD_STOP:
             self.running = False
@@ -116,6 +121,7 @@ class FirmwareEmulator:
                 self.alpha_rad -= math.floor(self.alpha_rad * loop.counts_per_rad) / (
                     loop.counts_per_rad)
                 self.homing, self.homed, self._rate = False, True, 0.0
+                self._target_rad = 0.0
                 self._reply(cp.Frame(cp.CMD_HOME))
         elif self.running:
             self.alpha_rad, self._rate, self._integral = loop.step(
@@ -142,11 +148,14 @@ class FirmwareEmulator:
 
         def run():
             while not self._stop.is_set():
-                message = self._bus.recv(timeout=self._loop.h)
-                with self._lock:
-                    if message is not None:
-                        self._handle(message)
-                self.step_to(time.monotonic() - origin)
+                try:
+                    message = self._bus.recv(timeout=self._loop.h)
+                    with self._lock:
+                        if message is not None:
+                            self._handle(message)
+                    self.step_to(time.monotonic() - origin)
+                except can.CanError:
+                    continue   # a datagram that is no CAN frame (udp_multicast)
 
         self._thread = threading.Thread(target=run, name="vfm-firmware-emulator",
                                         daemon=True)

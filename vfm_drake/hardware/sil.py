@@ -4,10 +4,15 @@ end on one machine.
 
 VFM_COMMAND -> VfmCommandDecoder -> simulation station -> VfmStatusEncoder -> VFM_STATUS
 (100 Hz), and the station's rendered ``camera_image`` -> VFM_CAMERA at the camera rate.
-The decoder holds the last command and applies the driver's watchdog: a command whose
-utime has not changed for 100 ms turns the vibration off (the status then carries
-FAULT_COMMAND_TIMEOUT). The simulation runs paced to the wall clock; when rendering cannot
-keep up it runs slower than real time, and the status's ``utime`` is its own clock.
+The SIL applies a command exactly as the driver does (vfm_drake.hardware.command_check):
+a message that is not exactly one lcmt_vfm_command is counted as malformed and ignored, a
+command the checks refuse is not applied (the vibration off, the shaft held, the status
+carrying FAULT_INVALID_COMMAND) until the next valid one, and with no new message for
+100 ms the vibration goes off (FAULT_COMMAND_TIMEOUT). The command subscriber keeps only
+the latest message between two of its updates (Drake's LcmSubscriberSystem), so unlike the
+driver's the SIL's counts cover the messages it samples, not every message of a flood.
+The simulation runs paced to the wall clock; when rendering cannot keep up it runs slower
+than real time, and the status's ``utime`` is its own clock.
 """
 
 from __future__ import annotations
@@ -20,21 +25,66 @@ from pydrake.common.value import AbstractValue
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
-from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem, LcmSubscriberSystem
+from pydrake.systems.lcm import (
+    LcmInterfaceSystem,
+    LcmPublisherSystem,
+    LcmSubscriberSystem,
+    SerializerInterface,
+)
 
 from vfm_drake.hardware.camera_publisher import add_camera_image_publisher
+from vfm_drake.hardware.command_check import MalformedCommand, command_error, decode_command
+from vfm_drake.hardware.lcm_url import check_lcm_url
 from vfm_drake.hardware.signals import run_until_stopped
 from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_status
 from vfm_drake.station import make_simulation_station
 from vfm_drake.station.hardware import HardwareConfig
 
 _S = lcmt_vfm_status
-# State of VfmCommandDecoder: last utime, time it changed [s], steering [rad], motor (3).
-_UTIME, _CHANGED, _STEER, _MOTOR = 0, 1, 2, 3
+# State of VfmCommandDecoder: messages decoded, time of the last [s], utime of the applied
+# command [us], steering [rad], motor (3), last command refused (0/1), refused count,
+# malformed count.
+(_SEQUENCE, _CHANGED, _UTIME, _STEER, _MOTOR, _INVALID, _INVALID_COUNT,
+ _MALFORMED_COUNT) = 0, 1, 2, 3, 4, 7, 8, 9
+_STATE_SIZE = 10
+_MOTOR_OFF = (0.0, 0.0, 0.1)
+_INT64 = (-2.0**63, 2.0**63 - 1024)   # the doubles that fit an int64
+
+
+@dc.dataclass(frozen=True)
+class ReceivedCommand:
+    """The SIL's command subscriber's value: the latest VFM_COMMAND that decoded, how
+    many did (``sequence``) and how many did not (``malformed_count``)."""
+
+    message: lcmt_vfm_command = dc.field(default_factory=lcmt_vfm_command)
+    sequence: int = 0
+    malformed_count: int = 0
+
+
+class CheckedCommandSerializer(SerializerInterface):
+    """VFM_COMMAND bytes -> ReceivedCommand by command_check.decode_command, for an
+    LcmSubscriberSystem; bytes that do not decode keep the last command."""
+
+    def CreateDefaultValue(self):
+        return AbstractValue.Make(ReceivedCommand())
+
+    def Deserialize(self, buffer, abstract_value):
+        previous = abstract_value.get_value()
+        try:
+            message = decode_command(buffer)
+        except MalformedCommand:
+            abstract_value.set_value(dc.replace(
+                previous, malformed_count=previous.malformed_count + 1))
+            return
+        abstract_value.set_value(dc.replace(previous, message=message,
+                                            sequence=previous.sequence + 1))
+
+    def Serialize(self, abstract_value):
+        return abstract_value.get_value().message.encode()
 
 
 class VfmCommandDecoder(LeafSystem):
-    """The last lcmt_vfm_command as the station's inputs, off when stale.
+    """The received commands as the station's inputs, checked as the driver checks them.
 
     .. pydrake_system::
 
@@ -46,18 +96,23 @@ class VfmCommandDecoder(LeafSystem):
         - motor_command
         - command_state
 
-    Sampled every ``period_s``; ``motor_command`` is off (0, 0, pulse period) until the
-    first command and whenever the command's utime has not changed for ``timeout_s``.
-    ``steering_angle_command`` holds ``initial_angle_rad`` until the first command.
-    ``command_state`` (6): last utime [us], when it changed [s], steering, motor (3)."""
+    ``vfm_command`` is a ReceivedCommand. Sampled every ``period_s``; ``motor_command`` is
+    off (0, 0, 0.1) until the first valid command, after a refused one and whenever no
+    message has decoded for ``timeout_s``. ``steering_angle_command`` holds
+    ``initial_angle_rad`` until the first valid command and the last valid one after.
+    ``command_state`` (10): messages decoded, when the last did [s], utime of the applied
+    command [us], steering [rad], motor (3), last command refused (0/1), refused and
+    malformed counts."""
 
     def __init__(self, *, period_s: float, timeout_s: float, initial_angle_rad: float):
         LeafSystem.__init__(self)
         self._timeout = timeout_s
         self._command_port = self.DeclareAbstractInputPort(
-            "vfm_command", AbstractValue.Make(lcmt_vfm_command()))
-        self._state_index = self.DeclareDiscreteState(
-            [0.0, -np.inf, initial_angle_rad, 0.0, 0.0, 0.1])
+            "vfm_command", AbstractValue.Make(ReceivedCommand()))
+        initial = np.zeros(_STATE_SIZE)
+        initial[_CHANGED], initial[_STEER] = -np.inf, initial_angle_rad
+        initial[_MOTOR:_MOTOR + 3] = _MOTOR_OFF
+        self._state_index = self.DeclareDiscreteState(initial)
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
         self._steer_port = self.DeclareVectorOutputPort(
             "steering_angle_command", 1, self._calc_steer,
@@ -69,16 +124,23 @@ class VfmCommandDecoder(LeafSystem):
 
     def _update(self, context, discrete_state):
         x = context.get_discrete_state(self._state_index).value().copy()
-        message = self._command_port.Eval(context)
-        if message.utime != x[_UTIME]:
-            x[_UTIME], x[_CHANGED] = message.utime, context.get_time()
-            x[_STEER] = message.steering_angle_rad
-            x[_MOTOR:] = (message.motor_frequency_hz, message.duty_cycle,
-                          message.pulse_period_s)
+        received = self._command_port.Eval(context)
+        x[_MALFORMED_COUNT] = received.malformed_count
+        if received.sequence != x[_SEQUENCE]:
+            x[_SEQUENCE], x[_CHANGED] = received.sequence, context.get_time()
+            message = received.message
+            if command_error(message) is None:
+                x[_UTIME], x[_STEER], x[_INVALID] = message.utime, \
+                    message.steering_angle_rad, 0.0
+                x[_MOTOR:_MOTOR + 3] = (message.motor_frequency_hz, message.duty_cycle,
+                                        message.pulse_period_s)
+            else:
+                x[_INVALID], x[_INVALID_COUNT] = 1.0, x[_INVALID_COUNT] + 1
+                x[_MOTOR:_MOTOR + 3] = _MOTOR_OFF
         discrete_state.get_mutable_vector(self._state_index).SetFromVector(x)
 
     def stale(self, context) -> bool:
-        """Whether the command is older than the timeout (or there is none)."""
+        """Whether no message has decoded for the timeout (or none ever has)."""
         x = context.get_discrete_state(self._state_index).value()
         return context.get_time() - x[_CHANGED] > self._timeout
 
@@ -87,9 +149,8 @@ class VfmCommandDecoder(LeafSystem):
 
     def _calc_motor(self, context, output):
         x = context.get_discrete_state(self._state_index).value()
-        ok = not self.stale(context) and x[_MOTOR] > 0.0 and 0.0 <= x[_MOTOR + 1] <= 1.0 \
-            and x[_MOTOR + 2] > 0.0
-        output.SetFromVector(x[_MOTOR:] if ok else [0.0, 0.0, 0.1])
+        on = not self.stale(context) and x[_MOTOR] > 0.0
+        output.SetFromVector(x[_MOTOR:_MOTOR + 3] if on else _MOTOR_OFF)
 
 
 class VfmStatusEncoder(LeafSystem):
@@ -112,7 +173,7 @@ class VfmStatusEncoder(LeafSystem):
         self._timeout = timeout_s
         self._angle_port = self.DeclareVectorInputPort("steering_angle_measured", 1)
         self._motor_port = self.DeclareVectorInputPort("motor_command", 3)
-        self._command_port = self.DeclareVectorInputPort("command_state", 6)
+        self._command_port = self.DeclareVectorInputPort("command_state", _STATE_SIZE)
         self.DeclareAbstractOutputPort("vfm_status",
                                        lambda: AbstractValue.Make(lcmt_vfm_status()),
                                        self._calc)
@@ -127,22 +188,26 @@ class VfmStatusEncoder(LeafSystem):
         s.motor_state = _S.MOTOR_ON if frequency > 0.0 else _S.MOTOR_OFF
         s.motor_frequency_hz = frequency
         command = self._command_port.Eval(context)
-        stale = now - command[_CHANGED] > self._timeout
-        s.fault_flags = _S.FAULT_COMMAND_TIMEOUT if stale and command[_UTIME] != 0 else 0
-        s.last_command_utime = int(command[_UTIME])
+        stale = now - command[_CHANGED] > self._timeout and command[_SEQUENCE] > 0
+        s.fault_flags = (_S.FAULT_COMMAND_TIMEOUT if stale else 0) | (
+            _S.FAULT_INVALID_COMMAND if command[_INVALID] else 0)
+        s.last_command_utime = int(np.clip(command[_UTIME], *_INT64))
+        s.malformed_lcm_count = int(min(command[_MALFORMED_COUNT], 2**31 - 1))
+        s.invalid_command_count = int(min(command[_INVALID_COUNT], 2**31 - 1))
         output.set_value(s)
 
 
 def make_sil_diagram(*, scenario, lcm: DrakeLcm, config: HardwareConfig = HardwareConfig(),
                      status_period_s: float = 0.01, command_period_s: float = 0.005,
                      command_timeout_s: float = 0.1):
-    """The SIL diagram for a scenario with ``camera.mode: rendered``: commands sampled
-    every ``command_period_s``, status published every ``status_period_s`` [s]."""
+    """The SIL diagram: commands sampled every ``command_period_s``, status published
+    every ``status_period_s`` [s], and with ``camera.mode: rendered`` (what ``run_sil``
+    runs) the camera's frames."""
     builder = DiagramBuilder()
     builder.AddNamedSystem("lcm_interface", LcmInterfaceSystem(lcm))
     station = builder.AddNamedSystem("station", make_simulation_station(scenario))
-    subscriber = builder.AddNamedSystem("command_subscriber", LcmSubscriberSystem.Make(
-        channel=config.command_channel, lcm_type=lcmt_vfm_command, lcm=lcm))
+    subscriber = builder.AddNamedSystem("command_subscriber", LcmSubscriberSystem(
+        channel=config.command_channel, serializer=CheckedCommandSerializer(), lcm=lcm))
     decoder = builder.AddNamedSystem("command_decoder", VfmCommandDecoder(
         period_s=command_period_s, timeout_s=command_timeout_s,
         initial_angle_rad=scenario.initial_state.shaft_angle_rad))
@@ -161,9 +226,10 @@ def make_sil_diagram(*, scenario, lcm: DrakeLcm, config: HardwareConfig = Hardwa
         channel=config.status_channel, lcm_type=lcmt_vfm_status, lcm=lcm,
         publish_period=status_period_s))
     builder.Connect(encoder.GetOutputPort("vfm_status"), publisher.get_input_port())
-    add_camera_image_publisher(builder, station.GetOutputPort("camera_image"), lcm=lcm,
-                               frame_rate_hz=scenario.camera.frame_rate_hz,
-                               channel=config.camera_channel)
+    if station.HasOutputPort("camera_image"):
+        add_camera_image_publisher(builder, station.GetOutputPort("camera_image"), lcm=lcm,
+                                   frame_rate_hz=scenario.camera.frame_rate_hz,
+                                   channel=config.camera_channel)
     return builder.Build(), station
 
 
@@ -174,7 +240,7 @@ def run_sil(*, scenario, lcm_url: str, duration_s: float | None = None, log_file
     from vfm_drake.hardware.lcm_log import LcmLogRecorder
 
     scenario = dc.replace(scenario, camera=dc.replace(scenario.camera, mode="rendered"))
-    lcm = DrakeLcm(lcm_url)
+    lcm = DrakeLcm(check_lcm_url(lcm_url))
     recorder = LcmLogRecorder(lcm_url, log_file) if log_file else None
     diagram, station = make_sil_diagram(scenario=scenario, lcm=lcm)
     simulator = Simulator(diagram)

@@ -13,11 +13,11 @@ class lcmt_vfm_status(object):
     VFM_STATUS at 100 Hz or more.
     """
 
-    __slots__ = ["utime", "steering_angle_measured_rad", "homed", "running", "motor_state", "motor_frequency_hz", "fault_flags", "last_command_utime", "malformed_lcm_count", "malformed_can_count"]
+    __slots__ = ["utime", "steering_angle_measured_rad", "homed", "running", "motor_state", "motor_frequency_hz", "fault_flags", "last_command_utime", "malformed_lcm_count", "malformed_can_count", "invalid_command_count", "driver_error_count"]
 
-    __typenames__ = ["int64_t", "double", "boolean", "boolean", "int8_t", "double", "int32_t", "int64_t", "int32_t", "int32_t"]
+    __typenames__ = ["int64_t", "double", "boolean", "boolean", "int8_t", "double", "int32_t", "int64_t", "int32_t", "int32_t", "int32_t", "int32_t"]
 
-    __dimensions__ = [None, None, None, None, None, None, None, None, None, None]
+    __dimensions__ = [None, None, None, None, None, None, None, None, None, None, None, None]
 
     MOTOR_OFF = 0
     MOTOR_ON = 1
@@ -28,7 +28,11 @@ class lcmt_vfm_status(object):
     FAULT_FIRMWARE_TIMEOUT = 4
     """ The firmware stopped replying on CAN. """
     FAULT_INVALID_COMMAND = 8
-    """ The last command was out of range (not finite, duty outside [0, 1], ...). """
+    """ The last command was out of range (vfm_drake.hardware.command_check). """
+    FAULT_DRIVER_ERROR = 16
+    """ An exception in the driver's command or CAN path (counted in driver_error_count). """
+    FAULT_NO_GUARDIAN = 32
+    """ The driver's guardian process (which stops the VFM if the driver dies) has gone. """
 
     def __init__(self):
         self.utime = 0
@@ -81,12 +85,22 @@ class lcmt_vfm_status(object):
 
         self.malformed_lcm_count = 0
         """
-        Messages received and ignored since the driver started: undecodable LCM messages,
-        and CAN frames from the VFM that do not parse.
+        Messages received and ignored since the driver started: LCM messages on VFM_COMMAND
+        that are not exactly one lcmt_vfm_command, and CAN frames from the VFM that do not
+        parse.
         LCM Type: int32_t
         """
 
         self.malformed_can_count = 0
+        """ LCM Type: int32_t """
+        self.invalid_command_count = 0
+        """
+        Commands refused by the range checks, and exceptions the driver survived, since it
+        started.
+        LCM Type: int32_t
+        """
+
+        self.driver_error_count = 0
         """ LCM Type: int32_t """
 
     def encode(self):
@@ -96,7 +110,7 @@ class lcmt_vfm_status(object):
         return buf.getvalue()
 
     def _encode_one(self, buf):
-        buf.write(struct.pack(">qdbbbdiqii", self.utime, self.steering_angle_measured_rad, self.homed, self.running, self.motor_state, self.motor_frequency_hz, self.fault_flags, self.last_command_utime, self.malformed_lcm_count, self.malformed_can_count))
+        buf.write(struct.pack(">qdbbbdiqiiii", self.utime, self.steering_angle_measured_rad, self.homed, self.running, self.motor_state, self.motor_frequency_hz, self.fault_flags, self.last_command_utime, self.malformed_lcm_count, self.malformed_can_count, self.invalid_command_count, self.driver_error_count))
 
     @staticmethod
     def decode(data: bytes):
@@ -114,13 +128,13 @@ class lcmt_vfm_status(object):
         self.utime, self.steering_angle_measured_rad = struct.unpack(">qd", buf.read(16))
         self.homed = bool(struct.unpack('b', buf.read(1))[0])
         self.running = bool(struct.unpack('b', buf.read(1))[0])
-        self.motor_state, self.motor_frequency_hz, self.fault_flags, self.last_command_utime, self.malformed_lcm_count, self.malformed_can_count = struct.unpack(">bdiqii", buf.read(29))
+        self.motor_state, self.motor_frequency_hz, self.fault_flags, self.last_command_utime, self.malformed_lcm_count, self.malformed_can_count, self.invalid_command_count, self.driver_error_count = struct.unpack(">bdiqiiii", buf.read(37))
         return self
 
     @staticmethod
     def _get_hash_recursive(parents):
         if lcmt_vfm_status in parents: return 0
-        tmphash = (0x71582099500e2183) & 0xffffffffffffffff
+        tmphash = (0xd67cae05dd29e26a) & 0xffffffffffffffff
         tmphash  = (((tmphash<<1)&0xffffffffffffffff) + (tmphash>>63)) & 0xffffffffffffffff
         return tmphash
     _packed_fingerprint = None
