@@ -27,10 +27,10 @@ and ignored. ``close()`` sends the ERM off and stop (0x18).
 LCM is the lcm package's ``lcm.LCM`` (not DrakeLcm, whose Python ``Subscribe`` leaves the
 subscription's queue at one message: of a burst on udpm its handler sees one). The command
 subscription queues up to COMMAND_QUEUE_CAPACITY messages and every spin handles up to
-MAX_MESSAGES_PER_SPIN of them, so every message LCM receives is counted, while a flood
-cannot starve the tick. A status that cannot be published (``publish`` raises) is counted
-in ``publish_failures``, with ``publish_failing_since`` [s] the start of the current run
-of failures.
+MAX_MESSAGES_PER_SPIN of them (and as many CAN frames), so every message LCM receives is
+counted, while a flood on either side cannot starve the tick. A status that cannot be
+published (``publish`` raises) is counted in ``publish_failures``, with
+``publish_failing_since`` [s] the start of the current run of failures.
 
 The driver takes its clock as an argument of ``spin_once(now_s)``, so tests run it in
 lock-step with a FirmwareEmulator; ``run_driver`` uses the wall clock.
@@ -174,7 +174,9 @@ class VfmDriver:
             self.vibration_on_firmware = bool(frame.flag)
 
     def _read_can(self, now_s: float) -> None:
-        while (message := self._bus.recv(timeout=0.0)) is not None:
+        for _ in range(MAX_MESSAGES_PER_SPIN):
+            if (message := self._bus.recv(timeout=0.0)) is None:
+                return
             if message.arbitration_id != cp.NODE_ID or message.is_extended_id:
                 continue   # another node's frame
             try:
