@@ -1,0 +1,248 @@
+"""PoseFilter: a Kalman filter over the object's planar pose and its rates, on the
+controller side of either station, behind the pose estimator."""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from vfm_drake.physics.angles import wrap_to_pi
+
+# Filter state: (x, y, psi, vx, vy, psidot), pose first, in frame O [m, m, rad, m/s, m/s,
+# rad/s]; the measurement is the pose.
+_N = 6
+_POSE = slice(0, 3)
+
+
+@dc.dataclass
+class PoseFilterParams:
+    """Noise model, gate and validity bound of PoseFilter (SI units; angles in rad).
+
+    - ``position_sigma_m``, ``orientation_sigma_rad``: standard deviation of one frame's
+      error on the COM's x and y in O and on psi; the scenario's
+      ``camera.pose_noise`` (0.56 mm, 0.47 deg: the rendered estimator's measured error
+      with the default image degradation; see ``pose_filter_params``).
+    - ``acceleration_density_m2_s3``, ``angular_acceleration_density_rad2_s3``: spectral
+      densities q of the white acceleration that drives the constant-velocity model, per
+      axis. Each balances the filter's steady bias under the manoeuvre the controller
+      steers from, the cyclic motion, against its noise: for a constant acceleration A
+      and a frame noise sigma at frame period T the continuous-time filter's bias
+      A sqrt(sigma^2 T / q) equals its noise (sqrt(2) q^(1/4) (sigma^2 T)^(3/4))^(1/2)
+      at q = (A^2 / sqrt(2))^(4/5) (sigma^2 T)^(1/5). The COM on the circle of r_c = 11 mm
+      at 40 deg/s has A = r_c psidot^2 = 5 mm/s^2: 3.5e-6 m^2/s^3 at 60 Hz; the spin
+      changes by about 0.15 rad/s^2 while rotating (in 2-3 s it goes from 40 to 55 deg/s):
+      2e-3 rad^2/s^3.
+    - ``initial_speed_sigma_m_s``, ``initial_spin_sigma_rad_s``: the rates' standard
+      deviation when the filter starts from one frame: the fastest drift of a translation
+      (tens of mm/s at 240 Hz) and the rotation's spin (up to about 90 deg/s).
+    - ``gate_chi2``: a frame whose innovation has a squared Mahalanobis distance above
+      this is rejected as an outlier; 16.27 is the chi-square quantile of 3 degrees of
+      freedom at 99.9 %, so one good frame in a thousand is lost.
+    - ``max_rejected_frames``: after this many consecutive rejections the object has
+      really moved where the model did not follow (a kick, a slew's drag), and the filter
+      restarts from the frame; 6 frames at 60 Hz is the kick's 0.1 s.
+    - ``position_sigma_bound_m``: the output is invalid once the largest standard
+      deviation of the predicted COM position exceeds this: the paper's eps_r of 1 mm,
+      beyond which the estimate cannot tell a reached position from a missed one.
+    """
+
+    position_sigma_m: float = 0.00056
+    orientation_sigma_rad: float = math.radians(0.47)
+    acceleration_density_m2_s3: float = 3.5e-6
+    angular_acceleration_density_rad2_s3: float = 2.0e-3
+    initial_speed_sigma_m_s: float = 0.03
+    initial_spin_sigma_rad_s: float = 1.5
+    gate_chi2: float = 16.27
+    max_rejected_frames: int = 6
+    position_sigma_bound_m: float = 0.001
+
+
+def pose_filter_params(camera_params, **changes) -> PoseFilterParams:
+    """PoseFilterParams with the measurement noise of a scenario's ``camera`` (its
+    ``pose_noise`` sigmas) and any other field given in ``changes``."""
+    noise = camera_params.pose_noise
+    return PoseFilterParams(position_sigma_m=noise.position_sigma_m,
+                            orientation_sigma_rad=math.radians(noise.orientation_sigma_deg),
+                            **changes)
+
+
+def transition(dt: float) -> np.ndarray:
+    """The constant-velocity model's 6 x 6 state transition over dt [s]."""
+    f = np.eye(_N)
+    f[0:3, 3:6] = dt * np.eye(3)
+    return f
+
+
+def process_noise(dt: float, densities: np.ndarray) -> np.ndarray:
+    """The 6 x 6 covariance a white acceleration of spectral densities ``densities``
+    (3: x, y, psi) adds over dt [s] (the continuous white-noise acceleration model)."""
+    d = np.diag(densities)
+    return np.block([[dt ** 3 / 3.0 * d, dt ** 2 / 2.0 * d], [dt ** 2 / 2.0 * d, dt * d]])
+
+
+class PoseFilter(LeafSystem):
+    """A constant-velocity Kalman filter over (x, y, psi) of the COM in O and their rates,
+    updated at the camera's frame rate from a pose estimator's outputs.
+
+    .. pydrake_system::
+
+        name: PoseFilter
+        input_ports:
+        - estimated_state
+        - measurement_valid
+        - measurement_time
+        output_ports:
+        - pose
+        - rates
+        - estimated_state
+        - valid
+        - covariance
+        - rejected_frames
+
+    Inputs, from a pose estimator (vfm_drake.estimation.sampled_pose_estimator):
+
+    - ``estimated_state`` (3): (r [m], phi [rad], psi [rad]) of the latest valid frame.
+    - ``measurement_valid`` (1): 1 when the latest released frame gave an estimate.
+    - ``measurement_time`` (1): that frame's capture time [s].
+
+    Each update (period 1 / ``frame_rate_hz``, offset 0) takes a frame it has not seen
+    yet (valid, and captured after the last one it took): it predicts its state from the
+    last frame's capture time to this one's, tests the innovation against the gate
+    (psi's wrapped to (-pi, pi], so the filter's psi is unwrapped), and either corrects or
+    counts a rejection. Frames are taken by capture time, so the camera's latency and the
+    update's own sampling cost no lag. Without new frames (marker lost) it only predicts.
+
+    Outputs, all predicted from the last taken frame to the context's time (zeros before
+    the first frame):
+
+    - ``pose`` (3): (x [m], y [m], psi [rad]) now, psi unwrapped.
+    - ``rates`` (3): (vx [m/s], vy [m/s], psidot [rad/s]).
+    - ``estimated_state`` (3): (r [m], phi [rad] in (-pi, pi], psi [rad] unwrapped), the
+      pose in the estimator's layout.
+    - ``valid`` (1): 1 once started and while the predicted position's largest standard
+      deviation is within ``position_sigma_bound_m``, else 0.
+    - ``covariance`` (36): the 6 x 6 covariance of (x, y, psi, vx, vy, psidot) now,
+      row-major (infinite diagonal before the first frame).
+    - ``rejected_frames`` (1): frames rejected by the gate so far.
+    """
+
+    def __init__(self, params: PoseFilterParams, frame_rate_hz: float):
+        LeafSystem.__init__(self)
+        self._params = params
+        self._densities = np.array([params.acceleration_density_m2_s3,
+                                    params.acceleration_density_m2_s3,
+                                    params.angular_acceleration_density_rad2_s3])
+        self._measurement_noise = np.diag(np.square(
+            [params.position_sigma_m, params.position_sigma_m, params.orientation_sigma_rad]))
+        self._initial_covariance = np.diag(np.square(
+            [params.position_sigma_m, params.position_sigma_m, params.orientation_sigma_rad,
+             params.initial_speed_sigma_m_s, params.initial_speed_sigma_m_s,
+             params.initial_spin_sigma_rad_s]))
+        self._measured_port = self.DeclareVectorInputPort("estimated_state", 3)
+        self._valid_in_port = self.DeclareVectorInputPort("measurement_valid", 1)
+        self._time_in_port = self.DeclareVectorInputPort("measurement_time", 1)
+        self._mean_index = self.DeclareDiscreteState(BasicVector(np.zeros(_N)))
+        self._covariance_index = self.DeclareDiscreteState(BasicVector(np.zeros(_N * _N)))
+        # (capture time of the last taken frame [s], rejected in all, rejected in a row).
+        self._clock_index = self.DeclareDiscreteState(BasicVector([-math.inf, 0.0, 0.0]))
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / frame_rate_hz, 0.0, self._update)
+        depends = {self.time_ticket(), self.all_state_ticket()}
+        self._pose_port = self.DeclareVectorOutputPort(
+            "pose", 3, self._calc_pose, prerequisites_of_calc=depends)
+        self._rates_port = self.DeclareVectorOutputPort(
+            "rates", 3, self._calc_rates, prerequisites_of_calc=depends)
+        self._estimated_state_port = self.DeclareVectorOutputPort(
+            "estimated_state", 3, self._calc_estimated_state, prerequisites_of_calc=depends)
+        self._valid_port = self.DeclareVectorOutputPort(
+            "valid", 1, self._calc_valid, prerequisites_of_calc=depends)
+        self._covariance_port = self.DeclareVectorOutputPort(
+            "covariance", _N * _N, self._calc_covariance, prerequisites_of_calc=depends)
+        self._rejected_port = self.DeclareVectorOutputPort(
+            "rejected_frames", 1, self._calc_rejected,
+            prerequisites_of_calc={self.discrete_state_ticket(self._clock_index)})
+
+    @property
+    def params(self) -> PoseFilterParams:
+        return self._params
+
+    def _update(self, context, discrete_state):
+        frame_time = self._time_in_port.Eval(context)[0]
+        last_time, rejected, in_a_row = context.get_discrete_state(self._clock_index).value()
+        if self._valid_in_port.Eval(context)[0] < 0.5 or not frame_time > last_time:
+            return
+        r, phi, psi = self._measured_port.Eval(context)
+        z = np.array([r * math.cos(phi), r * math.sin(phi), psi])
+        if math.isinf(last_time):
+            self._restart(discrete_state, z, frame_time, rejected)
+            return
+        mean = context.get_discrete_state(self._mean_index).value()
+        covariance = context.get_discrete_state(self._covariance_index).value().reshape(_N, _N)
+        mean, covariance = self._predict(mean, covariance, frame_time - last_time)
+        innovation = z - mean[_POSE]
+        innovation[2] = wrap_to_pi(innovation[2])
+        s = covariance[_POSE, _POSE] + self._measurement_noise
+        if innovation @ np.linalg.solve(s, innovation) > self._params.gate_chi2:
+            if in_a_row + 1 >= self._params.max_rejected_frames:
+                self._restart(discrete_state, np.append(z[:2], mean[2] + innovation[2]),
+                              frame_time, rejected + 1)
+            else:
+                discrete_state.set_value(self._clock_index,
+                                         [last_time, rejected + 1, in_a_row + 1])
+            return
+        gain = np.linalg.solve(s, covariance[_POSE, :]).T
+        mean = mean + gain @ innovation
+        covariance = covariance - gain @ s @ gain.T
+        discrete_state.set_value(self._mean_index, mean)
+        discrete_state.set_value(self._covariance_index,
+                                 (0.5 * (covariance + covariance.T)).ravel())
+        discrete_state.set_value(self._clock_index, [frame_time, rejected, 0.0])
+
+    def _restart(self, discrete_state, pose, frame_time, rejected):
+        """Starts again from one frame's pose (x, y, psi), the rates unknown."""
+        discrete_state.set_value(self._mean_index, np.concatenate([pose, np.zeros(3)]))
+        discrete_state.set_value(self._covariance_index, self._initial_covariance.ravel())
+        discrete_state.set_value(self._clock_index, [frame_time, rejected, 0.0])
+
+    def _predict(self, mean, covariance, dt):
+        f = transition(dt)
+        return f @ mean, f @ covariance @ f.T + process_noise(dt, self._densities)
+
+    def _now(self, context):
+        """(mean, covariance) predicted to the context's time, or None before the first
+        frame."""
+        last_time = context.get_discrete_state(self._clock_index).GetAtIndex(0)
+        if math.isinf(last_time):
+            return None
+        mean = context.get_discrete_state(self._mean_index).value()
+        covariance = context.get_discrete_state(self._covariance_index).value().reshape(_N, _N)
+        return self._predict(mean, covariance, context.get_time() - last_time)
+
+    def _calc_pose(self, context, output):
+        now = self._now(context)
+        output.SetFromVector(np.zeros(3) if now is None else now[0][_POSE])
+
+    def _calc_rates(self, context, output):
+        now = self._now(context)
+        output.SetFromVector(np.zeros(3) if now is None else now[0][3:])
+
+    def _calc_estimated_state(self, context, output):
+        now = self._now(context)
+        x, y, psi = (0.0, 0.0, 0.0) if now is None else now[0][_POSE]
+        output.SetFromVector([math.hypot(x, y), math.atan2(y, x), psi])
+
+    def _calc_valid(self, context, output):
+        now = self._now(context)
+        valid = now is not None and (np.linalg.eigvalsh(now[1][0:2, 0:2])[-1]
+                                     <= self._params.position_sigma_bound_m ** 2)
+        output.SetAtIndex(0, 1.0 if valid else 0.0)
+
+    def _calc_covariance(self, context, output):
+        now = self._now(context)
+        covariance = np.diag(np.full(_N, math.inf)) if now is None else now[1]
+        output.SetFromVector(covariance.ravel())
+
+    def _calc_rejected(self, context, output):
+        output.SetAtIndex(0, context.get_discrete_state(self._clock_index).GetAtIndex(1))
