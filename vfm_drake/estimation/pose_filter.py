@@ -62,11 +62,12 @@ class PoseFilterParams:
 
 def pose_filter_params(camera_params, **changes) -> PoseFilterParams:
     """PoseFilterParams with the measurement noise of a scenario's ``camera`` (its
-    ``pose_noise`` sigmas) and any other field given in ``changes``."""
+    ``pose_noise`` sigmas), then the fields given in ``changes``."""
     noise = camera_params.pose_noise
-    return PoseFilterParams(position_sigma_m=noise.position_sigma_m,
-                            orientation_sigma_rad=math.radians(noise.orientation_sigma_deg),
-                            **changes)
+    fields = dict(position_sigma_m=noise.position_sigma_m,
+                  orientation_sigma_rad=math.radians(noise.orientation_sigma_deg))
+    fields.update(changes)
+    return PoseFilterParams(**fields)
 
 
 def transition(dt: float) -> np.ndarray:
