@@ -169,6 +169,9 @@ class SimulationParams:
     # Inputs are sampled once per block of the fused system [s]; a whole multiple of both
     # model steps and of the steering tick, and shorter than the 60 Hz camera period.
     fused_block_period_s: float = 0.01
+    # The fused system's loop compiled by numba, or interpreted (the reference, 20-60x
+    # slower): vfm_drake/physics/jit.py.
+    kernels: str = "compiled"
 
 
 CAMERA_MODES = ("pose_noise", "rendered")
@@ -339,6 +342,8 @@ def validate_scenario(scenario: Scenario) -> Scenario:
              "<= 2e-4 s (at least 16 steps per 300 Hz cycle)", sim.cycle_time_step_s)
     positive(sim.averaged_time_step_s, "simulation.averaged_time_step_s")
     positive(sim.fused_block_period_s, "simulation.fused_block_period_s")
+    require(sim.kernels in ("compiled", "python"), "simulation.kernels", "compiled or python",
+            sim.kernels)
     for name, step in (("steering.control_period_s", st.control_period_s),
                        ("simulation.averaged_time_step_s", sim.averaged_time_step_s),
                        ("simulation.cycle_time_step_s", sim.cycle_time_step_s)):

@@ -28,14 +28,22 @@ physical sign, see planar_body.py), whose solutions eqs. 15-17 describe.
 """
 
 
-import bisect
 import dataclasses as dc
 import math
 from importlib import resources
+from typing import NamedTuple
 
 from pydrake.common.yaml import yaml_load_typed
 
-from vfm_drake.physics.contact import ContactLaw, delassus_shifted_solve, solve_friction
+from vfm_drake.physics.contact import (
+    ContactLaw,
+    delassus_shifted_solve,
+    free_slip,
+    in_contact,
+    mean_wrench,
+    solve_friction,
+)
+from vfm_drake.physics.jit import jitable
 from vfm_drake.physics.thin_object import ThinObject
 
 CALIBRATION_RESOURCE = "averaged_calibration.yaml"
@@ -65,16 +73,28 @@ class AveragedCalibration:
     def lookup(self, a: float) -> tuple[float, float]:
         """(drift_speed_ratio, resistance_ratio) at amplitude ratio a, linear in between,
         held constant beyond the table's ends."""
-        table = self.amplitude_ratio
-        if a <= table[0]:
-            return self.drift_speed_ratio[0], self.resistance_ratio[0]
-        if a >= table[-1]:
-            return self.drift_speed_ratio[-1], self.resistance_ratio[-1]
-        i = bisect.bisect_right(table, a) - 1
-        t = (a - table[i]) / (table[i + 1] - table[i])
-        v = self.drift_speed_ratio
-        b = self.resistance_ratio
-        return v[i] + t * (v[i + 1] - v[i]), b[i] + t * (b[i + 1] - b[i])
+        return interpolate_table(a, self.amplitude_ratio, self.drift_speed_ratio,
+                                 self.resistance_ratio)
+
+
+@jitable
+def interpolate_table(a, table, v, b):
+    """(v, b) at ``a`` on the increasing grid ``table``, linear in between, held constant
+    beyond its ends."""
+    n = len(table)
+    if a <= table[0]:
+        return v[0], b[0]
+    if a >= table[n - 1]:
+        return v[n - 1], b[n - 1]
+    lo, hi = 0, n - 1  # bisect for the last table[lo] <= a
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if table[mid] <= a:
+            lo = mid
+        else:
+            hi = mid
+    t = (a - table[lo]) / (table[lo + 1] - table[lo])
+    return v[lo] + t * (v[lo + 1] - v[lo]), b[lo] + t * (b[lo + 1] - b[lo])
 
 
 def slip_threshold_ratio(static_friction: float, normal_force_ratio: float) -> float:
@@ -93,10 +113,75 @@ def load_calibration(filename: str = "") -> AveragedCalibration:
     return yaml_load_typed(schema=AveragedCalibration, data=text)
 
 
-class AveragedContactLaw(ContactLaw):
-    """The averaged law of this module; its drive is the ERM's rotor speed."""
+class AveragedParams(NamedTuple):
+    """The averaged law's own parameters (the rest is the ContactParams); the table is
+    tuples when interpreted, arrays when compiled."""
 
-    __slots__ = ("eccentric_moment", "threshold", "calibration", "resistive")
+    eccentric_moment: float   # m l [kg m]
+    threshold: float          # slip threshold of the amplitude ratio (eq. 9)
+    resistive: bool           # calibrated resistance, or none (exactly eqs. 11-13)
+    amplitude_ratio: tuple
+    drift_speed_ratio: tuple
+    resistance_ratio: tuple
+
+
+@jitable
+def drive_and_resistance(load, rotor_speed, mass, q):
+    """Net drive force [N] along the shaft and resistance b [N s/m] under the mean load
+    F_0 [N] at rotor speed [rad/s] for an object of ``mass`` [kg]; (0, 0) below the slip
+    threshold. ``q``: AveragedParams."""
+    a = q.eccentric_moment * rotor_speed * rotor_speed / load
+    if a <= q.threshold:
+        return 0.0, 0.0
+    drift_ratio, resistance_ratio = interpolate_table(a, q.amplitude_ratio,
+                                                      q.drift_speed_ratio, q.resistance_ratio)
+    # F = b v_drift with b = M w beta and v_drift = drift_ratio F_0 / (M w).
+    return resistance_ratio * drift_ratio * load, mass * rotor_speed * resistance_ratio
+
+
+@jitable
+def averaged_wrench(x, y, psi, vx, vy, w, rotor_speed, cos_alpha, sin_alpha, alpha_rate, p,
+                    q):
+    """Mean contact wrench (F_x, F_y [N] in O, tau [N m] about the COM) of the averaged
+    law over one step, from the object state at its start, the rotor speed [rad/s], the
+    shaft's direction alpha (its cosine and sine) and rate [rad/s]; ``p``: ContactParams,
+    ``q``: AveragedParams."""
+    r = math.sqrt(x * x + y * y)
+    if r > p.inradius and not in_contact(x, y, psi, p):
+        return 0.0, 0.0, 0.0
+    h, mass, inertia, rho = p.h, p.mass, p.inertia, p.rho
+    load = p.base_load + p.tilt_gain * r
+    drive, resistance = drive_and_resistance(load, rotor_speed, mass, q)
+    fx = drive * cos_alpha
+    fy = drive * sin_alpha
+    tau, ux, uy, ut = free_slip(x, y, vx, vy, w, fx, fy, alpha_rate, p)
+    if drive == 0.0:
+        # Below the threshold: the contact sticks under the mean load, if it can.
+        lx, ly, lt, _ = solve_friction(ux, uy, ut, x, y, mass, inertia, rho,
+                                       p.mu_s * load * h, p.mu_k * load * h)
+    elif q.resistive:
+        # Implicit linear resistance: lam = -h b u+, i.e. lam = -(W + 1/(h b))^-1 u*.
+        m1, m2, m3 = delassus_shifted_solve(1.0 / (h * resistance), ux, uy, ut, x, y,
+                                            mass, inertia, rho)
+        lx, ly, lt = -m1, -m2, -m3
+        cap = p.mu_k * load * h
+        tx, ty = h * fx + lx, h * fy + ly
+        if tx * tx + ty * ty + lt * lt > cap * cap:
+            fx = fy = tau = 0.0
+            lx, ly, lt, _ = solve_friction(vx + w * y, vy - w * x, rho * (w - alpha_rate),
+                                           x, y, mass, inertia, rho,
+                                           p.mu_s * load * h, cap)
+    else:
+        lx = ly = lt = 0.0
+    return mean_wrench(x, y, fx, fy, tau, lx, ly, lt, p)
+
+
+class AveragedContactLaw(ContactLaw):
+    """The averaged law of this module; its drive is the ERM's rotor speed. ``averaged``
+    holds its AveragedParams."""
+
+    __slots__ = ("calibration", "averaged")
+    fidelity = "averaged"
 
     def __init__(self, thin_object: ThinObject, contact, erm, time_step_s: float,
                  calibration: AveragedCalibration, resistive: bool = True):
@@ -109,49 +194,21 @@ class AveragedContactLaw(ContactLaw):
                 "'vfm-drake calibrate-averaged --scenario FILE --output TABLE.yaml' and set "
                 "simulation.averaged_calibration_file")
         super().__init__(thin_object, contact, time_step_s)
-        self.eccentric_moment = erm.eccentric_moment_kg_m
-        self.threshold = slip_threshold_ratio(contact.static_friction, erm.normal_force_ratio)
         self.calibration = calibration
-        self.resistive = resistive
+        self.averaged = AveragedParams(
+            eccentric_moment=erm.eccentric_moment_kg_m,
+            threshold=slip_threshold_ratio(contact.static_friction, erm.normal_force_ratio),
+            resistive=bool(resistive),
+            amplitude_ratio=tuple(calibration.amplitude_ratio),
+            drift_speed_ratio=tuple(calibration.drift_speed_ratio),
+            resistance_ratio=tuple(calibration.resistance_ratio))
 
     def drive_and_resistance(self, load: float, rotor_speed: float) -> tuple[float, float]:
         """Net drive force [N] along the shaft and resistance b [N s/m] under the mean load
         F_0 [N] at rotor speed [rad/s]; (0, 0) below the slip threshold."""
-        a = self.eccentric_moment * rotor_speed * rotor_speed / load
-        if a <= self.threshold:
-            return 0.0, 0.0
-        drift_ratio, resistance_ratio = self.calibration.lookup(a)
-        # F = b v_drift with b = M w beta and v_drift = drift_ratio F_0 / (M w).
-        return resistance_ratio * drift_ratio * load, self.mass * rotor_speed * resistance_ratio
+        return drive_and_resistance(load, rotor_speed, self.params.mass, self.averaged)
 
     def wrench(self, x, y, psi, vx, vy, w, rotor_speed, alpha, alpha_rate):
-        """Mean contact wrench (F_x, F_y [N] in O, tau [N m] about the COM) over one
-        step."""
-        r = math.hypot(x, y)
-        if r > self.object.inradius_m and not self.in_contact(x, y, psi):
-            return 0.0, 0.0, 0.0
-        h, mass, inertia, rho = self.h, self.mass, self.inertia, self.rho
-        load = self.base_load + self.tilt_gain * r
-        drive, resistance = self.drive_and_resistance(load, rotor_speed)
-        fx = drive * math.cos(alpha)
-        fy = drive * math.sin(alpha)
-        tau, ux, uy, ut = self.free_slip(x, y, vx, vy, w, fx, fy, alpha_rate)
-        if drive == 0.0:
-            # Below the threshold: the contact sticks under the mean load, if it can.
-            lx, ly, lt, _ = solve_friction(ux, uy, ut, x, y, mass, inertia, rho,
-                                           self.mu_s * load * h, self.mu_k * load * h)
-        elif self.resistive:
-            # Implicit linear resistance: lam = -h b u+, i.e. lam = -(W + 1/(h b))^-1 u*.
-            m1, m2, m3 = delassus_shifted_solve(1.0 / (h * resistance), ux, uy, ut, x, y,
-                                                mass, inertia, rho)
-            lx, ly, lt = -m1, -m2, -m3
-            cap = self.mu_k * load * h
-            tx, ty = h * fx + lx, h * fy + ly
-            if tx * tx + ty * ty + lt * lt > cap * cap:
-                fx = fy = tau = 0.0
-                lx, ly, lt, _ = solve_friction(vx + w * y, vy - w * x, rho * (w - alpha_rate),
-                                               x, y, mass, inertia, rho,
-                                               self.mu_s * load * h, cap)
-        else:
-            lx = ly = lt = 0.0
-        return self.mean_wrench(x, y, fx, fy, tau, lx, ly, lt)
+        """averaged_wrench with this law's parameters, for the shaft at alpha [rad]."""
+        return averaged_wrench(x, y, psi, vx, vy, w, rotor_speed, math.cos(alpha),
+                               math.sin(alpha), alpha_rate, self.params, self.averaged)

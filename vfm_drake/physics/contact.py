@@ -1,7 +1,7 @@
 """Stick-slip at the VFM contact patch, solved at the velocity level in a discrete step.
 
-Model (eqs. 6-10 plus the patch torsion of DESIGN.md section 3). The object's COM is at
-p = (x, y) in frame O, the contact at O's origin. Over one step h:
+Model (eqs. 6-10 plus the patch torsion of docs/design.md, "Contact law"). The object's COM
+is at p = (x, y) in frame O, the contact at O's origin. Over one step h:
 
 - normal load f_N = f_b + f_n + M g + f_d(r), eq. 6, with f_d = M g r / r_d (eq. 7; equal
   to the shape-split form, tests/test_objects.py). f_N <= 0 is a flight phase: the finger
@@ -29,10 +29,13 @@ within O(h) of rest.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
+from vfm_drake.physics.jit import jitable
 from vfm_drake.physics.thin_object import STANDARD_GRAVITY_M_S2, ThinObject
 
 
+@jitable
 def delassus_shifted_solve(k, b1, b2, b3, x, y, mass, inertia, rho):
     """(W + k 1)^-1 b for the contact's Delassus operator W = P / M + g g^T / I,
     g = (y, -x, rho), P = diag(1, 1, 0), and a shift k > 0: Sherman-Morrison on the
@@ -44,6 +47,7 @@ def delassus_shifted_solve(k, b1, b2, b3, x, y, mass, inertia, rho):
     return d1 - y * ai * f, d2 + x * ai * f, d3 - rho * ki * f
 
 
+@jitable
 def solve_friction(ux: float, uy: float, ut: float, x: float, y: float, mass: float,
                    inertia: float, rho: float, stick_limit: float,
                    slide_limit: float) -> tuple[float, float, float, bool]:
@@ -94,55 +98,142 @@ def solve_friction(ux: float, uy: float, ut: float, x: float, y: float, mass: fl
     return -m1, -m2, -m3, False
 
 
+class ContactParams(NamedTuple):
+    """What the contact kernels need, SI units. ``edges`` holds, per outline edge of the
+    object in its body frame B, a point and the outward unit normal (ex, ey, nx, ny):
+    tuples when interpreted, an (N, 4) array when compiled."""
+
+    h: float                # the step [s]
+    mass: float             # [kg]
+    inertia: float          # about the COM [kg m^2]
+    rho: float              # torsional radius of the patch [m]
+    mu_s: float
+    mu_k: float
+    base_load: float        # f_b + M g [N]
+    tilt_gain: float        # f_d / r = M g / r_d [N/m] (eq. 7)
+    inradius: float         # [m]: the contact is inside the outline within it
+    inradius_sq: float      # [m^2]
+    circumradius_sq: float  # [m^2]: and outside beyond it
+    edges: tuple
+
+
+def contact_params(thin_object: ThinObject, contact, time_step_s: float) -> ContactParams:
+    """The kernels' view of an object on the contact of ``contact`` (ContactParams of the
+    scenario), stepped at ``time_step_s`` [s]."""
+    mass = thin_object.mass_kg
+    weight = mass * STANDARD_GRAVITY_M_S2
+    return ContactParams(
+        h=time_step_s, mass=mass, inertia=thin_object.rotational_inertia_kg_m2,
+        rho=contact.torsion_radius_m, mu_s=contact.static_friction,
+        mu_k=contact.kinetic_friction, base_load=contact.grip_force_n + weight,
+        tilt_gain=weight / contact.finger_radius_m, inradius=thin_object.inradius_m,
+        # The outline test of ThinObject.contains_B, with its own precomputed numbers.
+        inradius_sq=thin_object._inradius_sq, circumradius_sq=thin_object._circumradius_sq,
+        edges=tuple(tuple(float(v) for v in edge) for edge in thin_object._edges))
+
+
+@jitable
+def in_contact(x, y, psi, p):
+    """Whether the contact point (O's origin) lies inside the outline (boundary counts),
+    for the COM at (x, y) [m] in O and orientation psi [rad]: ThinObject.contains_B of
+    ThinObject.contact_point_B."""
+    c, s = math.cos(psi), math.sin(psi)
+    qx, qy = -(c * x + s * y), -(-s * x + c * y)
+    rr = qx * qx + qy * qy
+    if rr <= p.inradius_sq:
+        return True
+    if rr > p.circumradius_sq:
+        return False
+    for k in range(len(p.edges)):
+        edge = p.edges[k]
+        if (qx - edge[0]) * edge[2] + (qy - edge[1]) * edge[3] > 0.0:
+            return False
+    return True
+
+
+@jitable
+def free_slip(x, y, vx, vy, w, fx, fy, alpha_rate, p):
+    """The contact's slip velocity u* = (v_O, rho (psidot - alphadot)) at the end of the
+    step if only the push (fx, fy) [N] at O acted, and that push's torque about the COM,
+    (p_O - p_Com) x F. Returns (tau, ux, uy, ut)."""
+    h = p.h
+    tau = y * fx - x * fy
+    w1 = w + h * tau / p.inertia
+    return (tau, vx + h * fx / p.mass + w1 * y, vy + h * fy / p.mass - w1 * x,
+            p.rho * (w1 - alpha_rate))
+
+
+@jitable
+def mean_wrench(x, y, fx, fy, tau, lx, ly, lt, p):
+    """The step's mean wrench (F_x, F_y [N], tau [N m] about the COM) from the push at O
+    and the friction impulse (lx, ly [N s] at O, lt = torque impulse / rho)."""
+    inv_h = 1.0 / p.h
+    return (fx + lx * inv_h, fy + ly * inv_h,
+            tau + (y * lx - x * ly + p.rho * lt) * inv_h)
+
+
+@jitable
+def normal_load(r, f_n, p):
+    """f_N of eq. 6 [N] at COM distance r [m] under the ERM's normal force f_n [N],
+    clipped at zero (a flight phase)."""
+    return max(0.0, p.base_load + f_n + p.tilt_gain * r)
+
+
+@jitable
+def cycle_wrench(x, y, psi, vx, vy, w, f_v, f_n, cos_alpha, sin_alpha, alpha_rate, p):
+    """Mean contact wrench of the cycle-resolved law over one step.
+
+    Args:
+        x, y, psi, vx, vy, w: object state at the step's start (COM in O [m], [rad],
+            [m/s], [rad/s]).
+        f_v, f_n: ERM forces [N] (eqs. 3-4) held over the step.
+        cos_alpha, sin_alpha, alpha_rate: the shaft direction alpha in O (its cosine and
+            sine, computed once per shaft move) and its rate [rad/s].
+        p: ContactParams.
+
+    Returns:
+        (F_x, F_y, tau): force on the object [N] in O and torque about the COM [N m];
+        zero when the object has left the contact (dropped) or in a flight phase.
+    """
+    r = math.sqrt(x * x + y * y)
+    # The contact is at distance r from the COM: inside the inscribed circle there is
+    # no need to locate it in the outline.
+    if r > p.inradius and not in_contact(x, y, psi, p):
+        return 0.0, 0.0, 0.0
+    f_normal = normal_load(r, f_n, p)
+    if f_normal <= 0.0:
+        return 0.0, 0.0, 0.0
+    fx = f_v * cos_alpha
+    fy = f_v * sin_alpha
+    tau, ux, uy, ut = free_slip(x, y, vx, vy, w, fx, fy, alpha_rate, p)
+    limit = f_normal * p.h
+    lx, ly, lt, _ = solve_friction(ux, uy, ut, x, y, p.mass, p.inertia, p.rho,
+                                   p.mu_s * limit, p.mu_k * limit)
+    return mean_wrench(x, y, fx, fy, tau, lx, ly, lt, p)
+
+
 class ContactLaw:
-    """What every contact law of the VFM shares: the object, the step, the friction
-    coefficients, the mean normal load f_b + M g + f_d(r) of eqs. 6-7, and the drop test.
+    """What every contact law of the VFM shares: the object, the step, and the kernels'
+    parameters (``params``, a ContactParams).
 
     A law's ``wrench(x, y, psi, vx, vy, w, <drive>, alpha, alpha_rate)`` maps the object's
     state at the start of a step, the ERM's drive and the shaft's angle and rate to the
     mean contact wrench over the step, which the planar plant then integrates with the
-    same step (vfm_drake.physics.planar_body.step_planar_body).
+    same step (vfm_drake.physics.planar_body.step_planar_body). ``fidelity`` names the
+    law ("cycle" or "averaged", as simulation.fidelity does).
     """
 
-    __slots__ = ("object", "h", "mass", "inertia", "rho", "mu_s", "mu_k", "base_load",
-                 "tilt_gain")
+    __slots__ = ("object", "h", "params")
+    fidelity = ""
 
     def __init__(self, thin_object: ThinObject, contact, time_step_s: float):
         self.object = thin_object
         self.h = time_step_s
-        self.mass = thin_object.mass_kg
-        self.inertia = thin_object.rotational_inertia_kg_m2
-        self.rho = contact.torsion_radius_m
-        self.mu_s = contact.static_friction
-        self.mu_k = contact.kinetic_friction
-        weight = self.mass * STANDARD_GRAVITY_M_S2
-        self.base_load = contact.grip_force_n + weight  # f_b + M g
-        self.tilt_gain = weight / contact.finger_radius_m  # f_d = tilt_gain * r
-
-    def in_contact(self, x: float, y: float, psi: float) -> bool:
-        """Whether the contact point (O's origin) lies inside the object's outline."""
-        return self.object.contains_B(*self.object.contact_point_B(x, y, psi))
+        self.params = contact_params(thin_object, contact, time_step_s)
 
     def mean_load(self, r: float) -> float:
         """f_b + M g + f_d(r) [N] (eqs. 6-7 without the vibration) at COM distance r [m]."""
-        return self.base_load + self.tilt_gain * r
-
-    def free_slip(self, x, y, vx, vy, w, fx, fy, alpha_rate):
-        """The contact's slip velocity u* = (v_O, rho (psidot - alphadot)) at the end of the
-        step if only the push (fx, fy) [N] at O acted, and that push's torque about the
-        COM, (p_O - p_Com) x F. Returns (tau, ux, uy, ut)."""
-        h = self.h
-        tau = y * fx - x * fy
-        w1 = w + h * tau / self.inertia
-        return (tau, vx + h * fx / self.mass + w1 * y, vy + h * fy / self.mass - w1 * x,
-                self.rho * (w1 - alpha_rate))
-
-    def mean_wrench(self, x, y, fx, fy, tau, lx, ly, lt):
-        """The step's mean wrench (F_x, F_y [N], tau [N m] about the COM) from the push at O
-        and the friction impulse (lx, ly [N s] at O, lt = torque impulse / rho)."""
-        inv_h = 1.0 / self.h
-        return (fx + lx * inv_h, fy + ly * inv_h,
-                tau + (y * lx - x * ly + self.rho * lt) * inv_h)
+        return self.params.base_load + self.params.tilt_gain * r
 
 
 class CycleContactLaw(ContactLaw):
@@ -150,39 +241,16 @@ class CycleContactLaw(ContactLaw):
     instantaneous force (f_v, f_n)."""
 
     __slots__ = ()
+    fidelity = "cycle"
 
     def normal_load(self, r: float, f_n: float) -> float:
         """f_N of eq. 6 [N] at COM distance r [m], clipped at zero (a flight phase)."""
-        return max(0.0, self.base_load + f_n + self.tilt_gain * r)
+        return normal_load(r, f_n, self.params)
 
     def wrench(self, x, y, psi, vx, vy, w, f_v, f_n, alpha, alpha_rate):
-        """Mean contact wrench over one step.
-
-        Args:
-            x, y, psi, vx, vy, w: object state at the step's start (COM in O [m], [rad],
-                [m/s], [rad/s]).
-            f_v, f_n: ERM forces [N] (eqs. 3-4) held over the step.
-            alpha, alpha_rate: shaft direction in O [rad] and its rate [rad/s].
-
-        Returns:
-            (F_x, F_y, tau): force on the object [N] in O and torque about the COM [N m];
-            zero when the object has left the contact (dropped) or in a flight phase.
-        """
-        r = math.hypot(x, y)
-        # The contact is at distance r from the COM: inside the inscribed circle there is
-        # no need to locate it in the outline.
-        if r > self.object.inradius_m and not self.in_contact(x, y, psi):
-            return 0.0, 0.0, 0.0
-        f_normal = self.normal_load(r, f_n)
-        if f_normal <= 0.0:
-            return 0.0, 0.0, 0.0
-        fx = f_v * math.cos(alpha)
-        fy = f_v * math.sin(alpha)
-        tau, ux, uy, ut = self.free_slip(x, y, vx, vy, w, fx, fy, alpha_rate)
-        limit = f_normal * self.h
-        lx, ly, lt, _ = solve_friction(ux, uy, ut, x, y, self.mass, self.inertia, self.rho,
-                                       self.mu_s * limit, self.mu_k * limit)
-        return self.mean_wrench(x, y, fx, fy, tau, lx, ly, lt)
+        """cycle_wrench with this law's parameters, for the shaft at alpha [rad]."""
+        return cycle_wrench(x, y, psi, vx, vy, w, f_v, f_n, math.cos(alpha), math.sin(alpha),
+                            alpha_rate, self.params)
 
 
 def slip_threshold_frequency_hz(thin_object: ThinObject, contact, erm, r_m: float = 0.0) -> float:

@@ -4,7 +4,7 @@ The state is integrated in Cartesian coordinates of frame O, (x, y, psi, vx, vy,
 which has no singularity at r = 0; eqs. 11-12 are this motion written in polar
 coordinates. Eq. 13 as printed, I psiddot = + r F sin(theta), has the opposite sign of the
 torque a force at the contact exerts about the COM, (p_O - p_Com) x F = -r F sin(theta);
-we use the physical sign (DESIGN.md section 3). With it, the angular momentum about O,
+we use the physical sign (docs/design.md, "Planar body"). With it, the angular momentum about O,
 I psidot + M r^2 phidot, is conserved by any force applied at O.
 """
 
@@ -12,7 +12,10 @@ from __future__ import annotations
 
 import math
 
+from vfm_drake.physics.jit import jitable
 
+
+@jitable
 def step_planar_body(x, y, psi, vx, vy, w, fx, fy, tau, h, mass, inertia):
     """One symplectic-Euler step of length h [s] under the mean wrench (fx, fy) [N] in O and
     tau [N m] about the COM. Returns the new (x, y, psi, vx, vy, w)."""
@@ -22,14 +25,15 @@ def step_planar_body(x, y, psi, vx, vy, w, fx, fy, tau, h, mass, inertia):
     return x + h * vx, y + h * vy, psi + h * w, vx, vy, w
 
 
+@jitable
 def polar_state(x, y, psi, vx, vy, w):
     """(r, phi, psi, rdot, phidot, psidot) of a Cartesian state.
 
     At r = 0, phi is 0 and phidot 0 by convention, and rdot is the speed.
     """
-    r = math.hypot(x, y)
+    r = math.sqrt(x * x + y * y)
     if r == 0.0:
-        return 0.0, 0.0, psi, math.hypot(vx, vy), 0.0, w
+        return 0.0, 0.0, psi, math.sqrt(vx * vx + vy * vy), 0.0, w
     c, s = x / r, y / r
     return r, math.atan2(y, x), psi, c * vx + s * vy, (c * vy - s * vx) / r, w
 

@@ -30,13 +30,68 @@ continuous).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
+
+from vfm_drake.physics.jit import jitable
+
+
+class SteeringParams(NamedTuple):
+    """The loop's numbers for steering_ticks, from SteeringParams of the scenario."""
+
+    h: float                 # control tick [s]
+    counts_per_rad: float    # encoder counts per shaft radian
+    kp: float                # proportional gain [output units per count]
+    ki_h: float              # integral gain times the tick [output units per count]
+    limit: float             # output limit L
+    dead: float              # breakaway duty d_0 times L
+    speed_per_output: float  # w_max / (L - dead) [rad/s per output unit]
+    decay: float             # exp(-h / tau_m)
+    gain: float              # tau_m (1 - decay) [s]
+
+
+@jitable
+def measured_angle(alpha, p):
+    """The encoder reading [rad]: the shaft angle alpha [rad] floored to whole counts."""
+    return math.floor(alpha * p.counts_per_rad) / p.counts_per_rad
+
+
+@jitable
+def steering_ticks(alpha, rate, integral, command, ticks, p):
+    """``ticks`` control ticks with the command held. Args and returns: shaft angle
+    [rad], rate [rad/s], integral term i [PID output units]; command is the absolute
+    target angle [rad]; ``p``: SteeringParams."""
+    counts_per_rad, kp, limit, dead = p.counts_per_rad, p.kp, p.limit, p.dead
+    target_counts = command * counts_per_rad
+    for _ in range(ticks):
+        error = target_counts - math.floor(alpha * counts_per_rad)
+        integral += p.ki_h * error
+        if integral > limit:
+            integral = limit
+        elif integral < -limit:
+            integral = -limit
+        output = kp * error + integral
+        if output > limit:
+            output = limit
+        elif output < -limit:
+            output = -limit
+        if output > dead:
+            target_rate = (output - dead) * p.speed_per_output
+        elif output < -dead:
+            target_rate = (output + dead) * p.speed_per_output
+        else:
+            target_rate = 0.0
+        delta = rate - target_rate
+        alpha += target_rate * p.h + delta * p.gain
+        rate = target_rate + delta * p.decay
+    return alpha, rate, integral
 
 
 class SteeringLoop:
-    """Encoder quantisation, firmware PI loop and geared motor, one tick at a time."""
+    """Encoder quantisation, firmware PI loop and geared motor, one tick at a time; its
+    attributes are the loop's numbers in SI units, ``params`` the kernels' view."""
 
     __slots__ = ("h", "counts_per_rad", "kp", "ki", "limit", "breakaway", "w_max", "decay",
-                 "gain")
+                 "gain", "params")
 
     def __init__(self, steering):
         self.h = steering.control_period_s
@@ -48,40 +103,16 @@ class SteeringLoop:
         self.w_max = steering.no_load_speed_rad_s
         self.decay = math.exp(-self.h / steering.motor_time_constant_s)
         self.gain = steering.motor_time_constant_s * (1.0 - self.decay)
+        dead = self.breakaway * self.limit
+        self.params = SteeringParams(
+            h=self.h, counts_per_rad=self.counts_per_rad, kp=self.kp, ki_h=self.ki * self.h,
+            limit=self.limit, dead=dead, speed_per_output=self.w_max / (self.limit - dead),
+            decay=self.decay, gain=self.gain)
 
     def measured_angle(self, alpha: float) -> float:
         """The encoder reading [rad]: the shaft angle floored to whole counts."""
-        return math.floor(alpha * self.counts_per_rad) / self.counts_per_rad
+        return measured_angle(alpha, self.params)
 
     def step(self, alpha, rate, integral, command, ticks=1):
-        """``ticks`` control ticks with the command held. Args and returns: shaft angle
-        [rad], rate [rad/s], integral term i [PID output units]; command is the absolute
-        target angle [rad]."""
-        counts_per_rad, kp, limit = self.counts_per_rad, self.kp, self.limit
-        ki_h = self.ki * self.h
-        h, w_max, gain, decay = self.h, self.w_max, self.gain, self.decay
-        dead = self.breakaway * limit
-        speed_per_output = w_max / (limit - dead)
-        target_counts = command * counts_per_rad
-        for _ in range(ticks):
-            error = target_counts - math.floor(alpha * counts_per_rad)
-            integral += ki_h * error
-            if integral > limit:
-                integral = limit
-            elif integral < -limit:
-                integral = -limit
-            output = kp * error + integral
-            if output > limit:
-                output = limit
-            elif output < -limit:
-                output = -limit
-            if output > dead:
-                target_rate = (output - dead) * speed_per_output
-            elif output < -dead:
-                target_rate = (output + dead) * speed_per_output
-            else:
-                target_rate = 0.0
-            delta = rate - target_rate
-            alpha += target_rate * h + delta * gain
-            rate = target_rate + delta * decay
-        return alpha, rate, integral
+        """steering_ticks with this loop's parameters."""
+        return steering_ticks(alpha, rate, integral, command, ticks, self.params)

@@ -69,7 +69,8 @@ def make_simulation_station(scenario: Scenario) -> Diagram:
         dynamics = builder.AddNamedSystem("vfm_dynamics", FusedVfmDynamics(
             contact_law=law, erm=scenario.erm, steering=scenario.steering,
             initial_state=scenario.initial_state,
-            block_period_s=scenario.simulation.fused_block_period_s))
+            block_period_s=scenario.simulation.fused_block_period_s,
+            kernels=scenario.simulation.kernels))
         steering_in = dynamics.GetInputPort("steering_angle_command")
         motor_in = dynamics.GetInputPort("motor_command")
         measured_out = dynamics.GetOutputPort("steering_angle_measured")

@@ -1,13 +1,13 @@
 """FusedVfmDynamics: the station's ERM, shaft, contact and plant in one LeafSystem.
 
-Python LeafSystems cost microseconds per callback, and the cycle model steps at 20 kHz, so
+Python LeafSystems cost microseconds per callback, and the cycle model steps at 16 kHz, so
 the separate systems (ErmForceSource, SteeringActuator, StickSlipContact or
 AveragedVibrationContact, PolarObjectPlant) run only about twice real time. This system
-calls the very same kernels (vfm_drake.physics) in one loop per block of steps, behind the
-station's ports, in the order Drake runs the separate systems' simultaneous discrete
-updates: every step uses the states at its start. The inputs are sampled once per block
-(``simulation.fused_block_period_s``); tests/test_station.py checks that both stations give
-the same trajectory.
+runs the same kernels (vfm_drake.physics) in one loop per block of steps,
+vfm_drake.physics.fused_block.run_block, behind the station's ports, in the order Drake
+runs the separate systems' simultaneous discrete updates: every step uses the states at
+its start. The inputs are sampled once per block (``simulation.fused_block_period_s``);
+tests/test_station.py checks that both stations give the same trajectory.
 """
 
 from __future__ import annotations
@@ -15,19 +15,27 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from vfm_drake.physics.erm import (
-    RotorLag,
-    check_motor_command,
-    target_rotor_speed,
-    vibration_forces,
-)
-from vfm_drake.physics.planar_body import cartesian_state, polar_state, step_planar_body
+from vfm_drake.physics.erm import RotorLag, check_motor_command
+from vfm_drake.physics.fused_block import STATE_SIZE, BlockParams, run_block
+from vfm_drake.physics.jit import compile_kernel
+from vfm_drake.physics.planar_body import cartesian_state, polar_state
 from vfm_drake.physics.steering import SteeringLoop
 
-# Layout of the discrete state vector.
-_OBJECT = slice(0, 6)       # x, y, psi, vx, vy, psidot
-_ROTOR_SPEED, _ROTOR_PHASE = 6, 7
-_SHAFT = slice(8, 11)       # alpha, alphadot, integral term
+KERNELS = ("compiled", "python")
+_FIDELITIES = ("cycle", "averaged")
+
+
+def with_arrays(params):
+    """``params`` (a NamedTuple) with every plain tuple in it, at any depth, as a float64
+    array: what the compiled kernels take."""
+    values = []
+    for value in params:
+        if hasattr(value, "_fields"):
+            value = with_arrays(value)
+        elif isinstance(value, tuple):
+            value = np.array(value, dtype=float)
+        values.append(value)
+    return type(params)(*values)
 
 
 class FusedVfmDynamics(LeafSystem):
@@ -44,74 +52,83 @@ class FusedVfmDynamics(LeafSystem):
         - object_state
 
     Ports as in vfm_drake.station. ``contact_law`` is a CycleContactLaw (the rotor's force
-    of eqs. 3-4 drives it) or an AveragedContactLaw (the rotor's speed drives it); its step
-    ``contact_law.h`` is the inner step, and the steering loop ticks every
-    ``steering.control_period_s``; one is a whole multiple of the other.
+    of eqs. 3-4 drives it) or an AveragedContactLaw (the rotor's speed drives it), told
+    apart by its ``fidelity``; its step ``contact_law.h`` is the inner step, and the
+    steering loop ticks every ``steering.control_period_s``; one is a whole multiple of
+    the other. ``kernels`` is "compiled" (numba; vfm_drake.physics.jit says what happens
+    when numba cannot be used) or "python" (the same loop interpreted, the reference).
+    Both outputs are discrete state, written at the end of each block.
     """
 
-    def __init__(self, *, contact_law, erm, steering, initial_state, block_period_s: float):
+    def __init__(self, *, contact_law, erm, steering, initial_state, block_period_s: float,
+                 kernels: str = "compiled"):
         LeafSystem.__init__(self)
+        if contact_law.fidelity not in _FIDELITIES:
+            raise ValueError(f"contact_law.fidelity = {contact_law.fidelity!r} is not "
+                             f"allowed: must be one of {', '.join(_FIDELITIES)}")
+        if kernels not in KERNELS:
+            raise ValueError(f"kernels = {kernels!r} is not allowed: must be one of "
+                             f"{', '.join(KERNELS)}")
         h = contact_law.h
-        self._law = contact_law
-        self._cycle_resolved = hasattr(contact_law, "normal_load")
-        self._erm = erm
-        self._lag = RotorLag(h, erm.spin_up_time_constant_s, erm.spin_down_time_constant_s)
-        self._loop = SteeringLoop(steering)
-        self._h = h
+        loop = SteeringLoop(steering)
+        self._params = BlockParams(
+            contact=contact_law.params,
+            lag=RotorLag(h, erm.spin_up_time_constant_s, erm.spin_down_time_constant_s).params,
+            loop=loop.params, eccentric_moment=erm.eccentric_moment_kg_m,
+            normal_force_ratio=erm.normal_force_ratio,
+            steps_per_tick=max(1, int(round(steering.control_period_s / h))),
+            ticks_per_step=max(1, int(round(h / steering.control_period_s))))
+        self._averaged = contact_law.averaged if contact_law.fidelity == "averaged" else None
         self._steps = int(round(block_period_s / h))
-        # The steering loop ticks once every few contact steps (cycle model) or a few
-        # times per contact step (averaged model).
-        self._steps_per_tick = max(1, int(round(steering.control_period_s / h)))
-        self._ticks_per_step = max(1, int(round(h / steering.control_period_s)))
         s = initial_state
-        x0 = np.zeros(11)
-        x0[_OBJECT] = cartesian_state(s.r_m, s.phi_rad, s.psi_rad, s.rdot_m_s,
-                                      s.phidot_rad_s, s.psidot_rad_s)
-        x0[_SHAFT.start] = s.shaft_angle_rad
+        x0 = [*cartesian_state(s.r_m, s.phi_rad, s.psi_rad, s.rdot_m_s, s.phidot_rad_s,
+                               s.psidot_rad_s), 0.0, 0.0, s.shaft_angle_rad, 0.0, 0.0]
         self._state_index = self.DeclareDiscreteState(BasicVector(x0))
+        self._object_index = self.DeclareDiscreteState(BasicVector(polar_state(*x0[:6])))
+        self._measured_index = self.DeclareDiscreteState(BasicVector(
+            [loop.measured_angle(s.shaft_angle_rad)]))
         self._steering_port = self.DeclareVectorInputPort("steering_angle_command", 1)
         self._motor_port = self.DeclareVectorInputPort("motor_command", 3)
-        self.DeclarePeriodicDiscreteUpdateEvent(block_period_s, 0.0, self._update)
-        ticket = {self.discrete_state_ticket(self._state_index)}
-        self._measured_port = self.DeclareVectorOutputPort(
-            "steering_angle_measured", 1, self._calc_measured, prerequisites_of_calc=ticket)
-        self._object_state_port = self.DeclareVectorOutputPort(
-            "object_state", 6, self._calc_object_state, prerequisites_of_calc=ticket)
+        self._entry = None
+        if kernels == "compiled":
+            self._compiled_params = with_arrays(self._params)
+            self._compiled_averaged = (None if self._averaged is None
+                                       else with_arrays(self._averaged))
+            self._entry = compile_kernel(run_block, (
+                np.zeros(STATE_SIZE), np.zeros(6), np.zeros(1), np.zeros(1), np.zeros(3), 0.0,
+                self._steps, self._compiled_params, self._compiled_averaged))
+        update = self._update_python if self._entry is None else self._update_compiled
+        self.DeclarePeriodicDiscreteUpdateEvent(block_period_s, 0.0, update)
+        self._measured_port = self.DeclareStateOutputPort("steering_angle_measured",
+                                                          self._measured_index)
+        self._object_state_port = self.DeclareStateOutputPort("object_state",
+                                                              self._object_index)
 
-    def _update(self, context, discrete_state):
+    @property
+    def kernels(self) -> str:
+        """The kernels the system runs: "compiled", or "python" (asked for, or numba
+        unavailable)."""
+        return "python" if self._entry is None else "compiled"
+
+    def _update_compiled(self, context, discrete_state):
+        # The next state arrives initialised to the current one: run_block updates it in
+        # place.
+        motor = self._motor_port.Eval(context)
+        if self._entry(discrete_state.get_mutable_value(self._state_index),
+                       discrete_state.get_mutable_value(self._object_index),
+                       discrete_state.get_mutable_value(self._measured_index),
+                       self._steering_port.Eval(context), motor, context.get_time(),
+                       self._steps, self._compiled_params, self._compiled_averaged):
+            check_motor_command(*motor.tolist())
+
+    def _update_python(self, context, discrete_state):
         # Python floats: arithmetic on numpy scalars is several times slower.
-        command = float(self._steering_port.Eval(context)[0])
-        frequency_hz, duty, period = self._motor_port.Eval(context).tolist()
-        check_motor_command(frequency_hz, duty, period)
-        (x, y, psi, vx, vy, w, speed, phase, alpha, rate,
-         integral) = context.get_discrete_state(self._state_index).value().tolist()
-        law, lag, loop, h = self._law, self._lag, self._loop, self._h
-        wrench, lag_step, loop_step = law.wrench, lag.step, loop.step
-        mass, inertia = law.mass, law.inertia
-        moment, ratio = self._erm.eccentric_moment_kg_m, self._erm.normal_force_ratio
-        steps_per_tick, ticks_per_step = self._steps_per_tick, self._ticks_per_step
-        cycle_resolved = self._cycle_resolved
-        t0 = context.get_time()
-        for i in range(self._steps):
-            if cycle_resolved:
-                f_v, f_n = vibration_forces(moment, ratio, speed, phase)
-                fx, fy, tau = wrench(x, y, psi, vx, vy, w, f_v, f_n, alpha, rate)
-            else:
-                fx, fy, tau = wrench(x, y, psi, vx, vy, w, speed, alpha, rate)
-            x, y, psi, vx, vy, w = step_planar_body(x, y, psi, vx, vy, w, fx, fy, tau, h,
-                                                    mass, inertia)
-            speed, phase = lag_step(speed, phase, target_rotor_speed(
-                t0 + i * h, frequency_hz, duty, period))
-            if i % steps_per_tick == 0:
-                alpha, rate, integral = loop_step(alpha, rate, integral, command,
-                                                  ticks_per_step)
-        discrete_state.set_value(self._state_index, [
-            x, y, psi, vx, vy, w, speed, phase, alpha, rate, integral])
-
-    def _calc_measured(self, context, output):
-        alpha = context.get_discrete_state(self._state_index).GetAtIndex(_SHAFT.start)
-        output.SetAtIndex(0, self._loop.measured_angle(alpha))
-
-    def _calc_object_state(self, context, output):
         state = context.get_discrete_state(self._state_index).value().tolist()
-        output.SetFromVector(polar_state(*state[_OBJECT]))
+        object_state, measured = [0.0] * 6, [0.0]
+        motor = self._motor_port.Eval(context).tolist()
+        if run_block(state, object_state, measured, self._steering_port.Eval(context).tolist(),
+                     motor, context.get_time(), self._steps, self._params, self._averaged):
+            check_motor_command(*motor)
+        discrete_state.set_value(self._state_index, state)
+        discrete_state.set_value(self._object_index, object_state)
+        discrete_state.set_value(self._measured_index, measured)

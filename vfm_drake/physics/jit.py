@@ -1,0 +1,137 @@
+"""Compiling the kernels with numba, and running them interpreted when it cannot.
+
+A kernel marked ``@jitable`` is a plain Python function: called from Python it runs
+interpreted (the reference, ``simulation.kernels: python``); a loop compiled by
+``compile_kernel`` calls it compiled (numba's register_jitable). Both execute the same
+floating-point operations in the same order, so they give the same numbers: the kernels
+use ``math.sqrt(x * x + y * y)`` rather than ``math.hypot`` (CPython's is correctly
+rounded, numba's is C's, and they differ in the last bit for about 1 % of arguments) and
+``fmod`` below rather than ``math.fmod`` (which numba does not compile).
+
+numba is imported only when a compiled kernel is first asked for. Compiled code is cached
+on disk (numba's ``cache=True``: NUMBA_CACHE_DIR if set and writable, else the package's
+__pycache__, else the user's cache directory) and reused by later runs and processes; the
+cache is keyed by the source of every kernel module, not only of the compiled loop's own
+file as numba's is, so that editing a kernel recompiles. When numba cannot be imported, or
+no cache directory can be written, one line on stderr says so and what happens instead.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import inspect
+import math
+import os
+import sys
+import time
+
+import numpy as np
+
+_JITABLE = []
+_DISPATCHERS = {}
+_ENTRIES = {}
+_SAID = set()
+# What compile_kernel did in this process, for the benchmark.
+STATUS = {"numba": None, "cache_dir": None, "compile_seconds": {}, "cache_hits": {}}
+
+
+def jitable(function):
+    """Marks a scalar kernel that compiled loops may call (returned unchanged)."""
+    _JITABLE.append(function)
+    return function
+
+
+def fmod(a: float, b: float) -> float:
+    """C's fmod, interpreted (math.fmod) and compiled (numpy.fmod lowers to the same)."""
+    return math.fmod(a, b)
+
+
+def say_once(text: str) -> None:
+    """One line on stderr, once per process."""
+    if text not in _SAID:
+        _SAID.add(text)
+        print(f"vfm_drake: {text}", file=sys.stderr, flush=True)
+
+
+def _import_numba():
+    try:
+        import numba
+    except Exception as error:  # ImportError, or a broken install
+        say_once(f"numba is not importable ({type(error).__name__}: {error}): running the "
+                 "python kernels, 20-60x slower (install numba, or set simulation.kernels: "
+                 "python to silence this)")
+        return None
+    if STATUS["numba"] is None:
+        from numba.extending import overload, register_jitable
+
+        @overload(fmod)
+        def _fmod(a, b):
+            return lambda a, b: np.fmod(a, b)
+
+        STATUS["numba"] = numba.__version__
+    for function in _JITABLE:
+        if not getattr(function, "_vfm_registered", False):
+            register_jitable(function)
+            function._vfm_registered = True
+    return numba
+
+
+def _kernel_source_digest(function) -> str:
+    files = sorted({__file__, *(inspect.getfile(f) for f in (*_JITABLE, function))})
+    digest = hashlib.sha256()
+    for name in files:
+        with open(name, "rb") as f:
+            digest.update(f.read())
+    return digest.hexdigest()
+
+
+def _cached_dispatcher(numba, function):
+    """njit(cache=True) keyed by all kernel sources, or uncached with a message."""
+    from numba.core.caching import FunctionCache
+
+    digest = _kernel_source_digest(function)
+
+    class KernelSourceCache(FunctionCache):
+        def _index_key(self, sig, codegen):
+            return (*super()._index_key(sig, codegen), digest)
+
+    try:
+        dispatcher = numba.njit(cache=True)(function)
+    except RuntimeError:  # numba found no writable cache directory
+        say_once("numba cannot write a cache (NUMBA_CACHE_DIR, the package's __pycache__ "
+                 "and the user cache directory are not writable): the kernels are compiled "
+                 "again in every process, a few seconds each")
+        return numba.njit(function)
+    dispatcher._cache = KernelSourceCache(function)
+    where = dispatcher._cache.cache_path
+    wanted = os.environ.get("NUMBA_CACHE_DIR", "")
+    if wanted and not os.path.abspath(where).startswith(os.path.abspath(wanted)):
+        say_once(f"NUMBA_CACHE_DIR={wanted} is not writable: numba caches the kernels in "
+                 f"{where} instead")
+    STATUS["cache_dir"] = where
+    return dispatcher
+
+
+def compile_kernel(function, example_args):
+    """The compiled entry point of ``function`` for arguments of the types of
+    ``example_args`` (compiled once per process, loaded from the disk cache when it can
+    be), or None when numba is not importable. Calling the entry point skips numba's type
+    dispatch, which costs microseconds for tuple arguments: the caller passes arguments of
+    exactly those types."""
+    key = (function, tuple(type(a) for a in example_args))
+    if key in _ENTRIES:
+        return _ENTRIES[key]
+    numba = _import_numba()
+    if numba is None:
+        return None
+    start = time.perf_counter()
+    if function not in _DISPATCHERS:
+        _DISPATCHERS[function] = _cached_dispatcher(numba, function)
+    dispatcher = _DISPATCHERS[function]
+    entry = dispatcher.compile(tuple(numba.typeof(a) for a in example_args))
+    name = function.__qualname__
+    STATUS["compile_seconds"][name] = (STATUS["compile_seconds"].get(name, 0.0)
+                                       + time.perf_counter() - start)
+    STATUS["cache_hits"][name] = sum(dispatcher.stats.cache_hits.values())
+    _ENTRIES[key] = entry
+    return entry
