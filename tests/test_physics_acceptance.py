@@ -15,6 +15,13 @@ from vfm_drake.physics.thin_object import STANDARD_GRAVITY_M_S2
 FIDELITIES = ["cycle", "averaged"]
 
 
+@pytest.fixture(params=["compiled", "python"])
+def scenario(scenario, request):
+    """Every test with both kernels of the fused system."""
+    scenario.simulation.kernels = request.param
+    return scenario
+
+
 def threshold_hz(scenario, name="disk", r_m=0.0):
     return slip_threshold_frequency_hz(OBJECT_CATALOGUE[name], scenario.contact,
                                        scenario.erm, r_m)

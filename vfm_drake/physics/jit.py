@@ -31,8 +31,9 @@ _JITABLE = []
 _DISPATCHERS = {}
 _ENTRIES = {}
 _SAID = set()
-# What compile_kernel did in this process, for the benchmark.
-STATUS = {"numba": None, "cache_dir": None, "compile_seconds": {}, "cache_hits": {}}
+# What compile_kernel did in this process, for the benchmark: per name, the seconds it took
+# and whether the code came from the disk cache.
+STATUS = {"numba": None, "cache_dir": None, "kernels": {}}
 
 
 def jitable(function):
@@ -58,8 +59,8 @@ def _import_numba():
         import numba
     except Exception as error:  # ImportError, or a broken install
         say_once(f"numba is not importable ({type(error).__name__}: {error}): running the "
-                 "python kernels, 20-60x slower (install numba, or set simulation.kernels: "
-                 "python to silence this)")
+                 "python kernels, several times slower (install numba, or set "
+                 "simulation.kernels: python to silence this)")
         return None
     if STATUS["numba"] is None:
         from numba.extending import overload, register_jitable
@@ -112,12 +113,12 @@ def _cached_dispatcher(numba, function):
     return dispatcher
 
 
-def compile_kernel(function, example_args):
+def compile_kernel(function, example_args, name: str):
     """The compiled entry point of ``function`` for arguments of the types of
     ``example_args`` (compiled once per process, loaded from the disk cache when it can
     be), or None when numba is not importable. Calling the entry point skips numba's type
     dispatch, which costs microseconds for tuple arguments: the caller passes arguments of
-    exactly those types."""
+    exactly those types. STATUS records the seconds it took under ``name``."""
     key = (function, tuple(type(a) for a in example_args))
     if key in _ENTRIES:
         return _ENTRIES[key]
@@ -128,10 +129,10 @@ def compile_kernel(function, example_args):
     if function not in _DISPATCHERS:
         _DISPATCHERS[function] = _cached_dispatcher(numba, function)
     dispatcher = _DISPATCHERS[function]
+    hits = sum(dispatcher.stats.cache_hits.values())
     entry = dispatcher.compile(tuple(numba.typeof(a) for a in example_args))
-    name = function.__qualname__
-    STATUS["compile_seconds"][name] = (STATUS["compile_seconds"].get(name, 0.0)
-                                       + time.perf_counter() - start)
-    STATUS["cache_hits"][name] = sum(dispatcher.stats.cache_hits.values())
+    STATUS["kernels"][name] = {
+        "seconds": time.perf_counter() - start,
+        "from_cache": sum(dispatcher.stats.cache_hits.values()) > hits}
     _ENTRIES[key] = entry
     return entry

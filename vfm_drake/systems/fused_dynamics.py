@@ -96,7 +96,8 @@ class FusedVfmDynamics(LeafSystem):
                                        else with_arrays(self._averaged))
             self._entry = compile_kernel(run_block, (
                 np.zeros(STATE_SIZE), np.zeros(6), np.zeros(1), np.zeros(1), np.zeros(3), 0.0,
-                self._steps, self._compiled_params, self._compiled_averaged))
+                self._steps, self._compiled_params, self._compiled_averaged),
+                name=f"run_block ({contact_law.fidelity})")
         update = self._update_python if self._entry is None else self._update_compiled
         self.DeclarePeriodicDiscreteUpdateEvent(block_period_s, 0.0, update)
         self._measured_port = self.DeclareStateOutputPort("steering_angle_measured",
