@@ -13,6 +13,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from vfm_drake.config.objects import thin_object_from_params
+from vfm_drake.physics import jit
 from vfm_drake.physics.contact import CycleContactLaw
 from vfm_drake.physics.workspace import object_has_contact
 from vfm_drake.station import make_simulation_station
@@ -76,6 +77,22 @@ def test_compiled_and_python_kernels_give_the_same_trajectory(scenario, fidelity
     law = CycleContactLaw(card, scenario.contact, scenario.simulation.cycle_time_step_s)
     assert law.normal_load(0.0, -erm.normal_force_ratio * erm.eccentric_moment_kg_m
                            * rotor ** 2) == 0.0  # flight
+
+
+def test_the_kernels_hypot_is_cpythons_interpreted_and_compiled():
+    """math.hypot is correctly rounded, C's hypot (numba's) is not: the kernels' port of
+    CPython's gives the same bits over 18 decades and at the special values."""
+    numba = pytest.importorskip("numba")
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=20000) * 10.0 ** rng.uniform(-300, 300, 20000)
+    y = x * rng.normal(size=20000) * 10.0 ** rng.uniform(-9, 9, 20000)
+    special = [0.0, -0.0, 3e-3, math.inf, -math.inf, math.nan]
+    pairs = [*zip(x.tolist(), y.tolist()), *((a, b) for a in special for b in special)]
+    jit.load_numba()  # registers the port
+    compiled = numba.njit(lambda a, b: jit.hypot(a, b))
+    for a, b in pairs:
+        expected = repr(math.hypot(a, b))
+        assert (repr(jit.cpython_hypot(a, b)), repr(compiled(a, b))) == (expected, expected)
 
 
 PROGRAM = """

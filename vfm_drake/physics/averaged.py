@@ -43,7 +43,7 @@ from vfm_drake.physics.contact import (
     mean_wrench,
     solve_friction,
 )
-from vfm_drake.physics.jit import jitable
+from vfm_drake.physics.jit import hypot, jitable
 from vfm_drake.physics.thin_object import ThinObject
 
 CALIBRATION_RESOURCE = "averaged_calibration.yaml"
@@ -146,7 +146,7 @@ def averaged_wrench(x, y, psi, vx, vy, w, rotor_speed, cos_alpha, sin_alpha, alp
     law over one step, from the object state at its start, the rotor speed [rad/s], the
     shaft's direction alpha (its cosine and sine) and rate [rad/s]; ``p``: ContactParams,
     ``q``: AveragedParams."""
-    r = math.sqrt(x * x + y * y)
+    r = hypot(x, y)
     if r > p.inradius and not in_contact(x, y, psi, p):
         return 0.0, 0.0, 0.0
     h, mass, inertia, rho = p.h, p.mass, p.inertia, p.rho

@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from vfm_drake.physics.jit import jitable
+from vfm_drake.physics.jit import hypot, jitable
 from vfm_drake.physics.thin_object import STANDARD_GRAVITY_M_S2, ThinObject
 
 
@@ -195,7 +195,7 @@ def cycle_wrench(x, y, psi, vx, vy, w, f_v, f_n, cos_alpha, sin_alpha, alpha_rat
         (F_x, F_y, tau): force on the object [N] in O and torque about the COM [N m];
         zero when the object has left the contact (dropped) or in a flight phase.
     """
-    r = math.sqrt(x * x + y * y)
+    r = hypot(x, y)
     # The contact is at distance r from the COM: inside the inscribed circle there is
     # no need to locate it in the outline.
     if r > p.inradius and not in_contact(x, y, psi, p):

@@ -3,10 +3,11 @@
 A kernel marked ``@jitable`` is a plain Python function: called from Python it runs
 interpreted (the reference, ``simulation.kernels: python``); a loop compiled by
 ``compile_kernel`` calls it compiled (numba's register_jitable). Both execute the same
-floating-point operations in the same order, so they give the same numbers: the kernels
-use ``math.sqrt(x * x + y * y)`` rather than ``math.hypot`` (CPython's is correctly
-rounded, numba's is C's, and they differ in the last bit for about 1 % of arguments) and
-``fmod`` below rather than ``math.fmod`` (which numba does not compile).
+floating-point operations in the same order, so they give the same numbers. Two functions
+of ``math`` need care: the kernels call ``hypot`` below, which compiles to CPython's own
+algorithm (numba's math.hypot is C's, which differs in the last bit for about 1 % of
+arguments; the port is bit-identical above DBL_MIN, 2.2e-308), and ``fmod``, which numba
+does not compile from ``math``.
 
 numba is imported only when a compiled kernel is first asked for. Compiled code is cached
 on disk (numba's ``cache=True``: NUMBA_CACHE_DIR if set and writable, else the package's
@@ -47,6 +48,69 @@ def fmod(a: float, b: float) -> float:
     return math.fmod(a, b)
 
 
+def hypot(x: float, y: float) -> float:
+    """math.hypot, interpreted and compiled (as ``cpython_hypot``)."""
+    return math.hypot(x, y)
+
+
+_SPLIT = 134217729.0  # 2**27 + 1: Veltkamp's split of a double into two halves
+_DBL_MIN = 2.2250738585072014e-308
+
+
+@jitable
+def _exact_product(a, b):
+    """(p, e) with p = fl(a b) and p + e = a b exactly (Dekker), barring underflow."""
+    p = a * b
+    c = _SPLIT * a
+    a_hi = c - (c - a)
+    a_lo = a - a_hi
+    c = _SPLIT * b
+    b_hi = c - (c - b)
+    b_lo = b - b_hi
+    return p, ((a_hi * b_hi - p) + a_hi * b_lo + a_lo * b_hi) + a_lo * b_lo
+
+
+@jitable
+def _add_product(total, frac1, frac2, a, b):
+    """Adds a b to the compensated sum total + frac1 + frac2 (|total| >= |a b|)."""
+    product, error = _exact_product(a, b)
+    new_total = total + product
+    return new_total, frac1 + error, frac2 + ((total - new_total) + product)
+
+
+def cpython_hypot(x, y):
+    """CPython's math.hypot (vector_norm in Modules/mathmodule.c, 3.10 on) for two
+    arguments, in Python that numba compiles: the sum of the exact squares of the scaled
+    arguments, its square root and one differential correction. The exact products are
+    Dekker's where CPython 3.12 uses fma: both are exact. Bit-identical to math.hypot
+    when the larger argument exceeds DBL_MIN; within an ulp below (CPython 3.11)."""
+    x, y = abs(x), abs(y)
+    largest = 0.0  # the largest argument that is not NaN, as CPython finds it
+    if x > largest:
+        largest = x
+    if y > largest:
+        largest = y
+    if math.isinf(largest):
+        return largest
+    if math.isnan(x) or math.isnan(y):
+        return math.nan
+    if largest == 0.0:
+        return largest
+    unscale = 1.0
+    exponent = math.frexp(largest)[1]
+    if exponent < -1023:  # subnormal: ldexp(1, -exponent) would overflow
+        x, y, largest, unscale = x / _DBL_MIN, y / _DBL_MIN, largest / _DBL_MIN, _DBL_MIN
+        exponent = math.frexp(largest)[1]
+    scale = math.ldexp(1.0, -exponent)
+    x, y = x * scale, y * scale
+    total, frac1, frac2 = _add_product(1.0, 0.0, 0.0, x, x)
+    total, frac1, frac2 = _add_product(total, frac1, frac2, y, y)
+    h = math.sqrt(total - 1.0 + (frac1 + frac2))
+    total, frac1, frac2 = _add_product(total, frac1, frac2, -h, h)
+    h += (total - 1.0 + (frac1 + frac2)) / (2.0 * h)
+    return unscale * (h / scale)
+
+
 def say_once(text: str) -> None:
     """One line on stderr, once per process."""
     if text not in _SAID:
@@ -54,7 +118,9 @@ def say_once(text: str) -> None:
         print(f"vfm_drake: {text}", file=sys.stderr, flush=True)
 
 
-def _import_numba():
+def load_numba():
+    """numba, with the jitable kernels registered, or None (after one line on stderr) when
+    it cannot be imported."""
     try:
         import numba
     except Exception as error:  # ImportError, or a broken install
@@ -68,6 +134,10 @@ def _import_numba():
         @overload(fmod)
         def _fmod(a, b):
             return lambda a, b: np.fmod(a, b)
+
+        @overload(hypot)
+        def _hypot(x, y):
+            return cpython_hypot
 
         STATUS["numba"] = numba.__version__
     for function in _JITABLE:
@@ -122,7 +192,7 @@ def compile_kernel(function, example_args, name: str):
     key = (function, tuple(type(a) for a in example_args))
     if key in _ENTRIES:
         return _ENTRIES[key]
-    numba = _import_numba()
+    numba = load_numba()
     if numba is None:
         return None
     start = time.perf_counter()

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 
-from vfm_drake.physics.jit import jitable
+from vfm_drake.physics.jit import hypot, jitable
 
 
 @jitable
@@ -31,9 +31,9 @@ def polar_state(x, y, psi, vx, vy, w):
 
     At r = 0, phi is 0 and phidot 0 by convention, and rdot is the speed.
     """
-    r = math.sqrt(x * x + y * y)
+    r = hypot(x, y)
     if r == 0.0:
-        return 0.0, 0.0, psi, math.sqrt(vx * vx + vy * vy), 0.0, w
+        return 0.0, 0.0, psi, hypot(vx, vy), 0.0, w
     c, s = x / r, y / r
     return r, math.atan2(y, x), psi, c * vx + s * vy, (c * vy - s * vx) / r, w
 
