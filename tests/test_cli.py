@@ -56,12 +56,18 @@ def test_manipulate_writes_the_fixed_keys(tmp_path):
 def test_bench_writes_both_factors_and_the_machine(tmp_path, monkeypatch):
     import vfm_drake.experiments.benchmark as benchmark
 
-    monkeypatch.setattr(benchmark, "CYCLE_SECONDS", 0.1)
-    monkeypatch.setattr(benchmark, "AVERAGED_SECONDS", 1.0)
+    monkeypatch.setitem(benchmark.DEFAULTS, "cycle_seconds", 0.1)
+    monkeypatch.setitem(benchmark.DEFAULTS, "averaged_seconds", 1.0)
+    monkeypatch.setitem(benchmark.DEFAULTS, "repeats", 1)
+    monkeypatch.setitem(benchmark.DEFAULTS, "closed_loop", False)
+    monkeypatch.setitem(benchmark.DEFAULTS, "peer", False)
+    monkeypatch.setitem(benchmark.DEFAULTS, "compile_time", False)
     out = tmp_path / "bench.json"
-    assert main(["bench", "--json", str(out), "--quiet"]) == 0
+    assert main(["bench", "--trials", "0", "--json", str(out), "--quiet"]) == 0
     data = json.loads(out.read_text())
-    assert data["cycle_realtime_factor"] > 0 and data["averaged_realtime_factor"] > 0
+    for fidelity in ("cycle", "averaged"):
+        assert data["open_loop"][fidelity]["compiled"] > 0
+        assert data["open_loop"][fidelity]["python"] > 0
     assert {"processor", "cpus", "python", "drake"} <= set(data["machine"])
 
 

@@ -259,15 +259,16 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from vfm_drake.experiments.benchmark import run_benchmark
+    from vfm_drake.experiments.benchmark import format_benchmark, run_benchmark
 
     _check_output_path(args.json, "--json")
-    out = run_benchmark(progress=None if args.quiet else lambda text: print(text))
+    if args.trials < 0 or args.workers < 1:
+        raise InputError(f"--trials {args.trials} --workers {args.workers} is not allowed: "
+                         "must be integers >= 0 and >= 1")
+    out = run_benchmark(trials=args.trials, workers=args.workers,
+                        progress=None if args.quiet else lambda text: print(text))
     _verbose(args, "figures: " + json.dumps(out, indent=2))
-    _say(args, f"cycle model    {out['cycle_realtime_factor']:8.1f} x real time\n"
-               f"averaged model {out['averaged_realtime_factor']:8.1f} x real time\n"
-               f"on {out['machine']['processor']} ({out['machine']['cpus']} cpus), "
-               f"drake {out['machine']['drake']}")
+    _say(args, format_benchmark(out))
     if args.json:
         write_json_atomic(args.json, out)
     return 0
@@ -737,9 +738,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser("bench", help="simulated seconds per wall second of both fidelities",
-                       description="Runs a 240 Hz translation of the disk in both "
-                                   "fidelities and reports their real-time factors.")
+                       description="Real-time factors of both fidelities with the compiled "
+                                   "and the python kernels, open and closed loop, a Table I "
+                                   "campaign's wall time, and a solve_ivp peer "
+                                   "(vfm_drake/experiments/benchmark.py).")
     p.add_argument("--json", metavar="FILE", default=None, help="write the figures as JSON")
+    p.add_argument("--trials", type=int, default=100, help="campaign trials (0: none)")
+    p.add_argument("--workers", type=int, default=2, help="campaign worker processes")
     _add_verbosity(p)
     p.set_defaults(func=cmd_bench)
 

@@ -7,24 +7,22 @@
 - the status rate the driver sustains (its own count over its run);
 - the rate the camera publisher sustains on a 640x480 video file, and a frame's size.
 
-Run ``python -m vfm_drake.experiments.hardware_benchmark [--json FILE]``.
+``run_hardware_benchmark`` is the library function behind ``vfm-drake bench --hardware``.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
-import tempfile
 import time
 
 import cv2
 import numpy as np
 from pydrake.lcm import DrakeLcm
 
+from vfm_drake.experiments.benchmark import machine_description
 from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_status
 from vfm_drake.lcmtypes.channels import CAMERA_CHANNEL, COMMAND_CHANNEL, STATUS_CHANNEL
 
@@ -114,25 +112,12 @@ def camera_rate(*, url: str, seconds: float, workdir: str) -> dict:
             "camera_frame_kib": float(np.median(sizes)) / 1024 if sizes else None}
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--json", metavar="FILE", default=None)
-    parser.add_argument("--seconds", type=float, default=10.0)
-    args = parser.parse_args(argv)
-    port = 30000 + os.getpid() % 20000
-    with tempfile.TemporaryDirectory() as workdir:
-        out = round_trip(url=f"udpm://239.255.76.67:{port}?ttl=0", seconds=args.seconds,
-                         workdir=workdir)
-        out.update(camera_rate(url=f"udpm://239.255.76.67:{port + 1}?ttl=0",
-                               seconds=args.seconds, workdir=workdir))
-    out["machine"] = {"processor": platform.processor() or platform.machine(),
-                      "cpus": os.cpu_count()}
-    print(json.dumps(out, indent=2))
-    if args.json:
-        with open(args.json, "w", encoding="utf-8") as f:
-            json.dump(out, f, indent=2)
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+def run_hardware_benchmark(*, url: str, seconds: float, workdir: str) -> dict:
+    """The round trip and status rate over ``url`` (an LCM url, e.g.
+    udpm://239.255.76.67:7667?ttl=0), then the camera publisher's rate, each for
+    ``seconds`` [s], with their scratch files (a video, two summaries) in ``workdir``;
+    and the machine."""
+    out = round_trip(url=url, seconds=seconds, workdir=workdir)
+    out.update(camera_rate(url=url, seconds=seconds, workdir=workdir))
+    out["machine"] = machine_description()
+    return out

@@ -1,0 +1,46 @@
+"""The benchmark's figures on a tiny run (their keys, never their speed), the numba cache
+reused by the next process, and the averaged model without resistance against eqs. 11-13
+integrated by solve_ivp."""
+
+import pytest
+
+from vfm_drake.experiments.benchmark import compile_times, format_benchmark, run_benchmark
+
+KERNELS = {"compiled", "python"}
+
+
+def test_a_tiny_run_has_every_figure():
+    out = run_benchmark(cycle_seconds=0.05, averaged_seconds=0.5, repeats=1,
+                        closed_loop_timeout_s=0.3, trials=2, workers=1,
+                        campaigns=(("averaged", "compiled"),), compile_time=False)
+    assert set(out) == {"machine", "targets", "compile", "open_loop", "closed_loop",
+                        "campaign", "peer"}
+    assert {"processor", "cpus", "python", "drake", "numba", "scipy", "load_average",
+            "load_average_after"} <= set(out["machine"])
+    for fidelity in ("cycle", "averaged"):
+        assert set(out["open_loop"][fidelity]) == KERNELS | {"sim_seconds", "ratio", "samples"}
+        closed = out["closed_loop"][fidelity]
+        assert set(closed) == KERNELS | {"ratio"}
+        # The kernels do not change the trial's result.
+        assert closed["compiled"]["position_error_mm"] == closed["python"]["position_error_mm"]
+    assert out["campaign"]["cycle"] == {"compiled": None, "python": None}
+    campaign = out["campaign"]["averaged"]["compiled"]
+    assert campaign["success_rate"] == 1.0 and campaign["wall_seconds"] > 0
+    assert {"solve_ivp_realtime_factor", "solve_ivp_rhs_evaluations",
+            "averaged_none_compiled_realtime_factor", "averaged_none_python_realtime_factor",
+            "max_difference_mm", "drift_mm", "sim_seconds"} == set(out["peer"])
+    assert "campaign, averaged, compiled: 2 trials" in format_benchmark(out)
+
+
+def test_the_averaged_model_without_resistance_integrates_eqs_11_to_13():
+    """The drift from rest at O until the drive stops, by the station (1 ms symplectic
+    Euler) and by solve_ivp: within 0.1 mm over about 40 mm."""
+    peer = run_benchmark(repeats=1, closed_loop=False, trials=0, compile_time=False,
+                         cycle_seconds=0.01, averaged_seconds=0.1)["peer"]
+    assert peer["drift_mm"] > 30.0
+    assert peer["max_difference_mm"] < 0.1
+
+
+def test_the_numba_cache_is_reused_by_the_next_process():
+    pytest.importorskip("numba")
+    assert compile_times(("averaged",))["from_cache"] is True
