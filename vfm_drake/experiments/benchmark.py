@@ -199,8 +199,10 @@ print(json.dumps(jit.STATUS))
 def compile_times(fidelities=FIDELITIES) -> dict:
     """First use in a fresh process with an empty numba cache (cold), then in the next
     process from that cache (warm): seconds per fidelity, and whether the second process
-    loaded every kernel from the cache. All None when numba is not importable."""
-    out = {"cold_seconds": None, "warm_seconds": None, "from_cache": None}
+    loaded every kernel from the cache; and numba's import (in the warm process, paid
+    once per process besides). All None when numba is not importable."""
+    out = {"numba_import_seconds": None, "cold_seconds": None, "warm_seconds": None,
+           "from_cache": None}
     with tempfile.TemporaryDirectory() as cache:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache}
         statuses = []
@@ -214,7 +216,8 @@ def compile_times(fidelities=FIDELITIES) -> dict:
         return out
     cold, warm = (status["kernels"] for status in statuses)
     names = {f: f"run_block ({f})" for f in fidelities}
-    return {"cold_seconds": {f: cold[names[f]]["seconds"] for f in fidelities},
+    return {"numba_import_seconds": statuses[1]["import_seconds"],
+            "cold_seconds": {f: cold[names[f]]["seconds"] for f in fidelities},
             "warm_seconds": {f: warm[names[f]]["seconds"] for f in fidelities},
             "from_cache": all(warm[names[f]]["from_cache"] and not cold[names[f]]["from_cache"]
                               for f in fidelities)}
@@ -293,7 +296,8 @@ def format_benchmark(out: dict) -> str:
     if compiled and compiled["cold_seconds"]:
         lines.append("first use (compile): " + ", ".join(
             f"{f} {compiled['cold_seconds'][f]:.1f} s cold, {compiled['warm_seconds'][f]:.2f} s"
-            " from the cache" for f in FIDELITIES))
+            " from the cache" for f in FIDELITIES)
+            + f" (numba's import {compiled['numba_import_seconds']:.2f} s)")
     lines.append(f"{'x real time':<30}{'compiled':>10}{'python':>10}{'ratio':>8}{'target':>8}")
     for part in ("open_loop", "closed_loop"):
         for fidelity in FIDELITIES:

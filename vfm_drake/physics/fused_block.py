@@ -79,9 +79,11 @@ def run_block(state, object_state, measured, steering_command, motor_command, t0
         speed, phase = rotor_lag_step(speed, phase, target_rotor_speed(
             t0 + i * h, frequency_hz, duty, period), p.lag)
         if i % p.steps_per_tick == 0:
+            previous = alpha
             alpha, rate, integral = steering_ticks(alpha, rate, integral, command,
                                                    p.ticks_per_step, p.loop)
-            cos_alpha, sin_alpha = math.cos(alpha), math.sin(alpha)
+            if alpha != previous:
+                cos_alpha, sin_alpha = math.cos(alpha), math.sin(alpha)
     for k, value in enumerate((x, y, psi, vx, vy, w, speed, phase, alpha, rate, integral)):
         state[k] = value
     for k, value in enumerate(polar_state(x, y, psi, vx, vy, w)):

@@ -32,9 +32,10 @@ _JITABLE = []
 _DISPATCHERS = {}
 _ENTRIES = {}
 _SAID = set()
-# What compile_kernel did in this process, for the benchmark: per name, the seconds it took
-# and whether the code came from the disk cache.
-STATUS = {"numba": None, "cache_dir": None, "kernels": {}}
+# What load_numba and compile_kernel did in this process, for the benchmark: the seconds
+# numba's import and registering the kernels took; per kernel name, the seconds its
+# compilation or loading took and whether it came from the disk cache.
+STATUS = {"numba": None, "import_seconds": None, "cache_dir": None, "kernels": {}}
 
 
 def jitable(function):
@@ -121,6 +122,7 @@ def say_once(text: str) -> None:
 def load_numba():
     """numba, with the jitable kernels registered, or None (after one line on stderr) when
     it cannot be imported."""
+    start = time.perf_counter()
     try:
         import numba
     except Exception as error:  # ImportError, or a broken install
@@ -140,6 +142,7 @@ def load_numba():
             return cpython_hypot
 
         STATUS["numba"] = numba.__version__
+        STATUS["import_seconds"] = time.perf_counter() - start
     for function in _JITABLE:
         if not getattr(function, "_vfm_registered", False):
             register_jitable(function)
