@@ -743,8 +743,10 @@ def build_parser() -> argparse.ArgumentParser:
                                    "campaign's wall time, and a solve_ivp peer "
                                    "(vfm_drake/experiments/benchmark.py).")
     p.add_argument("--json", metavar="FILE", default=None, help="write the figures as JSON")
-    p.add_argument("--trials", type=int, default=100, help="campaign trials (0: none)")
-    p.add_argument("--workers", type=int, default=2, help="campaign worker processes")
+    p.add_argument("--trials", type=int, default=100,
+                   help="campaign trials (default 100; 0: no campaign)")
+    p.add_argument("--workers", type=int, default=2,
+                   help="campaign worker processes (default 2)")
     _add_verbosity(p)
     p.set_defaults(func=cmd_bench)
 

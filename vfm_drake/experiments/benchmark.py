@@ -226,7 +226,7 @@ def compile_times(fidelities=FIDELITIES) -> dict:
 # run_benchmark's options and their defaults.
 DEFAULTS = {
     "cycle_seconds": CYCLE_SECONDS, "averaged_seconds": AVERAGED_SECONDS,
-    "repeats": 3,                   # open-loop runs per figure (the best is reported)
+    "repeats": 3,                   # runs per real-time factor (the best is reported)
     "closed_loop": True,
     "closed_loop_timeout_s": None,  # None: the scenario's
     "trials": 100, "workers": 2,    # the campaigns; 0 trials: none
@@ -238,7 +238,7 @@ DEFAULTS = {
 
 def run_benchmark(**options) -> dict:
     """All figures in one dict with fixed keys (a part not run is None); ``options`` as in
-    DEFAULTS. Open-loop factors are the best of ``repeats`` runs, compiled and python in
+    DEFAULTS. Real-time factors are the best of ``repeats`` runs, compiled and python in
     turn."""
     unknown = set(options) - set(DEFAULTS)
     if unknown:
@@ -267,9 +267,14 @@ def run_benchmark(**options) -> dict:
     for fidelity in FIDELITIES:
         out["closed_loop"][fidelity] = None
         if o["closed_loop"]:
-            say(f"closed loop: the Quick start, {fidelity} model, both kernels ...")
-            runs = {k: closed_loop_run(fidelity, k, o["closed_loop_timeout_s"])
-                    for k in KERNELS}
+            say(f"closed loop: the Quick start, {fidelity} model, {repeats} x each kernels ...")
+            runs = {}
+            for _ in range(repeats):  # the same trial each time: keep the fastest
+                for kernels in KERNELS:
+                    run = closed_loop_run(fidelity, kernels, o["closed_loop_timeout_s"])
+                    if kernels not in runs or (run["realtime_factor"]
+                                               > runs[kernels]["realtime_factor"]):
+                        runs[kernels] = run
             runs["ratio"] = (runs["compiled"]["realtime_factor"]
                              / runs["python"]["realtime_factor"])
             out["closed_loop"][fidelity] = runs
