@@ -49,8 +49,8 @@ def test_above_the_slip_threshold_the_object_moves(scenario, fidelity):
 @pytest.mark.parametrize("fidelity", FIDELITIES)
 @pytest.mark.parametrize("alpha", [0.0, 2.0, -1.0])
 def test_the_object_drifts_along_the_shaft_direction(scenario, fidelity, alpha):
-    """Our spin-sense convention (DESIGN.md section 3): the object moves along +theta-hat,
-    i.e. along the shaft's direction alpha, not against it."""
+    """Our spin-sense convention (docs/design.md, "ERM force source"): the object moves
+    along +theta-hat, i.e. along the shaft's direction alpha, not against it."""
     scenario.object.name = "card"
     scenario.simulation.fidelity = fidelity
     scenario.initial_state.shaft_angle_rad = alpha
