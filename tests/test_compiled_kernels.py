@@ -141,13 +141,14 @@ def test_without_numba_the_python_kernels_run_after_one_line(tmp_path):
     assert len(errors) == 1 and errors[0].startswith("vfm_drake: numba is not importable")
 
 
-def test_an_unwritable_numba_cache_dir_is_named_and_another_used(tmp_path):
+def test_an_unwritable_numba_cache_dir_is_named_in_one_line(tmp_path):
+    """numba then caches in the package's __pycache__ or the user's cache directory, if
+    it can write one of them, and the line says where."""
     pytest.importorskip("numba")
-    cache = unwritable_directory(tmp_path)
-    lines, errors = run_program(NUMBA_CACHE_DIR=cache)
+    lines, errors = run_program(NUMBA_CACHE_DIR=unwritable_directory(tmp_path))
     assert_both_ran(lines, "compiled")
-    assert len(errors) == 1
-    assert errors[0].startswith(f"vfm_drake: NUMBA_CACHE_DIR={cache} is not writable")
+    assert len(errors) == 1 and errors[0].startswith("vfm_drake: ")
+    assert "NUMBA_CACHE_DIR" in errors[0] and "not writable" in errors[0]
 
 
 def test_with_no_writable_cache_the_kernels_compile_in_memory(tmp_path):
