@@ -14,6 +14,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.physics import jit
+from vfm_drake.physics.averaged_calibration import mean_velocity_in_similarity_units
 from vfm_drake.physics.contact import CycleContactLaw
 from vfm_drake.physics.workspace import object_has_contact
 from vfm_drake.station import make_simulation_station
@@ -77,6 +78,19 @@ def test_compiled_and_python_kernels_give_the_same_trajectory(scenario, fidelity
     law = CycleContactLaw(card, scenario.contact, scenario.simulation.cycle_time_step_s)
     assert law.normal_load(0.0, -erm.normal_force_ratio * erm.eccentric_moment_kg_m
                            * rotor ** 2) == 0.0  # flight
+
+
+@pytest.mark.parametrize("amplitude_ratio, lateral_force", [(0.9, 0.0), (3.0, 0.01)])
+def test_the_calibration_probe_runs_alike_compiled_and_interpreted(scenario, amplitude_ratio,
+                                                                   lateral_force):
+    """The averaged model's calibration run (vfm_drake.physics.averaged_calibration), with
+    flight phases at a = 3."""
+    pytest.importorskip("numba")
+    runs = [mean_velocity_in_similarity_units(
+        amplitude_ratio, scenario.contact, scenario.erm, lateral_force=lateral_force,
+        cycles=30, steps_per_cycle=100.5, kernels=kernels) for kernels in ("compiled", "python")]
+    assert runs[0][0] > 0.0
+    assert runs[0] == pytest.approx(runs[1], rel=1e-9, abs=1e-15)
 
 
 def test_the_kernels_hypot_is_cpythons_interpreted_and_compiled():

@@ -20,13 +20,13 @@ and vfm_drake.physics.erm.vibration_forces) with the same stick test.
 from __future__ import annotations
 
 import dataclasses as dc
-import math
 
 import numpy as np
 
 from vfm_drake.physics.averaged import AveragedCalibration, slip_threshold_ratio
 from vfm_drake.physics.contact import solve_friction
 from vfm_drake.physics.erm import TWO_PI, vibration_forces
+from vfm_drake.physics.jit import compile_kernel, fmod
 
 # Torsional radius and inertia of the calibration body: irrelevant for a non-spinning body
 # at O (the torsional slip stays zero), but the solver needs finite values.
@@ -34,25 +34,18 @@ _PROBE_RHO_M = 0.005
 _PROBE_INERTIA_KG_M2 = 1.0
 
 
-def mean_velocity_in_similarity_units(amplitude_ratio: float, contact, erm, *,
-                                      lateral_force: float, cycles: int,
-                                      steps_per_cycle: float) -> tuple[float, float]:
-    """Mean (v_x, v_y) over the second half of a run of the cycle law in similarity units
-    (M = 1 kg, F_0 = 1 N, w = 2 pi rad/s: one cycle per second, velocity unit
-    F_0 / (M w) / (2 pi)). ``steps_per_cycle`` need not be whole, like the station's
-    fixed step against an arbitrary frequency."""
-    h = 1.0 / steps_per_cycle
+def probe_run(amplitude_ratio, mu_s, mu_k, normal_force_ratio, lateral_force, steps, h):
+    """The cycle law in similarity units for ``steps`` steps of h [s] from rest: mean
+    (v_x, v_y) over the second half (see mean_velocity_in_similarity_units)."""
     speed = TWO_PI
     moment = amplitude_ratio / (speed * speed)  # m l, so that m l w^2 = a F_0
-    mu_s, mu_k = contact.static_friction, contact.kinetic_friction
     vx = vy = 0.0
     px = py = 0.0
     phase = 0.0
-    n = int(round(cycles * steps_per_cycle))
-    half = n // 2
+    half = steps // 2
     px_half = py_half = 0.0
-    for i in range(n):
-        f_v, f_n = vibration_forces(moment, erm.normal_force_ratio, speed, phase)
+    for i in range(steps):
+        f_v, f_n = vibration_forces(moment, normal_force_ratio, speed, phase)
         load = max(0.0, 1.0 + f_n)
         if load > 0.0:
             fx, fy = f_v, lateral_force
@@ -64,11 +57,28 @@ def mean_velocity_in_similarity_units(amplitude_ratio: float, contact, erm, *,
             vy += h * lateral_force
         px += h * vx
         py += h * vy
-        phase = math.fmod(phase + speed * h, TWO_PI)
+        phase = fmod(phase + speed * h, TWO_PI)
         if i + 1 == half:
             px_half, py_half = px, py
-    duration = (n - half) * h
+    duration = (steps - half) * h
     return (px - px_half) / duration, (py - py_half) / duration
+
+
+def mean_velocity_in_similarity_units(amplitude_ratio: float, contact, erm, *,
+                                      lateral_force: float, cycles: int,
+                                      steps_per_cycle: float,
+                                      kernels: str = "compiled") -> tuple[float, float]:
+    """Mean (v_x, v_y) over the second half of a run of the cycle law in similarity units
+    (M = 1 kg, F_0 = 1 N, w = 2 pi rad/s: one cycle per second, velocity unit
+    F_0 / (M w) / (2 pi)). ``steps_per_cycle`` need not be whole, like the station's
+    fixed step against an arbitrary frequency. ``kernels``: probe_run compiled by numba
+    (vfm_drake.physics.jit) or interpreted; the same numbers."""
+    args = (float(amplitude_ratio), float(contact.static_friction),
+            float(contact.kinetic_friction), float(erm.normal_force_ratio),
+            float(lateral_force), int(round(cycles * steps_per_cycle)),
+            1.0 / steps_per_cycle)
+    run = compile_kernel(probe_run, args, name="probe_run") if kernels == "compiled" else None
+    return (run or probe_run)(*args)
 
 
 def amplitude_grid(contact, erm, points: int = 40, largest: float = 10.0) -> np.ndarray:
