@@ -189,9 +189,11 @@ def _cached_dispatcher(numba, function):
 def compile_kernel(function, example_args, name: str):
     """The compiled entry point of ``function`` for arguments of the types of
     ``example_args`` (compiled once per process, loaded from the disk cache when it can
-    be), or None when numba is not importable. Calling the entry point skips numba's type
-    dispatch, which costs microseconds for tuple arguments: the caller passes arguments of
-    exactly those types. STATUS records the seconds it took under ``name``."""
+    be), or None when numba is not importable or fails to compile it (after one line on
+    stderr: the caller runs ``function`` interpreted). Calling the entry point skips
+    numba's type dispatch, which costs microseconds for tuple arguments: the caller
+    passes arguments of exactly those types. STATUS records the seconds it took under
+    ``name``."""
     key = (function, tuple(type(a) for a in example_args))
     if key in _ENTRIES:
         return _ENTRIES[key]
@@ -203,7 +205,14 @@ def compile_kernel(function, example_args, name: str):
         _DISPATCHERS[function] = _cached_dispatcher(numba, function)
     dispatcher = _DISPATCHERS[function]
     hits = sum(dispatcher.stats.cache_hits.values())
-    entry = dispatcher.compile(tuple(numba.typeof(a) for a in example_args))
+    try:
+        entry = dispatcher.compile(tuple(numba.typeof(a) for a in example_args))
+    except Exception as error:  # a numba that cannot compile it: run it interpreted
+        say_once(f"numba {numba.__version__} cannot compile {name} "
+                 f"({type(error).__name__}: {str(error).splitlines()[0]}): running it "
+                 "interpreted, several times slower")
+        _ENTRIES[key] = None
+        return None
     STATUS["kernels"][name] = {
         "seconds": time.perf_counter() - start,
         "from_cache": sum(dispatcher.stats.cache_hits.values()) > hits}
