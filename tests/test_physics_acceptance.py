@@ -15,6 +15,13 @@ from vfm_drake.physics.thin_object import STANDARD_GRAVITY_M_S2
 FIDELITIES = ["cycle", "averaged"]
 
 
+@pytest.fixture(params=["compiled", "python"])
+def scenario(scenario, request):
+    """Every test with both kernels of the fused system."""
+    scenario.simulation.kernels = request.param
+    return scenario
+
+
 def threshold_hz(scenario, name="disk", r_m=0.0):
     return slip_threshold_frequency_hz(OBJECT_CATALOGUE[name], scenario.contact,
                                        scenario.erm, r_m)
@@ -42,8 +49,8 @@ def test_above_the_slip_threshold_the_object_moves(scenario, fidelity):
 @pytest.mark.parametrize("fidelity", FIDELITIES)
 @pytest.mark.parametrize("alpha", [0.0, 2.0, -1.0])
 def test_the_object_drifts_along_the_shaft_direction(scenario, fidelity, alpha):
-    """Our spin-sense convention (DESIGN.md section 3): the object moves along +theta-hat,
-    i.e. along the shaft's direction alpha, not against it."""
+    """Our spin-sense convention (docs/design.md, "ERM force source"): the object moves
+    along +theta-hat, i.e. along the shaft's direction alpha, not against it."""
     scenario.object.name = "card"
     scenario.simulation.fidelity = fidelity
     scenario.initial_state.shaft_angle_rad = alpha

@@ -92,7 +92,8 @@ def _add_fused_dynamics(builder, scenario: Scenario, law):
     dynamics = builder.AddNamedSystem("vfm_dynamics", FusedVfmDynamics(
         contact_law=law, erm=scenario.erm, steering=scenario.steering,
         initial_state=scenario.initial_state,
-        block_period_s=scenario.simulation.fused_block_period_s))
+        block_period_s=scenario.simulation.fused_block_period_s,
+        kernels=scenario.simulation.kernels))
     return (dynamics.GetInputPort("steering_angle_command"),
             dynamics.GetInputPort("motor_command"),
             dynamics.GetOutputPort("steering_angle_measured"),
