@@ -95,3 +95,60 @@ def test_an_output_in_a_missing_directory_is_refused_naming_the_flag(tmp_path):
     io.check_output_path(None, "--json")
     with pytest.raises(InputError, match="--csv"):
         io.check_output_path(str(tmp_path / "no" / "rows.csv"), "--csv")
+
+
+@pytest.mark.parametrize("make_path, message", [
+    (lambda d: "", "must name a file"),
+    (lambda d: "   ", "must name a file"),
+    (lambda d: str(d), "is a directory"),
+    (lambda d: str(d) + os.sep, "is a directory"),
+    (lambda d: "/dev/null", "not a regular file"),
+    (lambda d: "/proc/out.json", "cannot write in /proc"),
+])
+def test_an_output_that_cannot_be_a_written_file_is_refused_before_the_run(tmp_path,
+                                                                           make_path, message):
+    with pytest.raises(InputError, match=message) as error:
+        io.check_output_path(make_path(tmp_path), "--json")
+    assert str(error.value).startswith("--json")
+    assert os.listdir(tmp_path) == []  # the probe leaves nothing behind
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes anywhere")
+def test_a_read_only_output_or_directory_is_refused(tmp_path):
+    kept = tmp_path / "kept.json"
+    kept.write_text("{}")
+    kept.chmod(0o444)
+    with pytest.raises(InputError, match="read-only"):
+        io.check_output_path(str(kept), "--json")
+    locked = tmp_path / "locked"
+    locked.mkdir(mode=0o555)
+    with pytest.raises(InputError, match="cannot write in"):
+        io.check_output_path(str(locked / "out.json"), "--json")
+
+
+def test_csv_cells_of_nan_and_infinities_are_empty(tmp_path):
+    path = tmp_path / "rows.csv"
+    io.write_csv(str(path), ("a", "b", "c"), [{"a": float("nan"), "b": np.inf, "c": 1.5}])
+    assert path.read_text().splitlines() == ["a,b,c", ",,1.5"]
+
+
+def test_a_row_log_keeps_the_previous_file_until_its_first_row(tmp_path):
+    """A rerun's log replaces the previous file only once it has a row; then each row is
+    on disk, whole, as soon as it is written (read back before the log is closed)."""
+    path = tmp_path / "rows.csv"
+    path.write_text("trial,error_mm\n7,0.5\n")
+    with io.RowLog(str(path), ("trial", "error_mm")) as log:
+        assert path.read_text() == "trial,error_mm\n7,0.5\n"
+        log.write({"trial": 0, "error_mm": 1.25})
+        assert path.read_text() == "trial,error_mm\n0,1.25\n"
+        log.write({"trial": 1, "error_mm": float("nan")})
+        with open(path, newline="") as f:
+            assert list(csv.DictReader(f)) == [{"trial": "0", "error_mm": "1.25"},
+                                               {"trial": "1", "error_mm": ""}]
+    assert stat.S_IMODE(os.stat(path).st_mode) == 0o644
+
+
+def test_a_row_log_with_no_row_writes_nothing(tmp_path):
+    with io.RowLog(str(tmp_path / "rows.csv"), ("trial",)):
+        pass
+    assert os.listdir(tmp_path) == []
