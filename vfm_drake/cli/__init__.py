@@ -14,13 +14,25 @@ cyclic, sweep-frequency), open_loop (drift, simulate, calibrate-averaged), perce
 from __future__ import annotations
 
 import argparse
+import contextlib
+import signal
 import sys
+import threading
 
 from vfm_drake.cli import bench, experiments, hardware, manipulation, open_loop, perception
 from vfm_drake.cli.arguments import SCENARIO_TEXT_EXAMPLE, Parser
 from vfm_drake.errors import InputError
 
 FAMILIES = (manipulation, experiments, open_loop, perception, hardware, bench)
+# Exit statuses: bad input, and a stop by a signal (the shell's 128 + the signal's number).
+EXIT_INPUT_ERROR = 2
+EXIT_SIGINT = 128 + signal.SIGINT
+EXIT_SIGTERM = 128 + signal.SIGTERM
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that every ``finally`` runs (worker processes
+    end, temporary files are removed) before the process exits."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -37,9 +49,45 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
+    """Runs one command; returns its exit status: 0, 2 for bad input (one line on stderr),
+    130 after SIGINT (Ctrl+C) and 143 after SIGTERM (one line each)."""
     try:
-        return args.func(args)
+        args = build_parser().parse_args(argv)
+    except SystemExit as e:  # --help's 0 goes on; a usage error is one line printed
+        if e.code != EXIT_INPUT_ERROR:
+            raise
+        return EXIT_INPUT_ERROR
+    try:
+        with _sigterm_raises():
+            return args.func(args)
     except InputError as e:
-        sys.stderr.write(f"vfm-drake {args.command}: error: {e}\n")
-        return 2
+        return _fail(args, f"error: {e}", EXIT_INPUT_ERROR)
+    except KeyboardInterrupt:
+        return _fail(args, "interrupted (SIGINT)", EXIT_SIGINT)
+    except Terminated:
+        return _fail(args, "stopped (SIGTERM)", EXIT_SIGTERM)
+
+
+def _fail(args, text: str, status: int) -> int:
+    """``text`` on one line of stderr (after a progress bar's line, on a terminal)."""
+    start = "\n" if sys.stderr.isatty() else ""
+    sys.stderr.write(f"{start}vfm-drake {args.command}: {' '.join(text.split())}\n")
+    return status
+
+
+@contextlib.contextmanager
+def _sigterm_raises():
+    """SIGTERM raises Terminated while the command runs (in the main thread only, where
+    Python takes signals); the previous handler afterwards."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def terminate(signum, frame):
+        raise Terminated
+
+    previous = signal.signal(signal.SIGTERM, terminate)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)

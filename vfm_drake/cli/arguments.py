@@ -3,8 +3,10 @@
 A command's scenario is layered, the Drake way: the shipped defaults, then ``--scenario
 FILE``, then each ``--scenario-text YAML`` in order (config.load_scenario), then the few
 flags that are shorthands for a scenario field (SHORTHANDS: what a user types daily).
-Values are checked after parsing and a bad one raises InputError naming the flag, which
-the entry point prints as one line with exit status 2.
+
+Every numeric flag is checked as it is parsed against its documented range (``number``;
+the ranges below, and vfm_drake.config.ranges for the scenario's fields and the caps of a
+run): a bad one is one line naming the flag, the value and the range, exit status 2.
 """
 
 from __future__ import annotations
@@ -13,10 +15,20 @@ import argparse
 import dataclasses as dc
 import inspect
 import math
+import re
 import sys
 
-import yaml
-
+from vfm_drake.config.checks import Range
+from vfm_drake.config.ranges import (
+    CONTROLLER_RANGES,
+    MAX_FREQUENCY_HZ,
+    MAX_SEED,
+    MAX_SIMULATED_S,
+    MAX_TRIALS,
+    MAX_WALL_S,
+    PULSE_PERIOD_S,
+    SCENARIO_RANGES,
+)
 from vfm_drake.errors import InputError
 
 OBJECTS_HELP = "catalogue object: disk, rectangle, card, ruler, phone"
@@ -30,52 +42,73 @@ SHORTHANDS = {
     "timeout_s": ("controller.timeout_s", float),
     "camera_seed": ("camera.seed", int),
 }
+# The flags' ranges. Simulated and wall-clock durations, trials and seeds: the caps of
+# vfm_drake.config.ranges.
+SECONDS = Range(0.0, MAX_SIMULATED_S, "s", low_open=True)
+WALL_SECONDS = Range(0.0, MAX_WALL_S, "s", low_open=True)
+TRIALS = Range(1, MAX_TRIALS, integer=True)
+SEED = Range(0, MAX_SEED, integer=True)
+# The open-loop motor command: the firmware's ranges (0 = off).
+FREQUENCY_HZ = Range(0.0, MAX_FREQUENCY_HZ, "Hz", note="(0 = off)")
+DUTY = Range(0.0, 1.0)
+# A flag's angle [deg]: one turn either way names every angle.
+ANGLE_DEG = Range(-360.0, 360.0, "deg")
+# A start or goal distance [mm] and the start's rates [deg/s]: the scenario's ranges.
+R_MM = SCENARIO_RANGES["initial_state.r_m"].scaled(1e3, "mm")
+RATE_DEG_S = SCENARIO_RANGES["initial_state.psidot_rad_s"].scaled(180 / math.pi, "deg/s")
+PORT = Range(0, 65535, integer=True)
 
 
 class Parser(argparse.ArgumentParser):
-    """argparse, but a usage error is one line and exit status 2."""
+    """argparse, but a usage error is one line and exit status 2, and a flag's value out
+    of its range reads like every other bad input: "--frames 0 is not allowed: ..."."""
 
     def error(self, message):
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        ours = re.fullmatch(r"argument (-[^:/ ]+)[^:]*: (.*(?:is not allowed|is not a number"
+                            r"|is not an integer): .*)", message)
+        if ours:
+            message = f"{ours[1]} {ours[2]}"
+        sys.stderr.write(f"{self.prog}: error: {' '.join(message.split())}\n")
         raise SystemExit(2)
 
 
-def check_number(value: float, flag: str, allowed: str = "a finite number", *, low=None,
-                 high=None, low_open: bool = False) -> float:
-    """``value`` if it is finite and within [low, high] ((low, high] with ``low_open``),
-    else InputError naming ``flag`` and ``allowed``."""
-    ok = math.isfinite(value)
-    if ok and low is not None:
-        ok = value > low if low_open else value >= low
-    if ok and high is not None:
-        ok = value <= high
-    if not ok:
-        raise InputError(f"{flag} {value} is not allowed: must be {allowed}")
-    return value
+def number(allowed: Range):
+    """An argparse ``type``: the flag's text as a number (an int if ``allowed.integer``)
+    in ``allowed``, else one line naming the value and the range (argparse adds the flag
+    and exits with status 2)."""
+    kind = int if allowed.integer else float
+
+    def convert(text: str):
+        try:
+            value = kind(text)
+        except (ValueError, OverflowError):
+            raise argparse.ArgumentTypeError(
+                f"{text!r} is not {'an integer' if allowed.integer else 'a number'}: must be "
+                f"{allowed.describe()}") from None
+        if not allowed.contains(value):
+            raise argparse.ArgumentTypeError(f"{text} is not allowed: must be "
+                                             f"{allowed.describe()}")
+        return value
+
+    convert.__name__ = "number"
+    return convert
 
 
-def check_positive(value: float | None, flag: str) -> float | None:
-    """``value`` (None passes) if finite and > 0, else InputError naming ``flag``."""
-    if value is None:
-        return None
-    return check_number(value, flag, "a finite number > 0", low=0, low_open=True)
-
-
-def check_count(value: int, flag: str, low: int = 1, high: int | None = None) -> int:
-    """An integer flag within [low, high], else InputError naming ``flag``."""
-    if value < low or (high is not None and value > high):
-        allowed = f"an integer >= {low}" if high is None else f"in [{low}, {high}]"
-        raise InputError(f"{flag} {value} is not allowed: must be {allowed}")
-    return value
+def check_count(values, flag: str, high: int) -> None:
+    """InputError naming ``flag`` if it was given more than ``high`` values."""
+    if len(values) > high:
+        raise InputError(f"{flag} with {len(values)} values is not allowed: must be at most "
+                         f"{high}")
 
 
 def pose_from_arg(values, flag: str) -> tuple:
-    """(r [m], phi [rad], psi [rad]) from a flag's R_MM PHI_DEG PSI_DEG (finite, r >= 0;
-    the run checks r against the object's workspace)."""
-    r_mm, phi_deg, psi_deg = (check_number(v, flag, "three finite numbers R_MM PHI_DEG "
-                                           "PSI_DEG") for v in values)
-    if r_mm < 0:
-        raise InputError(f"{flag} r = {r_mm:g} mm is not allowed: must be >= 0")
+    """(r [m], phi [rad], psi [rad]) from a flag's R_MM PHI_DEG PSI_DEG, each in its range
+    (the run checks r against the object's workspace)."""
+    for value, name, allowed in zip(values, ("r", "phi", "psi"), (R_MM, ANGLE_DEG, ANGLE_DEG)):
+        if not allowed.contains(value):
+            raise InputError(f"{flag} {name} = {value:g} is not allowed: must be "
+                             f"{allowed.describe()}")
+    r_mm, phi_deg, psi_deg = values
     return (1e-3 * r_mm, math.radians(phi_deg), math.radians(psi_deg))
 
 
@@ -87,26 +120,18 @@ def lcm_url_from_arg(url: str) -> str:
                      "udpm://GROUP:PORT?ttl=0 (stays on this host)")
 
 
-def scenario_from_args(args, *, initial_state=None):
-    """The command's scenario: the defaults, ``--scenario``, each ``--scenario-text``, the
-    shorthand flags given, then ``initial_state`` (an InitialState, or a function of the
-    loaded one) if given; validated, and printed with --verbose."""
+def scenario_from_args(args, *, initial_state=None, overrides=()):
+    """The command's scenario: the defaults, ``--scenario``, each ``--scenario-text``, then
+    ``overrides`` (YAML texts the command imposes), the shorthand flags given, then
+    ``initial_state`` (an InitialState, or a function of the loaded one) if given;
+    validated, and printed with --verbose."""
     from vfm_drake.cli.reporting import verbose_params
     from vfm_drake.config import ObjectParams, get_object, load_scenario, validate_scenario
 
-    texts = args.scenario_text or ()
-    for text in texts:
-        try:
-            yaml.safe_load(text)
-        except yaml.YAMLError as e:
-            raise InputError(f"--scenario-text {text!r} is not YAML: {_problem(e)}") from None
-    try:
-        scenario = load_scenario(args.scenario, overrides=texts)
-    except yaml.YAMLError as e:  # the texts parsed above: the file's syntax
-        raise InputError(f"--scenario {args.scenario} is not YAML: {_problem(e)}") from None
+    scenario = load_scenario(args.scenario, overrides=[*(args.scenario_text or ()),
+                                                       *overrides])
     if getattr(args, "object", None) is not None:
         scenario.object = ObjectParams(name=get_object(args.object).name)
-    check_positive(getattr(args, "timeout_s", None), "--timeout-s")
     for dest, (field, convert) in SHORTHANDS.items():
         if getattr(args, dest, None) is not None:
             section, name = field.split(".")
@@ -117,13 +142,6 @@ def scenario_from_args(args, *, initial_state=None):
     validate_scenario(scenario)
     verbose_params(args, scenario)
     return scenario
-
-
-def _problem(error: yaml.YAMLError) -> str:
-    """A YAML syntax error in one line: what is wrong and where."""
-    mark = getattr(error, "problem_mark", None)
-    where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
-    return " ".join(str(getattr(error, "problem", None) or error).split()) + where
 
 
 def command(sub, name: str, func, *, help: str):
@@ -137,7 +155,8 @@ def command(sub, name: str, func, *, help: str):
 def add_scenario(p) -> None:
     p.add_argument("--scenario", metavar="FILE", default=None,
                    help="YAML scenario layered over the shipped defaults, naming only the "
-                        "fields it changes (every field: vfm_drake/config/scenario.py)")
+                        "fields it changes (every field: vfm_drake/config/schema.py, its range: "
+                        "vfm_drake/config/ranges.py)")
     p.add_argument("--scenario-text", metavar="YAML", action="append", default=None,
                    help="YAML layered over --scenario, repeatable, applied in order, e.g. "
                         f"{SCENARIO_TEXT_EXAMPLE}; the shorthand flags apply last")
@@ -157,31 +176,41 @@ def add_fidelity(p, *, default: str | None = None) -> None:
                         f"simulation.fidelity (default: {shown})")
 
 
+def option(p, flag: str, allowed: Range, help: str, **kwargs) -> None:
+    """A numeric flag checked against ``allowed`` as it is parsed; its help ends with
+    the range."""
+    p.add_argument(flag, type=number(allowed), help=f"{help}; {allowed.describe()}",
+                   **kwargs)
+
+
 def add_seed(p, meaning: str) -> None:
-    p.add_argument("--seed", type=int, default=None, help=f"{meaning} (default 0)")
+    option(p, "--seed", SEED, f"{meaning} (default 0)", default=None)
 
 
 def add_pose(p, flag: str, default, what: str) -> None:
-    p.add_argument(flag, type=float, nargs=3, metavar=("R_MM", "PHI_DEG", "PSI_DEG"),
-                   default=default, help=f"{what}: r [mm], phi [deg], psi [deg] (default "
-                                         + " ".join(f"{v:g}" for v in default) + ")")
+    p.add_argument(flag, type=number(Range(-math.inf, math.inf)), nargs=3,
+                   metavar=("R_MM", "PHI_DEG", "PSI_DEG"), default=default,
+                   help=f"{what}: r [mm] {R_MM.describe()}, phi and psi [deg] "
+                        f"{ANGLE_DEG.describe()} (default "
+                        + " ".join(f"{v:g}" for v in default) + ")")
 
 
 def add_motor(p) -> None:
-    """The open-loop motor command (not scenario fields: the run's own command)."""
-    p.add_argument("--frequency-hz", type=float, required=True, metavar="F",
-                   help="ERM frequency [Hz] (0 = off)")
-    p.add_argument("--duty", type=float, default=1.0, metavar="D",
-                   help="duty cycle of the pulsed drive, in [0, 1] (default 1: constant)")
-    p.add_argument("--pulse-period-s", type=float, default=0.1, metavar="P",
-                   help="period of the duty-cycle pulses [s] (default 0.1)")
+    """The open-loop motor command (not scenario fields: the run's own command), in the
+    firmware's ranges."""
+    option(p, "--frequency-hz", FREQUENCY_HZ, "ERM frequency [Hz]", required=True,
+           metavar="F")
+    option(p, "--duty", DUTY, "duty cycle of the pulsed drive (default 1: constant)",
+           default=1.0, metavar="D")
+    option(p, "--pulse-period-s", PULSE_PERIOD_S, "period of the duty-cycle pulses [s] "
+           "(default 0.1)", default=0.1, metavar="P")
 
 
-def check_motor(args) -> None:
-    check_number(args.frequency_hz, "--frequency-hz", "a finite number >= 0 (0 = off)",
-                 low=0)
-    check_number(args.duty, "--duty", "in [0, 1]", low=0, high=1)
-    check_positive(args.pulse_period_s, "--pulse-period-s")
+def add_seconds(p, default: float | None, what: str, *, wall: bool = False,
+                flag: str = "--seconds") -> None:
+    """A duration flag [s]: simulated time, or with ``wall`` a hardware process's wall
+    clock."""
+    option(p, flag, WALL_SECONDS if wall else SECONDS, what, default=default)
 
 
 def add_controller(p) -> None:
@@ -196,9 +225,9 @@ def add_controller(p) -> None:
                    help="kick so the object turns the short way, or always the same way as "
                         "the paper; shorthand for controller.kick_short_way (default: the "
                         "scenario's, short)")
-    p.add_argument("--timeout-s", type=float, default=None,
-                   help="give up after this long [s]; shorthand for controller.timeout_s "
-                        "(default: the scenario's, 120)")
+    option(p, "--timeout-s", CONTROLLER_RANGES["controller.timeout_s"],
+           "give up after this long [s]; shorthand for controller.timeout_s (default: the "
+           "scenario's, 120)", default=None)
 
 
 def add_outputs(p, *, json: bool = True, csv: str | None = None, plot: str | None = None,
@@ -217,9 +246,8 @@ def add_outputs(p, *, json: bool = True, csv: str | None = None, plot: str | Non
                        help="draw the run on a live Meshcat server, print its URL (even "
                             "with --quiet) and keep serving it, with the run's replay, "
                             "until Ctrl+C")
-        p.add_argument("--meshcat-port", type=int, default=None, metavar="PORT",
-                       help="Meshcat's port (default: the first free one from 7000; 0 = "
-                            "any free port)")
+        option(p, "--meshcat-port", PORT, "Meshcat's port (default: the first free one "
+               "from 7000; 0 = any free port)", default=None, metavar="PORT")
         p.add_argument("--html", metavar="FILE", default=None,
                        help="write a self-contained HTML replay of the run (opens offline)")
     add_verbosity(p)
@@ -234,7 +262,7 @@ def add_verbosity(p) -> None:
 
 def add_trials(p, default: int, *, seeds: str, what: str = "number of trials") -> None:
     """--trials and the --seed of what is random in them (``seeds``)."""
-    p.add_argument("--trials", type=int, default=default, help=f"{what} (default {default})")
+    option(p, "--trials", TRIALS, f"{what} (default {default})", default=default)
     add_seed(p, f"seed of {seeds}")
 
 
@@ -242,7 +270,7 @@ def add_lcm(p, *, seconds: str | None = None) -> None:
     """--lcm-url and --log; with ``seconds`` (a long-running process's stop, e.g. "stop
     after this long [s] (default: at a signal)") also --seconds."""
     if seconds:
-        p.add_argument("--seconds", type=float, default=None, help=seconds)
+        add_seconds(p, None, seconds, wall=True)
     p.add_argument("--lcm-url", default="udpm://239.255.76.67:7667?ttl=0", metavar="URL",
                    help="LCM URL: udpm://GROUP:PORT?ttl=0 or memq:// (default "
                         "udpm://239.255.76.67:7667?ttl=0, this host only)")

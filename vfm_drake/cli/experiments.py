@@ -5,6 +5,15 @@ from __future__ import annotations
 
 from vfm_drake.cli import arguments as a
 from vfm_drake.cli import reporting as out
+from vfm_drake.cli.open_loop import DRIFT_SECONDS
+from vfm_drake.config.checks import Range
+from vfm_drake.errors import InputError
+
+# Frequencies of one sweep: ours, ten times the paper's figure's.
+MAX_SWEEP_FREQUENCIES = 100
+# The rotation is measured from the sweep's SETTLE_S after the kick over at least this
+# long [s]: ten of its 10 ms samples.
+MIN_MEASURED_S = 0.1
 
 
 def cmd_tasks(args) -> int:
@@ -12,7 +21,6 @@ def cmd_tasks(args) -> int:
     success criteria are in vfm_drake/experiments/tasks.py."""
     from vfm_drake.experiments.tasks import CSV_FIELDS, run_tasks
 
-    a.check_count(args.trials, "--trials")
     out.check_outputs(args)
     scenario = a.scenario_from_args(args)
     summary, rows = run_tasks(scenario=scenario, trials=args.trials, seed=args.seed or 0,
@@ -29,8 +37,6 @@ def cmd_cyclic(args) -> int:
     three times about O within 15 % of r_c."""
     from vfm_drake.experiments.cyclic import CSV_FIELDS, run_cyclic
 
-    a.check_count(args.trials, "--trials")
-    a.check_positive(args.seconds, "--seconds")
     out.check_outputs(args)
     scenario = a.scenario_from_args(args)
     summary, rows, first = run_cyclic(scenario=scenario, trials=args.trials,
@@ -60,15 +66,16 @@ def cmd_sweep_frequency(args) -> int:
     """For each frequency: the drift speed from the contact with a constant and a pulsed
     drive, and the rotation speed after Algorithm 1's kick at r_c with theta = pi (the
     paper's FEM figure)."""
-    from vfm_drake.experiments.sweep import CSV_FIELDS, plot_sweep, sweep_frequency
+    from vfm_drake.experiments.sweep import CSV_FIELDS, SETTLE_S, plot_sweep, sweep_frequency
 
-    for frequency in args.frequencies_hz:
-        a.check_number(frequency, "--frequencies-hz", "finite numbers >= 0", low=0)
-    a.check_number(args.duty, "--duty", "in (0, 1]", low=0, high=1, low_open=True)
-    a.check_positive(args.drift_seconds, "--drift-seconds")
-    a.check_positive(args.rotation_seconds, "--rotation-seconds")
+    a.check_count(args.frequencies_hz, "--frequencies-hz", MAX_SWEEP_FREQUENCIES)
     out.check_outputs(args)
     scenario = a.scenario_from_args(args)
+    shortest = scenario.controller.kick_duration_s + SETTLE_S + MIN_MEASURED_S
+    if args.rotation_seconds < shortest:
+        raise InputError(f"--rotation-seconds {args.rotation_seconds:g} is not allowed: must "
+                         f"be >= {shortest:g} s (controller.kick_duration_s, then "
+                         f"{SETTLE_S:g} s to settle, then {MIN_MEASURED_S:g} s measured)")
     rows = sweep_frequency(scenario=scenario, frequencies_hz=args.frequencies_hz,
                            duty_cycle=args.duty,
                            pulse_period_s=scenario.controller.pulse_period_s,
@@ -76,10 +83,11 @@ def cmd_sweep_frequency(args) -> int:
                            rotation_seconds=args.rotation_seconds,
                            progress=out.progress_printer(args))
     return out.report(
-        args, "\n".join(f"{row['frequency_hz']:6.0f} Hz: drift {row['drift_mm_s']:7.2f} mm/s "
-                        f"(duty {args.duty:g}: {row['drift_duty_mm_s']:6.2f}), rotation "
-                        f"{row['rotation_deg_s']:8.2f} deg/s at r = {row['mean_r_mm']:.2f} mm"
-                        for row in rows),
+        args, "\n".join(f"{row['frequency_hz']:6.0f} Hz: drift "
+                        f"{out.number(row['drift_mm_s'], '7.2f')} mm/s (duty {args.duty:g}: "
+                        f"{out.number(row['drift_duty_mm_s'], '6.2f')}), rotation "
+                        f"{out.number(row['rotation_deg_s'], '8.2f')} deg/s at r = "
+                        f"{out.number(row['mean_r_mm'])} mm" for row in rows),
         data={"object": scenario.object.name, "fidelity": scenario.simulation.fidelity,
               "duty_cycle": args.duty, "rows": rows}, scenario=scenario, rows=rows,
         fields=CSV_FIELDS, figure=lambda: plot_sweep(
@@ -99,8 +107,7 @@ def register(sub) -> None:
     a.add_object(p)
     a.add_fidelity(p)
     a.add_trials(p, 10, seeds="the starts and each trial's camera")
-    p.add_argument("--seconds", type=float, default=40.0,
-                   help="length of each trial [s] (default 40)")
+    a.add_seconds(p, 40.0, "length of each trial [s] (default 40)")
     a.add_scenario(p)
     a.add_outputs(p, csv="one row per trial", plot="the first trial: r, phi, psi against "
                                                   "time, phases shaded, and the COM path")
@@ -108,16 +115,16 @@ def register(sub) -> None:
     p = a.command(sub, "sweep-frequency", cmd_sweep_frequency,
                   help="rotation and drift speeds against the motor frequency")
     a.add_object(p)
-    p.add_argument("--frequencies-hz", type=float, nargs="+", metavar="F",
-                   default=[100.0, 150.0, 168.0, 200.0, 240.0, 300.0],
-                   help="motor frequencies [Hz] (default 100 150 168 200 240 300)")
-    p.add_argument("--duty", type=float, default=0.5,
-                   help="duty cycle in [0, 1] of the pulsed drift runs, pulses of the "
-                        "scenario's controller.pulse_period_s (default 0.5 of 0.1 s)")
-    p.add_argument("--drift-seconds", type=float, default=1.0,
-                   help="length of each drift run [s] (default 1)")
-    p.add_argument("--rotation-seconds", type=float, default=3.0,
-                   help="length of each rotation run [s] (default 3)")
+    a.option(p, "--frequencies-hz", a.FREQUENCY_HZ, "motor frequencies [Hz], at most "
+             f"{MAX_SWEEP_FREQUENCIES} (default 100 150 168 200 240 300)", nargs="+",
+             metavar="F", default=[100.0, 150.0, 168.0, 200.0, 240.0, 300.0])
+    a.option(p, "--duty", Range(0.0, 1.0, low_open=True), "duty cycle of the pulsed drift "
+             "runs, pulses of the scenario's controller.pulse_period_s (default 0.5 of 0.1 s)",
+             default=0.5)
+    a.option(p, "--drift-seconds", DRIFT_SECONDS, "length of each drift run [s] (default 1)",
+             default=1.0)
+    a.add_seconds(p, 3.0, "length of each rotation run [s] (default 3), at least "
+                  "controller.kick_duration_s + 0.6 s", flag="--rotation-seconds")
     a.add_fidelity(p)
     a.add_scenario(p)
     a.add_outputs(p, csv="one row per frequency",

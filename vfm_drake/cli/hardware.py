@@ -7,6 +7,7 @@ import math
 
 from vfm_drake.cli import arguments as a
 from vfm_drake.cli import reporting as out
+from vfm_drake.config.ranges import SCENARIO_RANGES
 from vfm_drake.errors import InputError
 
 
@@ -26,7 +27,6 @@ def cmd_driver(args) -> int:
     if not args.can_channel:
         raise InputError("--can-channel '' is not allowed: must name the interface "
                          "(e.g. can0) or the virtual channel")
-    a.check_positive(args.seconds, "--seconds")
     out.check_outputs(args)
     scenario = a.scenario_from_args(args)
     summary = run_driver(can_interface=args.can_interface, can_channel=args.can_channel,
@@ -48,7 +48,6 @@ def cmd_sil(args) -> int:
     from vfm_drake.trial import shaft_towards_contact
 
     start = a.pose_from_arg(args.start, "--start")
-    a.check_positive(args.seconds, "--seconds")
     out.check_outputs(args)
     scenario = a.scenario_from_args(args, initial_state=shaft_towards_contact(InitialState(
         r_m=start[0], phi_rad=start[1], psi_rad=start[2])))
@@ -68,9 +67,6 @@ def cmd_camera(args) -> int:
     from vfm_drake.hardware.camera_publisher import run_camera_publisher
     from vfm_drake.hardware.camera_source import open_video_capture
 
-    a.check_number(args.frame_rate_hz, "--frame-rate-hz", "in (0, 1000]", low=0, high=1000,
-                   low_open=True)
-    a.check_positive(args.seconds, "--seconds")
     out.check_outputs(args)
     open_video_capture(args.device).release()
     summary = run_camera_publisher(device=args.device, lcm_url=a.lcm_url_from_arg(args.lcm_url),
@@ -109,7 +105,7 @@ def register(sub) -> None:
                   help="publish a camera's frames on the camera channel")
     p.add_argument("--device", required=True, metavar="INDEX|FILE",
                    help="camera device index or video file")
-    p.add_argument("--frame-rate-hz", type=float, default=60.0,
-                   help="publishing rate [Hz] (default 60)")
+    a.option(p, "--frame-rate-hz", SCENARIO_RANGES["camera.frame_rate_hz"],
+             "publishing rate [Hz] (default 60)", default=60.0)
     a.add_lcm(p, seconds="stop after this long [s] (default: at a signal or the end)")
     a.add_outputs(p)

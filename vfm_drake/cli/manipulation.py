@@ -4,9 +4,16 @@ hardware) and ``campaign`` (Table I)."""
 from __future__ import annotations
 
 import math
+import os
 
 from vfm_drake.cli import arguments as a
 from vfm_drake.cli import reporting as out
+from vfm_drake.config.checks import Range
+
+# A worker is one CPU-bound simulation: more than the CPUs this process may use cannot
+# finish sooner, and each holds its own Drake (~250 MB).
+WORKERS = Range(1, len(os.sched_getaffinity(0)), integer=True,
+                note="(the CPUs this process may use)")
 
 
 def cmd_manipulate(args) -> int:
@@ -71,19 +78,18 @@ def cmd_campaign(args) -> int:
     trial's goal; per-trial rows go to --csv as they finish."""
     from vfm_drake.experiments.campaign import run_campaign
 
-    a.check_count(args.trials, "--trials")
-    a.check_count(args.workers, "--workers")
     out.check_outputs(args)
     scenario = a.scenario_from_args(args)
     summary, rows = run_campaign(scenario=scenario, trials=args.trials, seed=args.seed or 0,
                                  workers=args.workers, csv_path=args.csv,
                                  progress=out.progress_printer(args))
     position, orientation = summary["position_error_mm"], summary["orientation_error_deg"]
+    n = out.number
     return out.report(args, f"{summary['object']}, {summary['translation']} translation, "
                             f"{summary['trials']} trials: position error "
-                            f"{position['mean']:.2f} +- {position['std']:.2f} mm, orientation "
-                            f"error {orientation['mean']:.2f} +- {orientation['std']:.2f} deg, "
-                            f"success {100 * summary['success_rate']:.0f} %, dropped "
+                            f"{n(position['mean'])} +- {n(position['std'])} mm, orientation "
+                            f"error {n(orientation['mean'])} +- {n(orientation['std'])} deg, "
+                            f"success {n(100 * summary['success_rate'], '.0f')} %, dropped "
                             f"{summary['dropped']}", data=summary, scenario=scenario,
                       figure=lambda: _error_histograms(scenario, summary, rows))
 
@@ -110,9 +116,9 @@ def register(sub) -> None:
                "start pose, replacing the scenario's initial_state (simulation only)")
     a.add_fidelity(p)
     a.add_controller(p)
-    p.add_argument("--seed", dest="camera_seed", type=int, default=None, metavar="SEED",
-                   help="seed of the camera's noise and dropouts; shorthand for camera.seed "
-                        "(default: the scenario's, 0)")
+    a.option(p, "--seed", a.SEED, "seed of the camera's noise and dropouts; shorthand for "
+             "camera.seed (default: the scenario's, 0)", dest="camera_seed", default=None,
+             metavar="SEED")
     a.add_scenario(p)
     a.add_outputs(p, plot="r, phi, psi against time, the phases shaded, and the COM path",
                   replay=True)
@@ -126,8 +132,8 @@ def register(sub) -> None:
                   help="Table I: Algorithm 1 over random goals")
     a.add_object(p)
     a.add_trials(p, 100, seeds="the goals and each trial's camera")
-    p.add_argument("--workers", type=int, default=1,
-                   help="worker processes (default 1); results do not depend on it")
+    a.option(p, "--workers", WORKERS, "worker processes (default 1); results do not depend "
+             "on it", default=1)
     a.add_fidelity(p, default="averaged")
     a.add_controller(p)
     a.add_scenario(p)

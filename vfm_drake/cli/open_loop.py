@@ -6,6 +6,17 @@ import math
 
 from vfm_drake.cli import arguments as a
 from vfm_drake.cli import reporting as out
+from vfm_drake.config.checks import Range
+from vfm_drake.config.ranges import MAX_SIMULATED_S
+
+# A drift is measured over the second half of a run from 10 ms samples: two at least.
+DRIFT_SECONDS = Range(0.02, MAX_SIMULATED_S, "s", note="(two 10 ms samples measured)")
+# The calibration's grid and runs (default 40 points of 300 cycles): ours, the mean over a
+# run's second half needs ten cycles to be past the start; 1000 x 10000 is days of work.
+POINTS = Range(2, 1000, integer=True)
+CYCLES = Range(10, 10000, integer=True)
+# The cycle model makes the calibration, whatever fidelity the scenario names.
+_CALIBRATION_OVERRIDE = "{simulation: {fidelity: cycle}}"
 
 
 def cmd_drift(args) -> int:
@@ -14,15 +25,17 @@ def cmd_drift(args) -> int:
     from vfm_drake.config import InitialState
     from vfm_drake.experiments.open_loop import drift_velocity_m_s
 
-    a.check_motor(args)
-    a.check_positive(args.seconds, "--seconds")
     out.check_outputs(args)
     scenario = a.scenario_from_args(args, initial_state=InitialState())
     result, meshcat = _run(args, scenario, alpha_rad=0.0)
     velocity_mm_s = 1e3 * drift_velocity_m_s(result)
+    if math.isfinite(velocity_mm_s):
+        drift = f"drift {velocity_mm_s:.3f} mm/s along +x"
+    else:  # dropped before the second half held two samples
+        drift, velocity_mm_s = "no drift measured", None
     out.say(args, f"{scenario.object.name} at {args.frequency_hz:g} Hz, duty {args.duty:g}, "
-                  f"{scenario.simulation.fidelity}: drift {velocity_mm_s:.3f} mm/s along +x"
-                  + (" (dropped)" if result.dropped else ""))
+                  f"{scenario.simulation.fidelity}: {drift}"
+                  + (f" (dropped after {result.sim_seconds:.3f} s)" if result.dropped else ""))
     _finish(args, meshcat, scenario, result, f"drift: {scenario.object.name}",
             seconds=args.seconds, drift_velocity_mm_s=velocity_mm_s)
     return 0
@@ -32,13 +45,6 @@ def cmd_simulate(args) -> int:
     """Open loop: the shaft starts at phi0 + theta and is kept at theta relative to the
     true r-hat (alpha = phi + theta, sampled every 10 ms) with the motor at a constant
     command. The start flags are shorthands for the scenario's initial_state fields."""
-    a.check_motor(args)
-    a.check_positive(args.seconds, "--seconds")
-    for flag in ("theta_deg", "phi0_deg", "psi0_deg", "psidot0_deg_s", "phidot0_deg_s"):
-        if getattr(args, flag) is not None:
-            a.check_number(getattr(args, flag), "--" + flag.replace("_", "-"))
-    if args.r0_mm is not None:
-        a.check_number(args.r0_mm, "--r0-mm", "a finite number >= 0", low=0)
     out.check_outputs(args)
     theta = math.radians(args.theta_deg)
     scenario = a.scenario_from_args(args, initial_state=lambda loaded: _start(args, loaded,
@@ -105,10 +111,8 @@ def cmd_calibrate_averaged(args) -> int:
     from vfm_drake.io import write_text
     from vfm_drake.physics.averaged_calibration import calibrate_averaged, calibration_yaml
 
-    a.check_count(args.points, "--points", low=2)
-    a.check_count(args.cycles, "--cycles")
     out.check_outputs(args)
-    scenario = a.scenario_from_args(args)
+    scenario = a.scenario_from_args(args, overrides=[_CALIBRATION_OVERRIDE])
     printer = out.progress_printer(args)
     calibration = calibrate_averaged(
         scenario.contact, scenario.erm, points=args.points, cycles=args.cycles,
@@ -122,32 +126,31 @@ def register(sub) -> None:
     p = a.command(sub, "drift", cmd_drift,
                   help="mean drift speed of an object from rest, shaft along +x")
     a.add_motor(p)
-    p.add_argument("--seconds", type=float, default=1.0, help="simulated time [s] (default 1)")
+    a.option(p, "--seconds", DRIFT_SECONDS, "simulated time [s] (default 1)", default=1.0)
     _add_open_loop_common(p)
 
     p = a.command(sub, "simulate", cmd_simulate,
                   help="open-loop run at a constant relative steering angle")
     a.add_motor(p)
-    p.add_argument("--theta-deg", type=float, required=True,
-                   help="steering angle relative to r-hat [deg]")
-    for flag, field, what in (("--r0-mm", "r_m", "initial r [mm]"),
-                              ("--phi0-deg", "phi_rad", "initial phi [deg]"),
-                              ("--psi0-deg", "psi_rad", "initial psi [deg]"),
-                              ("--psidot0-deg-s", "psidot_rad_s", "initial spin psidot [deg/s]"),
-                              ("--phidot0-deg-s", "phidot_rad_s",
-                               "initial orbital rate phidot [deg/s]")):
-        p.add_argument(flag, type=float, default=None,
-                       help=f"{what}; shorthand for initial_state.{field} (default: the "
-                            "scenario's, 0)")
-    p.add_argument("--seconds", type=float, default=2.0, help="simulated time [s] (default 2)")
+    a.option(p, "--theta-deg", a.ANGLE_DEG, "steering angle relative to r-hat [deg]",
+             required=True)
+    for flag, field, what, allowed in (
+            ("--r0-mm", "r_m", "initial r [mm]", a.R_MM),
+            ("--phi0-deg", "phi_rad", "initial phi [deg]", a.ANGLE_DEG),
+            ("--psi0-deg", "psi_rad", "initial psi [deg]", a.ANGLE_DEG),
+            ("--psidot0-deg-s", "psidot_rad_s", "initial spin psidot [deg/s]", a.RATE_DEG_S),
+            ("--phidot0-deg-s", "phidot_rad_s", "initial orbital rate phidot [deg/s]",
+             a.RATE_DEG_S)):
+        a.option(p, flag, allowed, f"{what}; shorthand for initial_state.{field} (default: "
+                 "the scenario's, 0)", default=None)
+    a.add_seconds(p, 2.0, "simulated time [s] (default 2)")
     _add_open_loop_common(p)
 
     p = a.command(sub, "calibrate-averaged", cmd_calibrate_averaged,
                   help="fit the averaged model's drift law from the cycle model")
     p.add_argument("--output", metavar="FILE", required=True, help="table YAML to write")
-    p.add_argument("--points", type=int, default=40, help="grid points (default 40)")
-    p.add_argument("--cycles", type=int, default=300,
-                   help="vibration cycles per run (default 300)")
+    a.option(p, "--points", POINTS, "grid points (default 40)", default=40)
+    a.option(p, "--cycles", CYCLES, "vibration cycles per run (default 300)", default=300)
     a.add_scenario(p)
     a.add_verbosity(p)
 

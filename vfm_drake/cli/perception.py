@@ -4,7 +4,11 @@ from __future__ import annotations
 
 from vfm_drake.cli import arguments as a
 from vfm_drake.cli import reporting as out
+from vfm_drake.config.checks import Range
 from vfm_drake.errors import InputError
+
+# Rendered frames of one check: ours, 100000 (about an hour at 30 ms a frame).
+FRAMES = Range(1, 100000, integer=True)
 
 
 def cmd_perception_check(args) -> int:
@@ -15,7 +19,6 @@ def cmd_perception_check(args) -> int:
     render and estimate milliseconds per frame."""
     from vfm_drake.experiments.perception_check import perception_check
 
-    a.check_count(args.frames, "--frames", high=100000)
     if args.save_frame is not None and not args.save_frame.lower().endswith(".png"):
         raise InputError(f"--save-frame {args.save_frame} is not allowed: must end in .png")
     out.check_outputs(args)
@@ -40,8 +43,8 @@ def register(sub) -> None:
     p = a.command(sub, "perception-check", cmd_perception_check,
                   help="accuracy and speed of the rendered camera and ArUco estimator")
     a.add_object(p)
-    p.add_argument("--frames", type=int, default=200, metavar="N",
-                   help="number of random poses (default 200)")
+    a.option(p, "--frames", FRAMES, "number of random poses (default 200)", default=200,
+             metavar="N")
     a.add_seed(p, "seed of the poses")
     p.add_argument("--save-frame", metavar="FILE.png", default=None,
                    help="write the first rendered frame as a PNG")

@@ -4,8 +4,11 @@ bar, the output files (through vfm_drake.io) and the Meshcat replay."""
 from __future__ import annotations
 
 import json
+import math
+import os
 import sys
 
+from vfm_drake.errors import InputError
 from vfm_drake.io import check_output_path
 
 # Every flag that names a file a command writes (argparse dests).
@@ -13,9 +16,29 @@ OUTPUT_FLAGS = ("json", "csv", "plot", "html", "log", "output", "save_frame")
 
 
 def check_outputs(args) -> None:
-    """Before a run: every output path given must be in an existing directory."""
+    """Before a run: every output path given names a file that can be written
+    (vfm_drake.io.check_output_path), no two name the same file, and none is the
+    --scenario it reads."""
+    seen = {}
+    scenario = getattr(args, "scenario", None)
+    if scenario:
+        seen[os.path.realpath(scenario)] = "--scenario"
     for dest in OUTPUT_FLAGS:
-        check_output_path(getattr(args, dest, None), "--" + dest.replace("_", "-"))
+        path, flag = getattr(args, dest, None), "--" + dest.replace("_", "-")
+        check_output_path(path, flag)
+        if path is None:
+            continue
+        other = seen.setdefault(os.path.realpath(path), flag)
+        if other != flag:
+            raise InputError(f"{flag} {path} is not allowed: {other} names the same file")
+
+
+def number(value, spec: str = ".2f") -> str:
+    """``value`` formatted by ``spec``, or "n/a" when it is None, NaN or infinite (no
+    output ever prints nan)."""
+    if value is None or not math.isfinite(value):
+        return "n/a"
+    return format(value, spec)
 
 
 def say(args, text: str) -> None:

@@ -30,7 +30,7 @@ from vfm_drake.experiments.open_loop import (
 from vfm_drake.station import make_simulation_station
 
 CSV_FIELDS = ("frequency_hz", "drift_mm_s", "drift_duty_mm_s", "rotation_deg_s", "mean_r_mm")
-_SETTLE_S = 0.5  # rotation measured after this long past the kick [s]
+SETTLE_S = 0.5  # rotation measured after this long past the kick [s]
 
 
 def rotation_speed(*, scenario: Scenario, frequency_hz: float, seconds: float) -> tuple:
@@ -53,7 +53,7 @@ def rotation_speed(*, scenario: Scenario, frequency_hz: float, seconds: float) -
     simulator.AdvanceTo(seconds)
     log = logger.FindLog(simulator.get_context())
     t, states = log.sample_times(), log.data().T
-    after = t >= c.kick_duration_s + _SETTLE_S
+    after = t >= c.kick_duration_s + SETTLE_S
     psi = states[after, 2]
     return (psi[-1] - psi[0]) / (t[after][-1] - t[after][0]), float(states[after, 0].mean())
 
