@@ -137,5 +137,6 @@ def register(sub) -> None:
     a.add_fidelity(p, default="averaged")
     a.add_controller(p)
     a.add_scenario(p)
-    a.add_outputs(p, csv="one row per trial, rewritten as each trial finishes",
+    a.add_outputs(p, csv="one row per trial, each written whole as its trial finishes (a previous "
+                  "file is kept until the first), sorted by trial at the end",
                   plot="the position and orientation error histograms")

@@ -10,21 +10,28 @@ by the previous trial's error, a millimetre or a degree or two).
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses as dc
 import math
 import multiprocessing
+import os
+import signal
+import threading
+import time
 
 import numpy as np
 
 from vfm_drake.config import InitialState, Scenario
 from vfm_drake.config.objects import thin_object_from_params
-from vfm_drake.io import write_csv
+from vfm_drake.io import RowLog, write_csv
 from vfm_drake.physics.workspace import workspace_radius_m
 from vfm_drake.trial import run_trial
 
 CSV_FIELDS = ("trial", "seed", "start_r_mm", "start_phi_deg", "start_psi_deg", "goal_r_mm",
               "goal_phi_deg", "goal_psi_deg", "position_error_mm", "orientation_error_deg",
               "success", "dropped", "reason", "sim_seconds", "wall_seconds")
+# How often a worker checks that its parent lives [s].
+PARENT_POLL_S = 0.1
 
 
 def campaign_poses(scenario: Scenario, trials: int, seed: int) -> list:
@@ -60,34 +67,54 @@ def _campaign_trial(job):
 
 def run_campaign(*, scenario: Scenario, trials: int, seed: int = 0, workers: int = 1,
                  csv_path: str | None = None, progress=None) -> tuple[dict, list]:
-    """Runs the trials on ``workers`` processes; returns (summary, rows sorted by trial).
+    """Runs the trials on ``workers`` processes (at most one per trial); returns (summary,
+    rows sorted by trial).
 
-    ``csv_path``, if given, is rewritten (atomically, sorted by trial) each time a trial
-    finishes, so an interrupted campaign keeps what it had. ``progress`` gets the
-    fraction done.
+    ``csv_path``, if given, gets each row as its trial finishes (vfm_drake.io.RowLog: the
+    previous file is replaced only once the first row is ready, every row is whole), and
+    is rewritten sorted by trial at the end. ``progress`` gets the fraction done.
+
+    The worker processes end with this one: on any exception here (a KeyboardInterrupt,
+    the command line's SIGTERM) the pool is terminated before it propagates, workers
+    ignore SIGINT (a terminal's Ctrl+C reaches the whole process group: this process
+    stops them), and a worker whose parent has died (SIGKILL) exits within
+    PARENT_POLL_S.
     """
     poses = campaign_poses(scenario, trials, seed)
     jobs = [(scenario, k, seed * 100_003 + k, poses[k], poses[k + 1]) for k in range(trials)]
     rows = []
-
-    def record(row):
-        rows.append(row)
-        rows.sort(key=lambda row: row["trial"])
-        if csv_path:
-            write_csv(csv_path, CSV_FIELDS, rows)
-        if progress:
-            progress(len(rows) / trials)
-
+    with contextlib.ExitStack() as stack:
+        log = stack.enter_context(RowLog(csv_path, CSV_FIELDS)) if csv_path else None
+        processes = min(workers, trials)
+        if processes > 1:
+            pool = stack.enter_context(multiprocessing.get_context("spawn").Pool(
+                processes, initializer=_start_worker, initargs=(os.getpid(),)))
+            results = pool.imap_unordered(_campaign_trial, jobs)
+        else:
+            results = map(_campaign_trial, jobs)
+        for row in results:
+            rows.append(row)
+            if log is not None:
+                log.write(row)
+            if progress:
+                progress(len(rows) / trials)
+    rows.sort(key=lambda row: row["trial"])
     if csv_path:
         write_csv(csv_path, CSV_FIELDS, rows)
-    if workers > 1:
-        with multiprocessing.get_context("spawn").Pool(workers) as pool:
-            for row in pool.imap_unordered(_campaign_trial, jobs):
-                record(row)
-    else:
-        for job in jobs:
-            record(_campaign_trial(job))
     return summarize(scenario, rows), rows
+
+
+def _start_worker(parent_pid: int) -> None:
+    """A worker's start: SIGINT ignored (the parent stops the pool) and a thread that ends
+    the process once ``parent_pid`` is no longer its parent (the parent died)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def watch():
+        while os.getppid() == parent_pid:
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
 def summarize(scenario: Scenario, rows: list) -> dict:
