@@ -14,25 +14,18 @@ cyclic, sweep-frequency), open_loop (drift, simulate, calibrate-averaged), perce
 from __future__ import annotations
 
 import argparse
-import contextlib
 import signal
 import sys
-import threading
 
 from vfm_drake.cli import bench, experiments, hardware, manipulation, open_loop, perception
 from vfm_drake.cli.arguments import SCENARIO_TEXT_EXAMPLE, Parser
-from vfm_drake.errors import InputError
+from vfm_drake.errors import InputError, Terminated, sigterm_raises
 
 FAMILIES = (manipulation, experiments, open_loop, perception, hardware, bench)
 # Exit statuses: bad input, and a stop by a signal (the shell's 128 + the signal's number).
 EXIT_INPUT_ERROR = 2
 EXIT_SIGINT = 128 + signal.SIGINT
 EXIT_SIGTERM = 128 + signal.SIGTERM
-
-
-class Terminated(BaseException):
-    """SIGTERM, raised in the main thread so that every ``finally`` runs (worker processes
-    end, temporary files are removed) before the process exits."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -58,7 +51,7 @@ def main(argv=None) -> int:
             raise
         return EXIT_INPUT_ERROR
     try:
-        with _sigterm_raises():
+        with sigterm_raises():
             return args.func(args)
     except InputError as e:
         return _fail(args, f"error: {e}", EXIT_INPUT_ERROR)
@@ -73,21 +66,3 @@ def _fail(args, text: str, status: int) -> int:
     start = "\n" if sys.stderr.isatty() else ""
     sys.stderr.write(f"{start}vfm-drake {args.command}: {' '.join(text.split())}\n")
     return status
-
-
-@contextlib.contextmanager
-def _sigterm_raises():
-    """SIGTERM raises Terminated while the command runs (in the main thread only, where
-    Python takes signals); the previous handler afterwards."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def terminate(signum, frame):
-        raise Terminated
-
-    previous = signal.signal(signal.SIGTERM, terminate)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)

@@ -25,6 +25,8 @@ import cv2
 import numpy as np
 from pydrake.lcm import DrakeLcm
 
+from vfm_drake.errors import sigterm_raises
+from vfm_drake.io import check_output_path, write_json
 from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_status
 from vfm_drake.lcmtypes.channels import CAMERA_CHANNEL, COMMAND_CHANNEL, STATUS_CHANNEL
 
@@ -119,8 +121,9 @@ def main(argv=None) -> int:
     parser.add_argument("--json", metavar="FILE", default=None)
     parser.add_argument("--seconds", type=float, default=10.0)
     args = parser.parse_args(argv)
+    check_output_path(args.json, "--json")
     port = 30000 + os.getpid() % 20000
-    with tempfile.TemporaryDirectory() as workdir:
+    with sigterm_raises(), tempfile.TemporaryDirectory() as workdir:
         out = round_trip(url=f"udpm://239.255.76.67:{port}?ttl=0", seconds=args.seconds,
                          workdir=workdir)
         out.update(camera_rate(url=f"udpm://239.255.76.67:{port + 1}?ttl=0",
@@ -129,8 +132,7 @@ def main(argv=None) -> int:
                       "cpus": os.cpu_count()}
     print(json.dumps(out, indent=2))
     if args.json:
-        with open(args.json, "w", encoding="utf-8") as f:
-            json.dump(out, f, indent=2)
+        write_json(args.json, out)
     return 0
 
 
