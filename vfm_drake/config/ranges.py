@@ -114,8 +114,8 @@ SCENARIO_RANGES: dict[str, Range] = {
     "simulation.fused_block_period_s": Range(1e-3, 1.0 / 60.0, "s"),
     # The camera (schema: a 640x480 USB camera at 60 Hz, 0.40 m above the contact).
     "camera.frame_rate_hz": Range(1.0, 1000.0, "Hz"),
-    "camera.width_px": Range(16, 4096, integer=True),
-    "camera.height_px": Range(16, 4096, integer=True),
+    "camera.width_px": Range(16, 4096, "px", integer=True),
+    "camera.height_px": Range(16, 4096, "px", integer=True),
     "camera.vertical_fov_deg": Range(1.0, 150.0, "deg"),
     "camera.latency_frames": Range(0, 60, integer=True),
     "camera.dropout_probability": Range(0.0, 1.0, high_open=True),

@@ -142,7 +142,7 @@ def _check_outline(obj: schema.ObjectParams) -> None:
 
 
 def _check_start(s: schema.InitialState, thin_object) -> None:
-    require(object_has_contact(thin_object, (s.r_m, s.phi_rad, s.psi_rad)),
+    require(object_has_contact(thin_object, (s.r_m, s.phi_rad, s.psi_rad, 0.0, 0.0, 0.0)),
             "initial_state.r_m", f"such that the contact lies on the {thin_object.name} "
             "(with initial_state.phi_rad and psi_rad)", s.r_m)
 
