@@ -55,10 +55,23 @@ def main(argv=None) -> int:
             return args.func(args)
     except InputError as e:
         return _fail(args, f"error: {e}", EXIT_INPUT_ERROR)
-    except KeyboardInterrupt:
-        return _fail(args, "interrupted (SIGINT)", EXIT_SIGINT)
-    except Terminated:
-        return _fail(args, "stopped (SIGTERM)", EXIT_SIGTERM)
+    except BaseException as e:
+        stop = _stop(e)
+        if stop is None:
+            raise
+        return _fail(args, *stop)
+
+
+def _stop(error: BaseException):
+    """(line, exit status) if ``error`` is, or was caused by, SIGINT or SIGTERM (a signal
+    during an import surfaces as the ImportError it caused), else None."""
+    while error is not None:
+        if isinstance(error, KeyboardInterrupt):
+            return "interrupted (SIGINT)", EXIT_SIGINT
+        if isinstance(error, Terminated):
+            return "stopped (SIGTERM)", EXIT_SIGTERM
+        error = error.__cause__ or error.__context__
+    return None
 
 
 def _fail(args, text: str, status: int) -> int:

@@ -2,6 +2,10 @@
 
 import sys
 
-from vfm_drake.cli import main
+try:
+    from vfm_drake.cli import main
+except KeyboardInterrupt:  # Ctrl+C while the modules load: one line, as main() says it
+    sys.stderr.write("vfm-drake: interrupted (SIGINT)\n")
+    sys.exit(130)
 
 sys.exit(main())
