@@ -91,6 +91,7 @@ def number(allowed: Range):
         return value
 
     convert.__name__ = "number"
+    convert.allowed = allowed  # what --help says, and what the fuzz tests probe
     return convert
 
 

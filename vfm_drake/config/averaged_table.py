@@ -25,11 +25,13 @@ _MATCHED = (("static_friction", "contact", "static_friction"),
 
 
 def check_averaged_calibration(scenario) -> None:
-    """With ``simulation.fidelity: averaged``, InputError unless the calibration table
-    (the file named, else the shipped one) can be read, is a table, and was made for the
-    scenario's friction coefficients and normal-force ratio."""
+    """InputError unless the calibration table named (if any) can be read and is a table,
+    and, with ``simulation.fidelity: averaged``, unless the table (that one, else the
+    shipped one) was made for the scenario's friction coefficients and normal ratio."""
     sim = scenario.simulation
     if sim.fidelity != "averaged":
+        if sim.averaged_calibration_file:  # named, so meant to be read: it must be a table
+            _read_table(sim.averaged_calibration_file)
         return
     table = _read_table(sim.averaged_calibration_file)
     if table.matches(scenario.contact, scenario.erm):
