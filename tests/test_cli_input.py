@@ -52,6 +52,10 @@ DRIFT = ["drift", "--frequency-hz", "200", "--seconds", "0.05", "--fidelity", "a
      "steering.gear_ratio = 1e+308 is not allowed: must be in [1, 1000]"),
     ([*DRIFT, "--scenario-text", "{contact: {static_friction: 0.7}}"],
      "simulation.fidelity averaged needs a calibration table made for this scenario"),
+    (["perception-check", "--frames", "2", "--scenario-text",
+      "{camera: {vertical_fov_deg: 1.0}}"],  # a 7 mm view: no pose shows the marker
+     "camera.vertical_fov_deg = 1.0, camera.position_m = [0.0, 0.0, 0.4]: the whole "
+     "marker is in view, with the contact on the disk, in 0 of 12000 random poses"),
     ([*DRIFT, "--json", ""], "--json '' is not allowed: must name a file"),
     ([*DRIFT, "--json", "/proc/out.json"], "--json /proc/out.json: cannot write in /proc"),
     ([*DRIFT, "--json", "/tmp"], "--json /tmp is a directory: must name a file"),

@@ -12,6 +12,7 @@ import numpy as np
 
 from vfm_drake.config import Scenario
 from vfm_drake.config.objects import thin_object_from_params
+from vfm_drake.errors import InputError
 from vfm_drake.estimation.factory import make_marker_solver
 from vfm_drake.io import write_bytes
 from vfm_drake.perception.camera_model import overhead_camera_model
@@ -25,18 +26,34 @@ from vfm_drake.station import make_overhead_camera
 # (vfm_drake.physics.workspace, 2.9-40 mm): the camera must also see the object where a
 # drift or the cyclic motion takes it, anywhere the contact is still on the object.
 SURVEY_RADIUS_M = 0.075
+# Random poses drawn before the check gives up on a camera that sees the marker in (almost)
+# none: MAX_DRAWS, plus MAX_DRAWS_PER_POSE per pose asked for (the default camera sees it
+# in nearly every pose of the disk, in ~17 % of the ruler's, the contact being on it).
+MAX_DRAWS = 10000
+MAX_DRAWS_PER_POSE = 1000
 
 
 def sample_survey_poses(scenario: Scenario, count: int, rng: np.random.Generator):
     """``count`` (r, phi, psi) uniform over the survey disc (SURVEY_RADIUS_M) and in
     orientation, each holding the object at the contact and showing the whole marker to
-    the camera."""
+    the camera; InputError naming the camera if too few random poses do (a view too
+    narrow to hold the marker would otherwise draw forever)."""
     thin_object = thin_object_from_params(scenario.object)
     visible = marker_visibility(overhead_camera_model(scenario.camera),
                                 marker_geometry(scenario.camera.marker, thin_object),
                                 marker_plane_height_m(thin_object))
     poses = []
+    draws = 0
     while len(poses) < count:
+        if draws == MAX_DRAWS + MAX_DRAWS_PER_POSE * count:
+            cam = scenario.camera
+            raise InputError(
+                f"camera.vertical_fov_deg = {cam.vertical_fov_deg!r}, camera.position_m = "
+                f"{cam.position_m!r}: the whole marker is in view, with the contact on the "
+                f"{thin_object.name}, in {len(poses)} of {draws} random poses with the COM "
+                f"within {SURVEY_RADIUS_M * 1e3:g} mm of the contact: widen the view or "
+                "raise the camera")
+        draws += 1
         r = SURVEY_RADIUS_M * math.sqrt(rng.uniform())
         phi, psi = rng.uniform(-math.pi, math.pi, 2)
         x, y = r * math.cos(phi), r * math.sin(phi)
