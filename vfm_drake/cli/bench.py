@@ -8,11 +8,10 @@ import tempfile
 
 from vfm_drake.cli import arguments as a
 from vfm_drake.cli import reporting as out
+from vfm_drake.config.checks import Range
+from vfm_drake.config.ranges import MAX_TRIALS
 
-# The longest a hardware benchmark may run [s]: each part runs for --seconds.
-MAX_HARDWARE_SECONDS = 600.0
-# The largest campaign a benchmark may run.
-MAX_TRIALS = 10000
+CAMPAIGN_TRIALS = Range(0, MAX_TRIALS, integer=True, note="(0: no campaign)")
 
 
 def cmd_bench(args) -> int:
@@ -24,19 +23,14 @@ def cmd_bench(args) -> int:
     if args.hardware:
         from vfm_drake.experiments.hardware_benchmark import run_hardware_benchmark
 
-        seconds = a.check_number(args.seconds, "--seconds",
-                                 f"in (0, {MAX_HARDWARE_SECONDS:g}] s", low=0,
-                                 high=MAX_HARDWARE_SECONDS, low_open=True)
         with tempfile.TemporaryDirectory() as workdir:
             figures = run_hardware_benchmark(url=a.lcm_url_from_arg(args.lcm_url),
-                                             seconds=seconds, workdir=workdir)
+                                             seconds=args.seconds, workdir=workdir)
         out.verbose(args, "figures: " + json.dumps(figures, indent=2))
         return out.report(args, json.dumps(figures, indent=2), data=figures)
     from vfm_drake.experiments.benchmark import format_benchmark, run_benchmark
 
-    trials = a.check_count(args.trials, "--trials", low=0, high=MAX_TRIALS)
-    workers = a.check_count(args.workers, "--workers", high=64)
-    figures = run_benchmark(trials=trials, workers=workers,
+    figures = run_benchmark(trials=args.trials, workers=args.workers,
                             progress=None if args.quiet else print)
     out.verbose(args, "figures: " + json.dumps(figures, indent=2))
     return out.report(args, format_benchmark(figures), data=figures)
@@ -45,15 +39,15 @@ def cmd_bench(args) -> int:
 def register(sub) -> None:
     p = a.command(sub, "bench", cmd_bench,
                   help="speed: compiled and python kernels, open and closed loop, a campaign")
-    p.add_argument("--trials", type=int, default=100,
-                   help="trials of the benchmark's Table I campaign (default 100; 0: none)")
-    p.add_argument("--workers", type=int, default=2,
-                   help="worker processes of that campaign (default 2)")
+    a.option(p, "--trials", CAMPAIGN_TRIALS,
+             "trials of the benchmark's Table I campaign (default 100)", default=100)
+    a.option(p, "--workers", a.WORKERS, "worker processes of that campaign (default 2)",
+             default=min(2, a.WORKERS.high))
     p.add_argument("--hardware", action="store_true",
                    help="instead: the LCM round trip through a driver on the firmware "
                         "emulator, and the camera publisher's rate")
-    p.add_argument("--seconds", type=float, default=10.0,
-                   help="with --hardware: length of each part [s] (default 10)")
+    a.add_seconds(p, 10.0, "with --hardware: length of each part [s] (default 10)",
+                  wall=True)
     p.add_argument("--lcm-url", default="udpm://239.255.76.67:7667?ttl=0", metavar="URL",
                    help="with --hardware: LCM URL, udpm://GROUP:PORT?ttl=0 (default "
                         "udpm://239.255.76.67:7667?ttl=0, this host only)")
