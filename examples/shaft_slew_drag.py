@@ -6,7 +6,7 @@ The object rests with its COM 1 mm from O, the motor off; the station's shaft is
 from 0 to each slew angle and the object's turn is read 2 s later, for both fidelities.
 Algorithm 1 slews the shaft between its phases (from theta = pi to the goal's direction at
 O, by up to 180 degrees), so this turn is an orientation error the supervisor cannot
-avoid in this model (README, "Algorithm 1").
+avoid in this model (docs/design.md, "Controller additions").
 """
 
 import argparse

@@ -1,4 +1,5 @@
-"""SteeringFrame alone: alpha = phi_hat + theta, continuous, and held when asked."""
+"""SteeringFrame alone: the shaft command follows the absolute aim, continuous across its
+wraps, held when asked, and leads the measured shaft by at most max_lead."""
 
 import math
 
@@ -20,47 +21,47 @@ class Bench:
         self.context = self.simulator.get_mutable_context()
         self.system.GetInputPort("steering_angle_measured").FixValue(self.context, [shaft])
 
-    def step(self, r, phi, theta, deadband=None):
+    def step(self, aim, deadband=None):
         """One period with these inputs (the first call initialises from the shaft)."""
-        self.system.GetInputPort("estimated_state").FixValue(self.context, [r, phi, 0.0])
-        self.system.GetInputPort("theta").FixValue(self.context, [theta])
+        self.system.GetInputPort("steering_aim").FixValue(self.context, [aim])
         if deadband is not None:
             self.system.GetInputPort("deadband").FixValue(self.context, [deadband])
         self.simulator.AdvanceTo(self.context.get_time() + PERIOD)
         return self.system.GetOutputPort("steering_angle_command").Eval(self.context)[0]
 
 
-def test_alpha_is_phi_plus_theta_on_the_shaft_s_branch():
+def test_the_command_is_the_aim_on_the_shaft_s_branch():
+    """A shaft two turns round gets the aim two turns round, not a two-turn slew back."""
     bench = Bench(shaft=4 * math.pi + 0.1)
-    assert bench.step(0.01, 0.2, math.pi) == pytest.approx(4 * math.pi + 0.2 - math.pi)
+    assert bench.step(0.2 - math.pi) == pytest.approx(4 * math.pi + 0.2 - math.pi)
 
 
-def test_alpha_stays_continuous_when_phi_wraps():
+def test_the_command_stays_continuous_when_the_aim_wraps():
     bench = Bench()
-    alphas = [bench.step(0.01, phi, 0.0) for phi in (3.0, 3.1, -3.1, -3.0)]
-    assert alphas[2] == pytest.approx(2 * math.pi - 3.1)
-    assert max(abs(b - a) for a, b in zip(alphas, alphas[1:])) < 0.3
+    commands = [bench.step(aim) for aim in (3.0, 3.1, -3.1, -3.0)]
+    assert commands[2] == pytest.approx(2 * math.pi - 3.1)
+    assert max(abs(b - a) for a, b in zip(commands, commands[1:])) < 0.3
 
 
 def test_an_infinite_deadband_holds_the_shaft():
     bench = Bench()
-    first = bench.step(0.01, 0.5, 0.0, deadband=0.0)
-    assert bench.step(0.01, 0.9, 0.0, deadband=math.inf) == pytest.approx(first)
-    assert bench.step(0.01, 0.9, 1.0, deadband=math.inf) == pytest.approx(first)
-    assert bench.step(0.01, 0.9, 1.0, deadband=0.0) == pytest.approx(1.9)
+    first = bench.step(0.5, deadband=0.0)
+    assert bench.step(0.9, deadband=math.inf) == pytest.approx(first)
+    assert bench.step(1.9, deadband=math.inf) == pytest.approx(first)
+    assert bench.step(1.9, deadband=0.0) == pytest.approx(1.9)
 
 
-def test_the_shaft_moves_only_when_the_direction_leaves_the_deadband():
+def test_the_shaft_moves_only_when_the_aim_leaves_the_deadband():
     bench = Bench()
-    first = bench.step(0.01, 0.5, 0.0, deadband=0.2)
+    first = bench.step(0.5, deadband=0.2)
     assert first == pytest.approx(0.5)
-    assert bench.step(0.01, 0.65, 0.0, deadband=0.2) == pytest.approx(0.5)
-    assert bench.step(0.01, 0.35, 0.0, deadband=0.2) == pytest.approx(0.5)
-    assert bench.step(0.01, 0.75, 0.0, deadband=0.2) == pytest.approx(0.75)
-    # Across phi's wrap the deadband is measured on the command's branch.
+    assert bench.step(0.65, deadband=0.2) == pytest.approx(0.5)
+    assert bench.step(0.35, deadband=0.2) == pytest.approx(0.5)
+    assert bench.step(0.75, deadband=0.2) == pytest.approx(0.75)
+    # Across the aim's wrap the deadband is measured on the command's branch.
     bench = Bench(shaft=math.pi - 0.05)
-    assert bench.step(0.01, math.pi - 0.05, 0.0, deadband=0.2) == pytest.approx(math.pi - 0.05)
-    assert bench.step(0.01, -math.pi + 0.05, 0.0, deadband=0.2) == pytest.approx(math.pi - 0.05)
+    assert bench.step(math.pi - 0.05, deadband=0.2) == pytest.approx(math.pi - 0.05)
+    assert bench.step(-math.pi + 0.05, deadband=0.2) == pytest.approx(math.pi - 0.05)
 
 
 def test_the_command_leads_the_measured_shaft_by_at_most_max_lead():
@@ -68,8 +69,7 @@ def test_the_command_leads_the_measured_shaft_by_at_most_max_lead():
     simulator = Simulator(frame)
     context = simulator.get_mutable_context()
     frame.GetInputPort("steering_angle_measured").FixValue(context, [0.0])
-    frame.GetInputPort("estimated_state").FixValue(context, [0.01, 0.0, 0.0])
-    frame.GetInputPort("theta").FixValue(context, [2.0])
+    frame.GetInputPort("steering_aim").FixValue(context, [2.0])
     simulator.AdvanceTo(PERIOD)
     command = frame.GetOutputPort("steering_angle_command")
     assert command.Eval(context)[0] == pytest.approx(0.3)
@@ -90,14 +90,12 @@ def _slew(max_lead_rad, seconds=2.0):
                     shaft.GetInputPort("steering_angle_command"))
     builder.Connect(shaft.GetOutputPort("steering_angle_measured"),
                     frame.GetInputPort("steering_angle_measured"))
-    builder.ExportInput(frame.GetInputPort("theta"), "theta")
-    builder.ExportInput(frame.GetInputPort("estimated_state"), "estimated_state")
+    builder.ExportInput(frame.GetInputPort("steering_aim"), "steering_aim")
     builder.ExportOutput(shaft.GetOutputPort("steering_angle_measured"), "measured")
     diagram = builder.Build()
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
-    diagram.GetInputPort("estimated_state").FixValue(context, [0.01, 0.0, 0.0])
-    diagram.GetInputPort("theta").FixValue(context, [math.pi])
+    diagram.GetInputPort("steering_aim").FixValue(context, [math.pi])
     arrived = None
     while context.get_time() < seconds:
         simulator.AdvanceTo(context.get_time() + 0.005)

@@ -1,50 +1,82 @@
-"""Algorithm1Supervisor: the paper's Algorithm 1 as a Drake state machine."""
+"""Algorithm1Supervisor: the paper's Algorithm 1 as a Drake state machine, with our
+additions each in a module of its own (pause, aiming, rotation_stop, fine_alignment)."""
 
 from __future__ import annotations
 
-import enum
+import dataclasses as dc
 import math
 import typing
 
-import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from vfm_drake.config import ControllerParams
+from vfm_drake.control import aiming, fine_alignment, pause, rotation_stop
+from vfm_drake.control.fine_alignment import AlignmentState
+from vfm_drake.control.named_state import StateLayout
+from vfm_drake.control.pause import PauseState
 from vfm_drake.control.phases import Failure, Phase
+from vfm_drake.control.position_law import position_law_aim
+from vfm_drake.control.rotation_stop import RotationState
 from vfm_drake.physics.angles import wrap_to_pi
 
-# Layout of the discrete state vector.
-_PHASE, _PHASE_START, _FREQUENCY, _DUTY, _PERIOD = 0, 1, 2, 3, 4
-_KICK_SIGN, _LAST_VALID, _FAILURE, _TARGET_R, _TARGET_PHI, _PAUSED = 5, 6, 7, 8, 9, 10
-_DEADBAND, _EXIT_PSI, _EXIT_RATE, _COAST_DECELERATION, _ROTATIONS, _COASTING = (
-    11, 12, 13, 14, 15, 16)
-_ALIGN_STAGE, _STAGE_START, _STROKE, _OFFSET, _STROKES = 17, 18, 19, 20, 21
-_AIMED, _AIM_DEADBAND = 22, 23  # the pause's aim done; the deadband it is done with
-_ALIGN_AIM = 24  # ALIGN's shaft direction without stroke [rad]: from the COM to the goal
-_AIMS = 25  # aims made in this pause
-_HISTORY_COUNT = 26
-_PSI_HISTORY = 27  # then the last psi_hat samples [rad], unwrapped, oldest first
-
-
-class _Stroke(enum.IntEnum):
-    """ALIGN's stages: measure, turn the shaft slowly (the object sticks to the patch
-    and turns with it), hold until still, slew back quickly (the patch slips)."""
-
-    MEASURE = 0
-    FORWARD = 1
-    HOLD = 2
-    BACK = 3
-
 _ROTATION_PHASES = (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
+_TRANSLATIONS = (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM, Phase.MOVE_TO_GOAL)
+_STOPPED = (Phase.DONE, Phase.FAILED)
+_TO_GOAL = (Phase.ALIGN, Phase.MOVE_TO_GOAL, Phase.DONE)  # the phases whose target is the goal
 
-_TRANSLATIONS = (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM, Phase.MOVE_TO_GOAL, Phase.DONE,
-                 Phase.FAILED)
+
+@dc.dataclass
+class MotorCommand:
+    """The station's motor_command; off is frequency 0 (duty and period kept)."""
+
+    frequency_hz: float = 0.0
+    duty_cycle: float = 0.0
+    pulse_period_s: float = 0.0
+
+
+@dc.dataclass
+class SupervisorState:
+    """The supervisor's discrete state (laid out by StateLayout)."""
+
+    rotation: RotationState
+    phase: Phase = Phase.MOVE_TO_COM
+    phase_start_s: float = 0.0   # when the phase, or its pause's current rest, began
+    failure: Failure = Failure.NONE
+    last_valid_s: float = 0.0    # when the estimate was last fresh
+    motor: MotorCommand = dc.field(default_factory=MotorCommand)
+    steering_deadband_rad: float = math.inf  # held until the first valid estimate
+    kick_sign: float = 1.0
+    pause: PauseState = dc.field(default_factory=PauseState)
+    alignment: AlignmentState = dc.field(default_factory=AlignmentState)
+
+
+class _Readings(typing.NamedTuple):
+    """What one update reads: time [s]; whether the estimate is fresh; r_hat [m] and phi_hat
+    [rad]; psi_hat unwrapped, settled (the window's) [rad] and psidot_hat [rad/s] (nan
+    until known); the goal's position (x, y) [m] in O and psi_g [rad]; the COM position
+    now (x, y) [m] in O; the translation's aim [rad] by eq. 14 from the smoothed COM to
+    the current phase's target; the measured shaft angle [rad] (nan if not connected)."""
+
+    t: float
+    valid: bool
+    r: float
+    phi: float
+    psi: float
+    psi_smoothed: float
+    psi_rate: float
+    goal_x: float
+    goal_y: float
+    psi_goal: float
+    x: float
+    y: float
+    aim: float
+    shaft: float
 
 
 class Algorithm1Supervisor(LeafSystem):
-    """Algorithm 1: position first through O, orientation by the cyclic motion (then, by
-    default, a fine alignment at O), then the position along r-hat, with eq. 14 (a
-    PositionController) steering the translations.
+    """Algorithm 1 (docs/design.md, "Algorithm 1"): the position first through O, the
+    orientation by the cyclic motion (then, by default, the fine alignment at O), then the
+    position out to the goal, the translations steered by eq. 14.
 
     .. pydrake_system::
 
@@ -53,477 +85,294 @@ class Algorithm1Supervisor(LeafSystem):
         - estimated_state
         - measurement_valid
         - goal
-        - position_theta
-        - position_estimate (optional)
+        - com_position
+        - com_position_smoothed
+        - psi_unwrapped
+        - psi_smoothed
+        - psidot
         - steering_angle_measured (optional)
         output_ports:
-        - theta
+        - steering_aim
+        - steering_deadband
         - motor_command
-        - position_target
         - phase
         - failure
-        - steering_deadband
 
-    - ``estimated_state`` (3): (r [m], phi [rad], psi [rad]) from the pose estimator.
+    Inputs (frame O, polar or Cartesian as named):
+
+    - ``estimated_state`` (3): (r [m], phi [rad], psi [rad]) from the pose estimator; the
+      phases at O and the rotation decide by its r and steer by its phi.
     - ``measurement_valid`` (1): 1 while the estimate is fresh.
     - ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]).
-    - ``position_theta`` (1): eq. 14's theta [rad] for ``position_target``, from a
-      PositionController.
-    - ``position_estimate`` (2, optional): the COM position (x, y) [m] in O now, from a
-      PositionController's window, by which MOVE_TO_GOAL decides where the object is
-      relative to the goal (at it, past it, the deadband's distance); without it, the
-      current estimate. One frame's noise met eps_r early: the disk stopped about 1.5 mm
-      short of its goals. The phases at O and the rotation still decide by the current
-      estimate: deciding r >= r_c by the fit ended INITIATE_CIRCLE later than a noisy
-      frame does, and the ruler's kick then took the contact past its 10 mm inradius
-      (4 drops in Table II's 10); r_c chosen per object would be the way to use it there.
-    - ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad], the
-      station's. A translation whose direction has swung more than
-      ``max_running_slew_rad`` from the shaft (the object passed its target) starts
-      again through a pause, so that the shaft never slews far with the motor on.
-    - ``theta`` (1): steering angle relative to r-hat [rad], for SteeringFrame: the phase's
-      constant (0 out to r_c, the kick's +-theta_dt, pi while rotating), in ALIGN the
-      direction from the COM to the goal plus the stroke, less phi_hat, or
-      in the translation phases ``position_theta`` passed straight through. Passing it
-      through makes SteeringFrame add back the same phi_hat that eq. 14 subtracted, so the
-      shaft points at the target; a theta sampled one camera frame earlier would carry
-      the frame-to-frame jump of phi_hat (tens of degrees near O) into the shaft.
+    - ``com_position`` (2): the COM (x, y) [m] now, filtered (PoseWindow): where
+      MOVE_TO_GOAL decides the object is relative to the goal.
+    - ``com_position_smoothed`` (2): the COM (x, y) [m], smoothed: what eq. 14 steers from.
+    - ``psi_unwrapped`` (1), ``psi_smoothed`` (1) [rad]: psi_hat continuous across +-pi,
+      now and settled (the latter for ALIGN's measurement); ``psidot`` (1) [rad/s]:
+      psidot_hat, nan until known.
+    - ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad].
+
+    Outputs:
+
+    - ``steering_aim`` (1): the shaft's absolute direction alpha [rad] the phase wants, for
+      SteeringFrame: phi_hat + theta in the rotation phases (theta = 0 out to r_c, the
+      kick's +-theta_dt, pi while rotating); in the translations eq. 14's direction from
+      the smoothed COM to the target (O, then the goal); in ALIGN the direction from the
+      COM to the goal plus the stroke.
+    - ``steering_deadband`` (1) [rad]: how far the aim may move before the shaft follows:
+      infinite (held) while the motor is off and within steering_hold_radius_m of the
+      target; 0 for the pause's aim, in the rotation phases and in ALIGN; in a running
+      translation the miss deadband asin(eps_r / d) (aiming.miss_deadband).
     - ``motor_command`` (3): frequency_hz, duty_cycle, pulse_period_s (the station's).
-    - ``position_target`` (2): (r [m], phi [rad]) the translation phases steer to: O, then
-      the goal.
-    - ``phase`` (1): the Phase index; ``failure`` (1): the Failure index.
-    - ``steering_deadband`` (1): for SteeringFrame's deadband input [rad], how far the
-      commanded direction may move before the shaft follows it:
-      - 0 for the first period of a pause, so the shaft turns once to the new phase's
-        direction, in the rotation phases, where the shaft must follow r-hat round, and
-        in ALIGN, which strokes it;
-      - infinite (the shaft held) while the motor is off (pauses, DONE, FAILED), and
-        where the direction the phase steers by is mostly the estimate's noise: within
-        ``steering_hold_radius_m`` of O for the phases steering relative to r-hat, of the
-        goal for MOVE_TO_GOAL;
-      - in the translation phases otherwise asin(eps_r / d), d the distance to the
-        target: the shaft re-aims when its line from the COM would miss the target by
-        more than eps_r. A fixed angle would be too loose far away and too tight near the
-        target, where the direction to it swings as the COM passes (the lateral error
-        over a shrinking distance). Each slew drags the object through the patch by
-        about the square of the slew's duration, so small early re-aims drag far less
-        than late large ones.
-      A shaft that followed every change of phi_hat would turn to and fro with its noise
-      and, through the patch, spin the object; and it would keep turning with an object
-      that rotates about O, so that nothing resists that rotation (the patch's torsional
-      slip is psidot - alphadot). Held, it resists it.
+    - ``phase`` (1): the Phase; ``failure`` (1): the Failure.
 
-    Discrete state updated every ``params.period_s`` (the camera rate). Every phase change
-    passes through a pause with the motor off, Algorithm 1's "omega <- 0" between its
-    steps. The object first comes to rest with the shaft held: ``phase_pause_s``, then
-    until psidot_hat (the least-squares slope of psi_hat over ``rate_window_s``) is below
-    ``settle_rate_rad_s``, at most ``max_settle_s``. Then the shaft turns once to the new
-    phase's direction, aimed from the still object's estimate, and the object comes to
-    rest again, since the slew drags it through the patch. In a translation that drag
-    turns the object about O, and with it the target's direction: if the shaft's line
-    then misses the target by more than eps_r, it is aimed again (at most
-    ``max_aims_per_pause`` aims). If psi is already within the rotation's tolerance once
-    at O, the rotation is skipped. A translation whose direction swings further than
-    ``max_running_slew_rad`` from the measured shaft starts again through such a pause.
-
-    Stopping the rotation. With the motor off a spinning object coasts on: only the
-    patch's torsional friction brakes it, mu F_0 rho, which for the 100 mm disk is about
-    3 rad/s^2, so 75 deg/s coasts some 15 deg. The rotation phases (the way out to r_c,
-    the kick and the rotation itself) therefore end once psi_hat is within eps_psi of psi_g
-    or would coast there: approaching psi_g at psidot_hat with at most psidot_hat^2 /
-    (2 beta) to go. The coast deceleration beta starts at ``coast_deceleration_rad_s2``
-    and is learnt from each coast (beta = rate^2 / (2 coast angle), the estimate's
-    latency and the rotor's spin-down included). This is Algorithm 1's do-while on
-    |psi - psi_g| > eps_psi taken to its settled value: when the object has settled
-    outside eps_psi, the rotation starts again (out to r_c, kick the short way, rotate), up
-    to ``max_rotations`` times, and then the supervisor goes on to the position. A
-    rotation whose circle has collapsed into O (r_hat below ``steering_hold_radius_m``,
-    where phi_hat, and so the shaft's theta = pi, is mostly noise) is stopped too. The way
-    out to r_c that has not got there after ``max_circle_initiation_s`` (the drive at
-    omega_o too weak so far out) ends the rotations.
-
-    Fine alignment (ours; ``fine_alignment``, on by default). The shaft's slews between
-    phases turn the object through the patch (a 180 degree slew with the motor off turns
-    the 100 mm disk by 9 degrees and the rectangle by 47), and Algorithm 1 slews it at O,
-    from theta = pi to the goal's direction, after the rotation. So with fine alignment
-    the rotation only needs to bring psi within ``alignment_range_rad`` of psi_g, and the
-    phase ALIGN, at O with the motor off and the shaft pointing from the COM to the goal
-    (phi_g at O, as Algorithm 1 at r = 0; aimed once from the still object, since within
-    eps_r of O the COM is up to eps_r off the ray at phi_g), finishes the orientation
-    with strokes: the shaft turns by the error (at most
-    ``alignment_stroke_rad``) at ``alignment_rate_rad_s``, slowly enough that the object
-    sticks to the patch and turns with it, is held until the object is still, and slews
-    straight back, the patch slipping, so the object keeps most of the stroke. It is the
-    stick-slip principle of the VFM applied to the patch's torsion. After each stroke the
-    settled psi_hat (the mean of the history) is measured; within eps_psi, or after
-    ``max_alignment_strokes``, MOVE_TO_GOAL starts with the shaft already aimed.
-
-    After ``timeout_s``, or with the estimate invalid for longer than
-    ``max_estimate_loss_s``, the phase becomes FAILED and the motor stays off.
+    Updated every ``params.period_s`` (the camera rate). Every phase starts through a pause
+    with the motor off (pause.py); a running translation whose aim swings from the shaft
+    by more than max_running_slew_rad starts again through one (aiming.py). The rotation
+    phases end by rotation_stop.py; the rotation is skipped when psi is already within its
+    tolerance at O, and repeated (up to max_rotations) when the object settles outside it.
+    With fine_alignment, ALIGN (fine_alignment.py) finishes the orientation at O. After
+    timeout_s, or with the estimate invalid for longer than max_estimate_loss_s, the phase
+    becomes FAILED and the motor stays off.
     """
 
     def __init__(self, params: ControllerParams):
         LeafSystem.__init__(self)
         self._params = params
-        self._state_port = self.DeclareVectorInputPort("estimated_state", 3)
-        self._valid_port = self.DeclareVectorInputPort("measurement_valid", 1)
-        self._goal_port = self.DeclareVectorInputPort("goal", 3)
-        self._position_theta_port = self.DeclareVectorInputPort("position_theta", 1)
-        self._position_port = self.DeclareVectorInputPort("position_estimate", 2)
-        self._shaft_port = self.DeclareVectorInputPort("steering_angle_measured", 1)
-        self._history_length = max(2, round(params.rate_window_s / params.period_s) + 1)
-        initial = np.zeros(_PSI_HISTORY + self._history_length)
-        initial[_PHASE] = Phase.MOVE_TO_COM
-        initial[_KICK_SIGN] = 1.0
-        initial[_PAUSED] = 1.0  # start with the motor off
-        initial[_AIMS] = 1.0  # the pause's aim to come
-        initial[_DEADBAND] = math.inf  # the shaft held until the first valid estimate
-        initial[_COAST_DECELERATION] = params.coast_deceleration_rad_s2
-        self._state_index = self.DeclareDiscreteState(BasicVector(initial))
+        self._layout = StateLayout(SupervisorState)
+        vector_input = self.DeclareVectorInputPort
+        self._state_port = vector_input("estimated_state", 3)
+        self._valid_port = vector_input("measurement_valid", 1)
+        self._goal_port = vector_input("goal", 3)
+        self._com_port = vector_input("com_position", 2)
+        self._smoothed_port = vector_input("com_position_smoothed", 2)
+        self._psi_port = vector_input("psi_unwrapped", 1)
+        self._psi_smoothed_port = vector_input("psi_smoothed", 1)
+        self._psidot_port = vector_input("psidot", 1)
+        self._shaft_port = vector_input("steering_angle_measured", 1)
+        initial = SupervisorState(RotationState(params.coast_deceleration_rad_s2))
+        self._state_index = self.DeclareDiscreteState(BasicVector(self._layout.pack(initial)))
         self.DeclarePeriodicDiscreteUpdateEvent(params.period_s, 0.0, self._update)
         ticket = {self.discrete_state_ticket(self._state_index)}
-        self._theta_port = self.DeclareVectorOutputPort(
-            "theta", 1, self._calc_theta,
-            prerequisites_of_calc=ticket | {self._position_theta_port.ticket(),
-                                            self._state_port.ticket(),
-                                            self._goal_port.ticket()})
-        self._motor_port = self.DeclareVectorOutputPort(
-            "motor_command", 3, lambda c, o: self._copy(c, o, _FREQUENCY, 3),
-            prerequisites_of_calc=ticket)
-        self._target_port = self.DeclareVectorOutputPort(
-            "position_target", 2, lambda c, o: self._copy(c, o, _TARGET_R, 2),
-            prerequisites_of_calc=ticket)
-        self._phase_port = self.DeclareVectorOutputPort(
-            "phase", 1, lambda c, o: self._copy(c, o, _PHASE, 1), prerequisites_of_calc=ticket)
-        self._failure_port = self.DeclareVectorOutputPort(
-            "failure", 1, lambda c, o: self._copy(c, o, _FAILURE, 1),
-            prerequisites_of_calc=ticket)
-        self._deadband_port = self.DeclareVectorOutputPort(
-            "steering_deadband", 1, lambda c, o: self._copy(c, o, _DEADBAND, 1),
-            prerequisites_of_calc=ticket)
+        self._aim_port = self.DeclareVectorOutputPort(
+            "steering_aim", 1, self._calc_aim,
+            prerequisites_of_calc=ticket | {self._state_port.ticket(), self._goal_port.ticket(),
+                                            self._smoothed_port.ticket()})
+        for name, field, size in (("steering_deadband", "steering_deadband_rad", 1),
+                                  ("motor_command", "motor.frequency_hz", 3),
+                                  ("phase", "phase", 1), ("failure", "failure", 1)):
+            self.DeclareVectorOutputPort(
+                name, size, self._slots_output(self._layout.index(field), size),
+                prerequisites_of_calc=ticket)
 
     def coast_deceleration(self, context) -> float:
         """The coast deceleration beta [rad/s^2] learnt so far (initially
         ``coast_deceleration_rad_s2``), from this system's context."""
-        return float(context.get_discrete_state(self._state_index).GetAtIndex(
-            _COAST_DECELERATION))
+        return self._state(context).rotation.coast_deceleration_rad_s2
 
-    def _copy(self, context, output, start, size):
-        output.SetFromVector(
-            context.get_discrete_state(self._state_index).value()[start:start + size])
+    def _state(self, context) -> SupervisorState:
+        return self._layout.unpack(context.get_discrete_state(self._state_index).value())
 
-    def _calc_theta(self, context, output):
-        s = context.get_discrete_state(self._state_index).value()
-        phase = Phase(int(s[_PHASE]))
-        if phase in _TRANSLATIONS:
-            theta = self._position_theta_port.Eval(context)[0]
-        elif phase == Phase.INITIATE_CIRCLE:
-            theta = 0.0
-        elif phase == Phase.KICK:
-            theta = s[_KICK_SIGN] * self._params.kick_angle_rad
-        elif phase == Phase.ALIGN:  # the shaft at the goal from the COM, + the stroke
-            theta = s[_ALIGN_AIM] + s[_OFFSET] - self._state_port.Eval(context)[1]
-        else:  # ROTATE
-            theta = math.pi
-        output.SetAtIndex(0, theta)
+    def _slots_output(self, start: int, size: int):
+        def calc(context, output):
+            vector = context.get_discrete_state(self._state_index).value()
+            output.SetFromVector(vector[start:start + size])
+        return calc
 
-    def _translation_drive(self):
-        p = self._params
-        if p.translation == "duty":
-            return p.translation_frequency_hz, p.duty_cycle, p.pulse_period_s
-        return p.translation_frequency_hz, 1.0, p.pulse_period_s
+    def _translation_aim(self, context, phase: Phase) -> float:
+        """Eq. 14's shaft direction [rad] from the smoothed COM to ``phase``'s target."""
+        x, y = self._smoothed_port.Eval(context).tolist()
+        target = (0.0, 0.0)
+        if phase in _TO_GOAL:
+            r_goal, phi_goal, _ = self._goal_port.Eval(context).tolist()
+            target = (r_goal * math.cos(phi_goal), r_goal * math.sin(phi_goal))
+        return position_law_aim(x, y, *target)
 
-    def _update(self, context, discrete_state):
-        p = self._params
-        s = context.get_discrete_state(self._state_index).value().copy()
-        t = context.get_time()
-        r, phi, psi = self._state_port.Eval(context).tolist()
-        valid = self._valid_port.Eval(context)[0] > 0.5
-        if valid:
-            s[_LAST_VALID] = t
-        psi = self._record_psi(s, psi)
+    def _calc_aim(self, context, output):
+        s = self._state(context)
+        phi = self._state_port.Eval(context)[1]
+        if s.phase == Phase.INITIATE_CIRCLE:
+            aim = phi
+        elif s.phase == Phase.KICK:
+            aim = phi + s.kick_sign * self._params.kick_angle_rad
+        elif s.phase == Phase.ROTATE:
+            aim = phi + math.pi
+        elif s.phase == Phase.ALIGN:
+            aim = fine_alignment.shaft_aim(s.alignment)
+        else:
+            aim = self._translation_aim(context, s.phase)
+        output.SetAtIndex(0, aim)
+
+    def _read(self, context, s: SupervisorState) -> _Readings:
+        r, phi, _ = self._state_port.Eval(context).tolist()
+        r_goal, phi_goal, psi_goal = self._goal_port.Eval(context).tolist()
         shaft = math.nan
         if self._shaft_port.HasValue(context):
             shaft = float(self._shaft_port.Eval(context)[0])
-        x, y = r * math.cos(phi), r * math.sin(phi)
-        if self._position_port.HasValue(context):
-            x, y = self._position_port.Eval(context).tolist()
-        now = _Readings(t, valid, r, phi, psi, *self._goal_port.Eval(context).tolist(),
-                        self._psi_rate(s), float(self._position_theta_port.Eval(context)[0]),
-                        shaft, x, y)
-        phase = Phase(int(s[_PHASE]))
-        if phase not in (Phase.DONE, Phase.FAILED):
-            failure = Failure.NONE
-            if t >= p.timeout_s:
-                failure = Failure.TIMEOUT
-            elif t - s[_LAST_VALID] > p.max_estimate_loss_s:
-                failure = Failure.ESTIMATE_LOST
-            if failure != Failure.NONE:
-                s[_FAILURE] = failure
-                self._enter(s, Phase.FAILED, now)
-                phase = Phase.FAILED
-        if phase in (Phase.DONE, Phase.FAILED):
-            s[_FREQUENCY], s[_DEADBAND] = 0.0, math.inf
-        elif s[_PAUSED] < 0.5:
-            self._run_phase(phase, s, now)
-        elif self._pause_over(s, now):  # the phase starts now
-            s[_PAUSED], s[_PHASE_START] = 0.0, t
-            self._run_phase(Phase(int(s[_PHASE])), s, now)
-        discrete_state.set_value(self._state_index, s)
+        x, y = self._com_port.Eval(context).tolist()
+        return _Readings(
+            context.get_time(), self._valid_port.Eval(context)[0] > 0.5, r, phi,
+            float(self._psi_port.Eval(context)[0]),
+            float(self._psi_smoothed_port.Eval(context)[0]),
+            float(self._psidot_port.Eval(context)[0]),
+            r_goal * math.cos(phi_goal), r_goal * math.sin(phi_goal), psi_goal, x, y,
+            self._translation_aim(context, s.phase), shaft)
 
-    def _record_psi(self, s, psi: float) -> float:
-        """Appends psi_hat [rad] to the history, unwrapped; returns it unwrapped."""
-        n, count = self._history_length, int(s[_HISTORY_COUNT])
-        history = s[_PSI_HISTORY:_PSI_HISTORY + n]
-        if count > 0:
-            psi = history[-1] + wrap_to_pi(psi - history[-1])
-        history[:-1] = history[1:].copy()
-        history[-1] = psi
-        s[_HISTORY_COUNT] = min(n, count + 1)
-        return psi
-
-    def _psi_rate(self, s) -> float:
-        """psidot_hat [rad/s]: the least-squares slope of the psi_hat history; nan until
-        the history is full."""
-        n = self._history_length
-        if s[_HISTORY_COUNT] < n:
-            return math.nan
-        k = np.arange(n) - 0.5 * (n - 1)
-        history = s[_PSI_HISTORY:_PSI_HISTORY + n]
-        return float(k @ history) / (float(k @ k) * self._params.period_s)
-
-    def _pause_over(self, s, now) -> bool:
-        """One period of the pause before the current phase, the motor off; whether it is
-        over. The object is let come to rest with the shaft held (``phase_pause_s``, then
-        until psidot_hat is below ``settle_rate_rad_s``, at most ``max_settle_s``); then
-        the shaft is released for one period to turn to the phase's direction, from a
-        still object's estimate, and the object is let come to rest again. After a
-        rotation, the first rest also decides whether to rotate again."""
+    def _update(self, context, discrete_state):
         p = self._params
-        s[_FREQUENCY], s[_DEADBAND] = 0.0, math.inf
-        elapsed = now.t - s[_PHASE_START]
-        settled = abs(now.psi_rate) <= p.settle_rate_rad_s  # False while nan
-        still = elapsed >= p.phase_pause_s - 1e-9 and (
-            settled or elapsed >= p.max_settle_s - 1e-9)
-        if s[_AIMED] > 0.5:
+        s = self._state(context)
+        now = self._read(context, s)
+        if now.valid:
+            s.last_valid_s = now.t
+        if s.phase not in _STOPPED:
+            if now.t >= p.timeout_s:
+                s.failure = Failure.TIMEOUT
+            elif now.t - s.last_valid_s > p.max_estimate_loss_s:
+                s.failure = Failure.ESTIMATE_LOST
+            if s.failure != Failure.NONE:
+                self._enter(s, Phase.FAILED, now)
+        if s.phase in _STOPPED:
+            s.motor.frequency_hz, s.steering_deadband_rad = 0.0, math.inf
+        elif not s.pause.paused:
+            self._run_phase(s, now)
+        elif self._pause_over(s, now):  # the phase starts now
+            s.pause.paused, s.phase_start_s = False, now.t
+            self._run_phase(s, now)
+        discrete_state.set_value(self._state_index, self._layout.pack(s))
+
+    def _pause_over(self, s: SupervisorState, now: _Readings) -> bool:
+        """One period of the pause before the current phase (pause.py), the motor off;
+        whether it is over. After a rotation, the first rest also decides whether to
+        rotate again, learning the coast."""
+        p = self._params
+        s.motor.frequency_hz, s.steering_deadband_rad = 0.0, math.inf
+        still = pause.at_rest(now.t - s.phase_start_s, now.psi_rate, p)
+        if s.pause.aimed:
             if still and self._aim_again(s, now):
-                s[_DEADBAND], s[_PHASE_START] = 0.0, now.t
-                s[_AIMS] += 1.0
+                s.steering_deadband_rad, s.phase_start_s = 0.0, now.t
+                s.pause.aims += 1
                 return False
             return still
         if still and now.valid:
-            if s[_COASTING] > 0.5 and self._rotate_again(s, now):
+            if s.rotation.coasting and rotation_stop.rotate_again(
+                    s.rotation, now.psi, now.psi_goal, p):
                 self._enter(s, Phase.INITIATE_CIRCLE, now)
-            else:
-                s[_DEADBAND], s[_AIMED], s[_PHASE_START] = s[_AIM_DEADBAND], 1.0, now.t
-                if s[_PHASE] == Phase.ALIGN:  # eq. 14 towards the goal
-                    s[_ALIGN_AIM] = now.phi + now.position_theta
+            else:  # the aim: the shaft released for one period
+                s.steering_deadband_rad = s.pause.aim_deadband_rad
+                s.pause.aimed, s.phase_start_s = True, now.t
+                if s.phase == Phase.ALIGN:
+                    s.alignment.aim_rad = now.aim
         return False
 
-    def _aim_again(self, s, now) -> bool:
-        """After an aim and the rest that follows it, whether a translation's shaft must
-        be aimed again: its aim's slew has dragged the object round O through the patch
-        (a 90 degree slew turns the 14 g card by 40 degrees), so that the shaft's line from
-        the COM now misses the target by more than eps_r. Each aim drags the object by a
-        fraction of the last, so the aims converge; at most ``max_aims_per_pause``."""
-        phase = Phase(int(s[_PHASE]))
-        if (phase not in _TRANSLATIONS or phase in (Phase.DONE, Phase.FAILED)
-                or not math.isfinite(now.shaft) or s[_AIMS] >= self._params.max_aims_per_pause):
+    def _aim_again(self, s: SupervisorState, now: _Readings) -> bool:
+        """Whether a translation's shaft, aimed in this pause, must be aimed again (at most
+        max_aims_per_pause aims)."""
+        if s.phase not in _TRANSLATIONS or s.pause.aims >= self._params.max_aims_per_pause:
             return False
-        distance = math.hypot(*_from_goal(now)) if phase == Phase.MOVE_TO_GOAL else now.r
-        if distance < self._params.steering_hold_radius_m:
-            return False
-        swing = wrap_to_pi(now.phi + now.position_theta - now.shaft)
-        return abs(swing) > self._miss_deadband(distance)
+        return aiming.misses_target(now.aim, now.shaft, self._distance(s.phase, now),
+                                    self._params)
 
-    def _rotate_again(self, s, now) -> bool:
-        """At the end of the pause after a rotation: learns the coast deceleration from
-        the coast, and says whether to rotate again (settled outside eps_psi, rotations
-        left)."""
-        p = self._params
-        s[_COASTING] = 0.0
-        rate = s[_EXIT_RATE]
-        if math.isfinite(rate) and abs(rate) > p.settle_rate_rad_s:
-            coast = max(math.copysign(1.0, rate) * (now.psi - s[_EXIT_PSI]),
-                        p.orientation_tolerance_rad)
-            s[_COAST_DECELERATION] = rate * rate / (2.0 * coast)
-        return not self._rotated(now) and s[_ROTATIONS] < p.max_rotations
+    @staticmethod
+    def _from_goal(now: _Readings) -> tuple[float, float]:
+        """The COM position now less the goal's, (x, y) [m] in O."""
+        return now.x - now.goal_x, now.y - now.goal_y
 
-    def _rotation_tolerance(self) -> float:
-        """How close to psi_g [rad] the rotation must bring psi: eps_psi, or with fine
-        alignment the alignment's range."""
-        p = self._params
-        if p.fine_alignment:
-            return max(p.orientation_tolerance_rad, p.alignment_range_rad)
-        return p.orientation_tolerance_rad
+    def _distance(self, phase: Phase, now: _Readings) -> float:
+        """The COM's distance [m] from ``phase``'s target: from the goal (by the COM now) in
+        MOVE_TO_GOAL, else from O (by r_hat)."""
+        return math.hypot(*self._from_goal(now)) if phase == Phase.MOVE_TO_GOAL else now.r
 
-    def _rotated(self, now) -> bool:
-        """Whether psi_hat is within the rotation's tolerance of psi_g."""
-        return abs(wrap_to_pi(now.psi - now.psi_goal)) <= self._rotation_tolerance()
-
-    def _stop_rotating(self, s, now) -> bool:
-        """Whether to stop the rotation: psi_hat is within eps_psi of psi_g (Algorithm 1),
-        or the object, coasting with the motor off at the learnt deceleration, would end
-        within the rotation's tolerance of psi_g, or it approaches psi_g and would coast
-        past it."""
-        remaining = wrap_to_pi(now.psi_goal - now.psi)
-        if abs(remaining) <= self._params.orientation_tolerance_rad:
-            return True
-        rate = now.psi_rate if math.isfinite(now.psi_rate) else 0.0
-        coast = math.copysign(rate * rate / (2.0 * s[_COAST_DECELERATION]), rate)
-        if abs(wrap_to_pi(remaining - coast)) <= self._rotation_tolerance():
-            return True
-        return rate * remaining > 0.0 and abs(remaining) <= abs(coast)
-
-    def _enter(self, s, phase, now):
-        """Starts the pause before ``phase`` (see ``_pause_over``): motor off, the shaft
-        held, the phase's target set. At DONE and FAILED the shaft stays held."""
-        p = self._params
-        aligned = s[_PHASE] == Phase.ALIGN  # the shaft already points at the goal
-        s[_PHASE], s[_PHASE_START], s[_PAUSED] = phase, now.t, 1.0
-        s[_FREQUENCY], s[_DEADBAND], s[_AIM_DEADBAND] = 0.0, math.inf, 0.0
-        s[_AIMED] = float(phase in (Phase.DONE, Phase.FAILED))
-        s[_AIMS] = 1.0
-        if phase in (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM):
-            s[_TARGET_R], s[_TARGET_PHI] = 0.0, 0.0
-        elif phase == Phase.ALIGN:
-            s[_TARGET_R], s[_TARGET_PHI] = now.r_goal, now.phi_goal
-            s[_ALIGN_STAGE], s[_OFFSET], s[_STROKES] = _Stroke.MEASURE, 0.0, 0.0
-        elif phase == Phase.MOVE_TO_GOAL:
-            s[_TARGET_R], s[_TARGET_PHI] = now.r_goal, now.phi_goal
-            if aligned:
-                s[_AIM_DEADBAND] = self._miss_deadband(math.hypot(*_from_goal(now)))
+    def _enter(self, s: SupervisorState, phase: Phase, now: _Readings):
+        """Starts the pause before ``phase``: motor off, the shaft held. At DONE and FAILED
+        the shaft stays held; after ALIGN the shaft already points at the goal, so
+        MOVE_TO_GOAL's aim moves it only if it would miss."""
+        aligned = s.phase == Phase.ALIGN
+        s.phase, s.phase_start_s = phase, now.t
+        s.motor.frequency_hz, s.steering_deadband_rad = 0.0, math.inf
+        aim_deadband = 0.0
+        if phase == Phase.ALIGN:
+            fine_alignment.start(s.alignment)
+        elif phase == Phase.MOVE_TO_GOAL and aligned:
+            aim_deadband = aiming.miss_deadband(math.hypot(*self._from_goal(now)),
+                                                self._params.position_tolerance_m)
         elif phase == Phase.KICK:
-            towards = wrap_to_pi(now.psi_goal - now.psi)
-            sign = 1.0
-            if p.kick_short_way and towards != 0.0:
-                sign = p.kick_spin_sign * math.copysign(1.0, towards)
-            s[_KICK_SIGN] = sign
+            s.kick_sign = self._kick_sign(now)
+        pause.start(s.pause, aimed=phase in _STOPPED, aim_deadband_rad=aim_deadband)
 
-    def _run_phase(self, phase, s, now):
-        """One period of ``phase``: its exit test, else its steering and drive."""
+    def _kick_sign(self, now: _Readings) -> float:
+        """+1 as the paper; with kick_short_way the sign that turns the object the short
+        way to psi_g."""
         p = self._params
-        at_o = now.r <= p.position_tolerance_m
-        dx, dy = _from_goal(now)
-        collapsed = phase == Phase.ROTATE and now.r < p.steering_hold_radius_m
-        if phase in _ROTATION_PHASES and (collapsed or self._stop_rotating(s, now)):
-            s[_EXIT_PSI], s[_EXIT_RATE], s[_COASTING] = now.psi, now.psi_rate, 1.0
-            s[_ROTATIONS] += 1.0
+        towards = wrap_to_pi(now.psi_goal - now.psi)
+        if p.kick_short_way and towards != 0.0:
+            return p.kick_spin_sign * math.copysign(1.0, towards)
+        return 1.0
+
+    def _run_phase(self, s: SupervisorState, now: _Readings):
+        """One period of the current phase: its exit test, else its steering and drive."""
+        p = self._params
+        phase = s.phase
+        if phase in _ROTATION_PHASES and (
+                (phase == Phase.ROTATE and rotation_stop.collapsed(now.r, p))
+                or rotation_stop.should_stop(now.psi, now.psi_rate, now.psi_goal,
+                                             s.rotation, p)):
+            rotation_stop.record_stop(s.rotation, now.psi, now.psi_rate)
             self._enter(s, Phase.RETURN_TO_COM, now)
             return
-        if (phase == Phase.INITIATE_CIRCLE
-                and now.t - s[_PHASE_START] >= p.max_circle_initiation_s):
-            # omega_o cannot take the object out to r_c (the phone: its slip threshold is
-            # 168 Hz at 2 mm and 204 Hz at r_c): no rotation can start, so none is tried
-            # again, and the orientation is left to the fine alignment, if any.
-            s[_ROTATIONS], s[_COASTING] = p.max_rotations, 0.0
+        if phase == Phase.INITIATE_CIRCLE and rotation_stop.circle_initiation_stalled(
+                now.t - s.phase_start_s, p):
+            rotation_stop.give_up(s.rotation, p)  # the orientation is left to ALIGN, if any
             self._enter(s, Phase.RETURN_TO_COM, now)
             return
         if phase == Phase.ALIGN:
-            self._align(s, now)
+            s.motor.frequency_hz, s.steering_deadband_rad = 0.0, 0.0
+            if fine_alignment.step(s.alignment, now.t, now.psi_smoothed, now.psi_rate,
+                                   now.psi_goal, p):
+                self._enter(s, Phase.MOVE_TO_GOAL, now)
             return
-        to_goal = Phase.ALIGN if p.fine_alignment else Phase.MOVE_TO_GOAL
-        exits = {
-            Phase.MOVE_TO_COM: (at_o, to_goal if self._rotated(now) else Phase.INITIATE_CIRCLE),
-            Phase.INITIATE_CIRCLE: (now.r >= p.cyclic_radius_m, Phase.KICK),
-            Phase.KICK: (now.t - s[_PHASE_START] >= p.kick_duration_s, Phase.ROTATE),
-            Phase.RETURN_TO_COM: (at_o, to_goal),
-            Phase.MOVE_TO_GOAL: (self._at_goal(now, dx, dy), Phase.DONE),
-        }
-        done, next_phase = exits.get(phase, (False, phase))  # ROTATE ends above
-        if done:
+        next_phase = self._exit(s, now)
+        if next_phase is not None:
             self._enter(s, next_phase, now)
             return
-        near = math.hypot(dx, dy) if phase == Phase.MOVE_TO_GOAL else now.r
-        if near < p.steering_hold_radius_m:
-            s[_DEADBAND] = math.inf
+        near = self._distance(phase, now)
+        if near < p.steering_hold_radius_m:  # the direction is mostly noise: hold
+            s.steering_deadband_rad = math.inf
         elif phase in _TRANSLATIONS:
-            swing = wrap_to_pi(now.phi + now.position_theta - now.shaft)  # nan: no encoder
-            if abs(swing) > p.max_running_slew_rad:
+            if aiming.runaway_slew(now.aim, now.shaft, p):
                 self._enter(s, phase, now)
                 return
-            s[_DEADBAND] = self._miss_deadband(near)
+            s.steering_deadband_rad = aiming.miss_deadband(near, p.position_tolerance_m)
         else:
-            s[_DEADBAND] = 0.0
+            s.steering_deadband_rad = 0.0
         if phase in _TRANSLATIONS:
-            command = self._translation_drive()
+            duty = p.duty_cycle if p.translation == "duty" else 1.0
+            s.motor = MotorCommand(p.translation_frequency_hz, duty, p.pulse_period_s)
         else:
-            command = (p.rotation_frequency_hz, 1.0, p.pulse_period_s)
-        s[_FREQUENCY], s[_DUTY], s[_PERIOD] = command
+            s.motor = MotorCommand(p.rotation_frequency_hz, 1.0, p.pulse_period_s)
 
-    def _miss_deadband(self, distance: float) -> float:
-        """The translations' steering deadband [rad] at ``distance`` [m] from the target:
-        the angle by which the shaft may be off the target's direction with its line from
-        the COM still passing within eps_r of the target."""
-        return math.asin(min(1.0, self._params.position_tolerance_m / distance))
-
-    def _at_goal(self, now, dx, dy) -> bool:
-        """Whether MOVE_TO_GOAL is over: the COM within eps_r of the goal, or within
-        ``steering_hold_radius_m`` of it (the shaft held) and past it along the shaft.
-        Going back would flip the shaft, and a flip far from O drags the object round O
-        through the patch (the COM moves by about r times the drag)."""
+    def _exit(self, s: SupervisorState, now: _Readings) -> Phase | None:
+        """The phase that Algorithm 1 goes on to now, or None to stay (ROTATE ends by
+        rotation_stop, ALIGN by fine_alignment)."""
         p = self._params
-        distance = math.hypot(dx, dy)
-        if distance <= p.position_tolerance_m:
+        at_o = now.r <= p.position_tolerance_m
+        to_goal = Phase.ALIGN if p.fine_alignment else Phase.MOVE_TO_GOAL
+        if s.phase == Phase.MOVE_TO_COM and at_o:
+            rotated = rotation_stop.rotated(now.psi, now.psi_goal, p)
+            return to_goal if rotated else Phase.INITIATE_CIRCLE
+        if s.phase == Phase.INITIATE_CIRCLE and now.r >= p.cyclic_radius_m:
+            return Phase.KICK
+        if s.phase == Phase.KICK and now.t - s.phase_start_s >= p.kick_duration_s:
+            return Phase.ROTATE
+        if s.phase == Phase.RETURN_TO_COM and at_o:
+            return to_goal
+        if s.phase == Phase.MOVE_TO_GOAL and self._at_goal(now):
+            return Phase.DONE
+        return None
+
+    def _at_goal(self, now: _Readings) -> bool:
+        """Whether MOVE_TO_GOAL is over: the COM now within eps_r of the goal, or within the
+        hold radius and past it along the held shaft (aiming.past_target)."""
+        dx, dy = self._from_goal(now)
+        if math.hypot(dx, dy) <= self._params.position_tolerance_m:
             return True
-        if distance >= p.steering_hold_radius_m or not math.isfinite(now.shaft):
-            return False
-        # (goal - p_hat) . u_shaft < 0: the goal is behind.
-        return -(dx * math.cos(now.shaft) + dy * math.sin(now.shaft)) < 0.0
-
-    def _align(self, s, now):
-        """One period of ALIGN (motor off, the shaft following every sample): strokes of
-        the shaft about its aim at the goal until the settled psi_hat is within eps_psi of
-        psi_g, or ``max_alignment_strokes`` have been made; then MOVE_TO_GOAL."""
-        p = self._params
-        s[_FREQUENCY], s[_DEADBAND] = 0.0, 0.0
-        stage, elapsed = _Stroke(int(s[_ALIGN_STAGE])), now.t - s[_STAGE_START]
-        settled = abs(now.psi_rate) <= p.settle_rate_rad_s
-        if stage == _Stroke.MEASURE:
-            history = s[_PSI_HISTORY:_PSI_HISTORY + self._history_length]
-            error = wrap_to_pi(now.psi_goal - float(np.mean(history)))
-            if abs(error) <= p.orientation_tolerance_rad or s[_STROKES] >= p.max_alignment_strokes:
-                self._enter(s, Phase.MOVE_TO_GOAL, now)
-                return
-            s[_STROKE] = max(-p.alignment_stroke_rad, min(p.alignment_stroke_rad, error))
-            s[_STROKES] += 1.0
-            stage, elapsed = _Stroke.FORWARD, 0.0
-            s[_STAGE_START] = now.t
-        if stage == _Stroke.FORWARD:
-            turned = min(abs(s[_STROKE]), p.alignment_rate_rad_s * elapsed)
-            s[_OFFSET] = math.copysign(turned, s[_STROKE])
-            if turned >= abs(s[_STROKE]):
-                stage, s[_STAGE_START] = _Stroke.HOLD, now.t
-        elif stage == _Stroke.HOLD and elapsed >= p.phase_pause_s and settled:
-            stage, s[_STAGE_START], s[_OFFSET] = _Stroke.BACK, now.t, 0.0
-        elif stage == _Stroke.BACK and elapsed >= p.phase_pause_s and settled:
-            stage = _Stroke.MEASURE
-        s[_ALIGN_STAGE] = stage
-
-
-def _from_goal(now) -> tuple[float, float]:
-    """The COM position (``position_estimate``) less the goal's, (x, y) [m] in O."""
-    return (now.x - now.r_goal * math.cos(now.phi_goal),
-            now.y - now.r_goal * math.sin(now.phi_goal))
-
-
-class _Readings(typing.NamedTuple):
-    """What the supervisor reads at one update: time [s], whether the estimate is fresh,
-    the estimate (r [m], phi, psi [rad], psi unwrapped), the goal (r_g [m], phi_g, psi_g
-    [rad]), psidot_hat [rad/s] (nan until the history is full), eq. 14's theta [rad], the
-    measured shaft angle [rad] (nan if not connected) and the COM position MOVE_TO_GOAL
-    decides by (x, y [m] in O: ``position_estimate``, or the current estimate's)."""
-
-    t: float
-    valid: bool
-    r: float
-    phi: float
-    psi: float
-    r_goal: float
-    phi_goal: float
-    psi_goal: float
-    psi_rate: float
-    position_theta: float
-    shaft: float
-    x: float
-    y: float
+        return aiming.past_target(dx, dy, now.shaft, self._params)

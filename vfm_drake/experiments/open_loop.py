@@ -9,7 +9,7 @@ import time
 import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
-from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput
+from pydrake.systems.primitives import Adder, ConstantVectorSource, Demultiplexer, LogVectorOutput
 
 from vfm_drake.config import Scenario
 from vfm_drake.config.objects import thin_object_from_params
@@ -103,12 +103,14 @@ def simulate_open_loop(*, scenario: Scenario, frequency_hz: float, duty_cycle: f
 def connect_true_relative_steering(builder, station, theta_port, period_s: float):
     """Steers ``station`` at the angle ``theta_port`` gives [rad] relative to the TRUE
     r-hat (open-loop experiments; a controller uses an estimate): a SteeringFrame sampled
-    every ``period_s`` fed from object_state."""
+    every ``period_s`` aimed at alpha = phi + theta, phi from object_state."""
     frame = builder.AddNamedSystem("steering_frame", SteeringFrame(period_s))
-    pose = builder.AddNamedSystem("pose", Demultiplexer([3, 3]))
+    pose = builder.AddNamedSystem("pose", Demultiplexer([1, 1, 4]))  # (r, phi, the rest)
+    aim = builder.AddNamedSystem("aim", Adder(2, 1))
     builder.Connect(station.GetOutputPort("object_state"), pose.get_input_port())
-    builder.Connect(pose.get_output_port(0), frame.GetInputPort("estimated_state"))
-    builder.Connect(theta_port, frame.GetInputPort("theta"))
+    builder.Connect(pose.get_output_port(1), aim.get_input_port(0))
+    builder.Connect(theta_port, aim.get_input_port(1))
+    builder.Connect(aim.get_output_port(), frame.GetInputPort("steering_aim"))
     builder.Connect(station.GetOutputPort("steering_angle_measured"),
                     frame.GetInputPort("steering_angle_measured"))
     builder.Connect(frame.GetOutputPort("steering_angle_command"),

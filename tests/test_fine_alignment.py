@@ -1,0 +1,80 @@
+"""ALIGN's strokes alone: slow out by the error, held until still, straight back, measured."""
+
+import math
+
+import pytest
+
+from vfm_drake.config import ControllerParams
+from vfm_drake.control import fine_alignment
+from vfm_drake.control.fine_alignment import AlignmentState, Stroke
+
+P = ControllerParams()
+DT = P.period_s
+
+
+class Strokes:
+    """Steps an AlignmentState one camera period at a time with the given readings."""
+
+    def __init__(self, aim=0.7):
+        self.state = AlignmentState(aim_rad=aim)
+        fine_alignment.start(self.state)
+        self.t = 0.0
+
+    def step(self, psi_settled, psi_goal=1.0, psi_rate=0.0):
+        done = fine_alignment.step(self.state, self.t, psi_settled, psi_rate, psi_goal, P)
+        self.t += DT
+        return done
+
+    def shaft(self):
+        return fine_alignment.shaft_aim(self.state)
+
+
+def test_within_eps_psi_there_is_nothing_to_do():
+    strokes = Strokes()
+    assert strokes.step(psi_settled=1.0 - 0.5 * P.orientation_tolerance_rad)
+    assert strokes.shaft() == 0.7
+
+
+def test_a_stroke_turns_the_shaft_by_the_error_at_the_alignment_rate_then_back():
+    """An error of 0.1 rad: the shaft turns towards it at alignment_rate_rad_s (so slowly
+    that the object sticks to the patch), stops at 0.1 rad, is held for at least
+    phase_pause_s and until the object is still, then returns to the aim at once."""
+    strokes = Strokes(aim=0.7)
+    psi = 0.9
+    assert not strokes.step(psi)  # measured: the stroke starts
+    offsets = []
+    while strokes.state.stage == Stroke.FORWARD:
+        assert not strokes.step(psi)
+        offsets.append(strokes.shaft() - 0.7)
+    ramp = [b - a for a, b in zip(offsets, offsets[1:-1])]
+    assert ramp == pytest.approx([P.alignment_rate_rad_s * DT] * len(ramp))
+    assert offsets[-1] == pytest.approx(0.1)
+    held_from = strokes.t
+    for _ in range(3):  # the object still turning: held
+        strokes.step(psi, psi_rate=2.0 * P.settle_rate_rad_s)
+    assert strokes.shaft() - 0.7 == pytest.approx(0.1)
+    while strokes.state.stage == Stroke.HOLD:
+        strokes.step(psi)
+    assert strokes.t - held_from >= P.phase_pause_s
+    assert strokes.shaft() == 0.7  # straight back
+    while strokes.state.stage == Stroke.BACK:
+        assert not strokes.step(psi + 0.095)  # the object kept most of the stroke
+    assert strokes.step(psi + 0.095)  # measured within eps_psi: done
+    assert strokes.state.strokes == 1
+
+
+@pytest.mark.parametrize("psi, sign", [(1.0 - 0.5, 1.0), (1.0 + 0.5, -1.0),
+                                       (1.0 - 2 * math.pi + 0.5, -1.0)])
+def test_a_stroke_is_at_most_alignment_stroke_rad_the_short_way(psi, sign):
+    strokes = Strokes()
+    strokes.step(psi)
+    assert strokes.state.stroke_rad == pytest.approx(sign * P.alignment_stroke_rad)
+
+
+def test_alignment_ends_after_max_alignment_strokes():
+    strokes = Strokes()
+    stages = 0
+    while not strokes.step(psi_settled=0.5):  # the object never turns
+        stages += 1
+        assert stages < 10000
+    assert strokes.state.strokes == P.max_alignment_strokes

@@ -1,0 +1,81 @@
+"""Fine alignment (ours, the phase ALIGN): the orientation finished at O by strokes of the
+shaft with the motor off (docs/design.md, "Controller additions").
+
+The stick-slip principle of the VFM applied to the patch's torsion: the shaft turns by the
+orientation error (at most alignment_stroke_rad) at alignment_rate_rad_s, slowly enough
+that the object sticks to the patch and turns with it; it is held until the object is
+still, then slews straight back, the patch slipping, so that the object keeps most of the
+stroke. Between strokes the settled orientation is measured. The strokes are made about the
+shaft's aim from the COM to the goal, so that MOVE_TO_GOAL starts with the shaft aimed.
+Angles [rad], times [s], rates [rad/s]; ``params`` is a ControllerParams.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import enum
+import math
+
+from vfm_drake.physics.angles import wrap_to_pi
+
+
+class Stroke(enum.IntEnum):
+    """A stroke's stages: measure the settled psi, turn the shaft slowly, hold until the
+    object is still, slew back quickly."""
+
+    MEASURE = 0
+    FORWARD = 1
+    HOLD = 2
+    BACK = 3
+
+
+@dc.dataclass
+class AlignmentState:
+    """Where ALIGN is in its strokes."""
+
+    stage: Stroke = Stroke.MEASURE
+    stage_start_s: float = 0.0
+    stroke_rad: float = 0.0   # the current stroke, signed
+    offset_rad: float = 0.0   # the shaft's turn from its aim now
+    strokes: int = 0          # strokes made
+    aim_rad: float = 0.0      # the shaft's direction from the COM to the goal, absolute:
+    #                           set by the pause's aim, from the still object's estimate
+
+
+def start(state: AlignmentState) -> None:
+    """Begins ALIGN: no stroke yet, the shaft on its aim."""
+    state.stage, state.offset_rad, state.strokes = Stroke.MEASURE, 0.0, 0
+
+
+def shaft_aim(state: AlignmentState) -> float:
+    """The shaft's absolute direction [rad] now: the aim plus the stroke's offset."""
+    return state.aim_rad + state.offset_rad
+
+
+def step(state: AlignmentState, t: float, psi_settled: float, psi_rate: float,
+         psi_goal: float, params) -> bool:
+    """One period of ALIGN at time ``t``, given the settled orientation estimate (the
+    window's mean) and psidot_hat; returns True once done: the settled psi within eps_psi
+    of psi_g, or max_alignment_strokes made."""
+    stage, elapsed = state.stage, t - state.stage_start_s
+    settled = abs(psi_rate) <= params.settle_rate_rad_s  # False while nan
+    if stage == Stroke.MEASURE:
+        error = wrap_to_pi(psi_goal - psi_settled)
+        if (abs(error) <= params.orientation_tolerance_rad
+                or state.strokes >= params.max_alignment_strokes):
+            return True
+        limit = params.alignment_stroke_rad
+        state.stroke_rad = max(-limit, min(limit, error))
+        state.strokes += 1
+        stage, elapsed, state.stage_start_s = Stroke.FORWARD, 0.0, t
+    if stage == Stroke.FORWARD:
+        turned = min(abs(state.stroke_rad), params.alignment_rate_rad_s * elapsed)
+        state.offset_rad = math.copysign(turned, state.stroke_rad)
+        if turned >= abs(state.stroke_rad):
+            stage, state.stage_start_s = Stroke.HOLD, t
+    elif stage == Stroke.HOLD and elapsed >= params.phase_pause_s and settled:
+        stage, state.stage_start_s, state.offset_rad = Stroke.BACK, t, 0.0
+    elif stage == Stroke.BACK and elapsed >= params.phase_pause_s and settled:
+        stage = Stroke.MEASURE
+    state.stage = stage
+    return False

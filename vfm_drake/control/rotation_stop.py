@@ -1,0 +1,103 @@
+"""When Algorithm 1's rotation ends: the coast prediction and its learning, the circle
+that collapses into O, and the way out to r_c that stalls (docs/design.md, "Controller
+additions").
+
+With the motor off a spinning object coasts on, braked only by the patch's torsional
+friction at some deceleration beta [rad/s^2]. So the rotation phases stop early, where the
+coast psidot^2 / (2 beta) will carry psi to psi_g, and beta is learnt from each coast.
+Once the object has settled, Algorithm 1's do-while on |psi - psi_g| > eps_psi decides
+whether to rotate again. Angles [rad] are the unwrapped orientation estimate psi_hat and
+the goal's psi_g; rates [rad/s]. ``params`` is a ControllerParams.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+
+from vfm_drake.physics.angles import wrap_to_pi
+
+
+@dc.dataclass
+class RotationState:
+    """What the rotations have learnt and counted."""
+
+    coast_deceleration_rad_s2: float  # beta, learnt from each coast
+    exit_psi_rad: float = 0.0         # psi_hat (unwrapped) when the last rotation stopped
+    exit_rate_rad_s: float = 0.0      # psidot_hat then (nan if not yet known)
+    coasting: bool = False            # a rotation stopped; its coast not yet measured
+    rotations: int = 0                # rotations made
+
+
+def rotation_tolerance(params) -> float:
+    """How close to psi_g [rad] the rotation must bring psi: eps_psi, or with fine
+    alignment the alignment's range (the strokes at O finish the rest)."""
+    if params.fine_alignment:
+        return max(params.orientation_tolerance_rad, params.alignment_range_rad)
+    return params.orientation_tolerance_rad
+
+
+def rotated(psi: float, psi_goal: float, params) -> bool:
+    """Whether psi is within the rotation's tolerance of psi_g."""
+    return abs(wrap_to_pi(psi - psi_goal)) <= rotation_tolerance(params)
+
+
+def coast_rad(psi_rate: float, deceleration_rad_s2: float) -> float:
+    """The signed turn [rad] of an object spinning at ``psi_rate`` that coasts to rest at a
+    constant ``deceleration_rad_s2``: psidot |psidot| / (2 beta); 0 if the rate is not
+    known (nan)."""
+    rate = psi_rate if math.isfinite(psi_rate) else 0.0
+    return math.copysign(rate * rate / (2.0 * deceleration_rad_s2), rate)
+
+
+def should_stop(psi: float, psi_rate: float, psi_goal: float, state: RotationState,
+                params) -> bool:
+    """Whether to stop rotating now: psi within eps_psi of psi_g (Algorithm 1), or the
+    coast at the learnt beta would end within the rotation's tolerance of psi_g, or psi
+    approaches psi_g and the coast would carry it past."""
+    remaining = wrap_to_pi(psi_goal - psi)
+    if abs(remaining) <= params.orientation_tolerance_rad:
+        return True
+    coast = coast_rad(psi_rate, state.coast_deceleration_rad_s2)
+    if abs(wrap_to_pi(remaining - coast)) <= rotation_tolerance(params):
+        return True
+    rate = psi_rate if math.isfinite(psi_rate) else 0.0
+    return rate * remaining > 0.0 and abs(remaining) <= abs(coast)
+
+
+def collapsed(r: float, params) -> bool:
+    """Whether the rotation's circle has collapsed into O: r_hat [m] within the hold
+    radius, where phi_hat, and so the rotation's aim phi_hat + pi, is mostly noise."""
+    return r < params.steering_hold_radius_m
+
+
+def circle_initiation_stalled(elapsed_s: float, params) -> bool:
+    """Whether the way out to r_c has taken max_circle_initiation_s without arriving: the
+    drive at omega_o is too weak so far out, so no rotation can start."""
+    return elapsed_s >= params.max_circle_initiation_s
+
+
+def record_stop(state: RotationState, psi: float, psi_rate: float) -> None:
+    """Notes a rotation's stop at psi [rad] and psidot [rad/s]: its coast is measured once
+    the object has settled (``rotate_again``)."""
+    state.exit_psi_rad, state.exit_rate_rad_s, state.coasting = psi, psi_rate, True
+    state.rotations += 1
+
+
+def give_up(state: RotationState, params) -> None:
+    """No further rotation: the way out to r_c stalled."""
+    state.rotations, state.coasting = params.max_rotations, False
+
+
+def rotate_again(state: RotationState, psi: float, psi_goal: float, params) -> bool:
+    """Once the object has settled at psi [rad] after a rotation's stop: learns beta from the
+    coast (beta = rate^2 / (2 coast), the coast at least eps_psi; kept if the stop's rate
+    was below settle_rate_rad_s or unknown) and says whether to rotate again (settled
+    outside the rotation's tolerance, and fewer than max_rotations made)."""
+    state.coasting = False
+    rate = state.exit_rate_rad_s
+    if math.isfinite(rate) and abs(rate) > params.settle_rate_rad_s:
+        coast = max(math.copysign(1.0, rate) * (psi - state.exit_psi_rad),
+                    params.orientation_tolerance_rad)
+        state.coast_deceleration_rad_s2 = rate * rate / (2.0 * coast)
+    return not rotated(psi, psi_goal, params) and state.rotations < params.max_rotations
