@@ -26,7 +26,7 @@ class Strokes:
         return done
 
     def shaft(self):
-        return fine_alignment.shaft_aim(self.state)
+        return self.state.aim_rad + self.state.offset_rad
 
 
 def test_within_eps_psi_there_is_nothing_to_do():

@@ -36,7 +36,7 @@ class AlignmentState:
     stage: Stroke = Stroke.MEASURE
     stage_start_s: float = 0.0
     stroke_rad: float = 0.0   # the current stroke, signed
-    offset_rad: float = 0.0   # the shaft's turn from its aim now
+    offset_rad: float = 0.0   # the shaft's turn from its aim now: it points at aim + offset
     strokes: int = 0          # strokes made
     aim_rad: float = 0.0      # the shaft's direction from the COM to the goal, absolute:
     #                           set by the pause's aim, from the still object's estimate
@@ -45,11 +45,6 @@ class AlignmentState:
 def start(state: AlignmentState) -> None:
     """Begins ALIGN: no stroke yet, the shaft on its aim."""
     state.stage, state.offset_rad, state.strokes = Stroke.MEASURE, 0.0, 0
-
-
-def shaft_aim(state: AlignmentState) -> float:
-    """The shaft's absolute direction [rad] now: the aim plus the stroke's offset."""
-    return state.aim_rad + state.offset_rad
 
 
 def step(state: AlignmentState, t: float, psi_settled: float, psi_rate: float,

@@ -9,6 +9,10 @@ module gives the vector's slots names: ``StateLayout(record_type)`` packs a reco
 dataclass whose fields are float, int, bool, an ``enum.IntEnum`` or a nested such dataclass)
 into a float vector and unpacks it again, so that code reads ``state.rotation.rotations``,
 not ``s[15]``. Every value round-trips exactly (ints and flags are small whole floats).
+
+The supervisor unpacks and packs its state at every camera frame, so the two functions are
+generated once per layout, as ``dataclasses`` generates ``__init__`` (half the time of
+walking the fields each time).
 """
 
 from __future__ import annotations
@@ -20,50 +24,45 @@ import typing
 import numpy as np
 
 
-def _slot_reader(kind: type, index: int, name: str):
-    """A function from the vector (a list of floats) to slot ``index`` as a ``kind``."""
+def _alias(kind: type, namespace: dict) -> str:
+    """A name for ``kind`` in the generated code's ``namespace``."""
+    name = f"_{kind.__name__}_{len(namespace)}"
+    namespace[name] = kind
+    return name
+
+
+def _slot_expression(kind: type, index: int, namespace: dict) -> str | None:
+    """The expression reading slot ``index`` of the list ``v`` as a ``kind``."""
     if kind is bool:
-        return lambda values: values[index] > 0.5
+        return f"v[{index}] > 0.5"
     if kind is int:
-        return lambda values: int(values[index])
+        return f"int(v[{index}])"
     if kind is float:
-        return lambda values: values[index]
+        return f"v[{index}]"
     if isinstance(kind, type) and issubclass(kind, enum.IntEnum):
-        return lambda values: kind(int(values[index]))
-    raise TypeError(f"state field {name} of type {kind!r}: must be float, int, bool, an "
-                    "IntEnum or such a dataclass")
+        return f"{_alias(kind, namespace)}(int(v[{index}]))"
+    return None
 
 
-def _compile(record_type: type, start: int):
-    """(read, write, field names, next slot) for ``record_type`` laid out from ``start``:
-    read(values) builds the record from the list of floats, write(record, out) appends its
-    slots to the list ``out``."""
+def _layout(record_type: type, path: str, start: int, namespace: dict):
+    """(the expression constructing ``record_type`` from ``v``, [(field name, attribute
+    path)] of its slots, the next slot) for a record laid out from slot ``start``."""
     hints = typing.get_type_hints(record_type)
-    readers, writers, names = [], [], []
-    index = start
+    arguments, slots, index = [], [], start
     for field in dc.fields(record_type):
-        kind = hints[field.name]
+        kind, attribute = hints[field.name], f"{path}.{field.name}"
         if dc.is_dataclass(kind):
-            read, write, inner, index = _compile(kind, index)
-            names += [f"{field.name}.{name}" for name in inner]
+            expression, inner, index = _layout(kind, attribute, index, namespace)
+            slots += [(f"{field.name}.{name}", inner_path) for name, inner_path in inner]
         else:
-            read, write = _slot_reader(kind, index, field.name), None
-            names.append(field.name)
+            expression = _slot_expression(kind, index, namespace)
+            if expression is None:
+                raise TypeError(f"state field {attribute} of type {kind!r}: must be float, "
+                                "int, bool, an IntEnum or such a dataclass")
+            slots.append((field.name, attribute))
             index += 1
-        readers.append(read)
-        writers.append((field.name, write))
-
-    def read_record(values):
-        return record_type(*[read(values) for read in readers])
-
-    def write_record(record, out: list):
-        for name, write in writers:
-            if write is None:
-                out.append(getattr(record, name))
-            else:
-                write(getattr(record, name), out)
-
-    return read_record, write_record, names, index
+        arguments.append(expression)
+    return f"{_alias(record_type, namespace)}({', '.join(arguments)})", slots, index
 
 
 class StateLayout:
@@ -71,18 +70,22 @@ class StateLayout:
     record's fields in place of it)."""
 
     def __init__(self, record_type: type):
-        self._read, self._write, names, self.size = _compile(record_type, 0)
-        self._index = {name: i for i, name in enumerate(names)}
+        namespace = {"np": np}
+        constructor, slots, self.size = _layout(record_type, "s", 0, namespace)
+        self._index = {name: i for i, (name, _) in enumerate(slots)}
+        values = ", ".join(attribute for _, attribute in slots)
+        exec(f"def unpack(v):\n    return {constructor}\n"
+             f"def pack(s):\n    return np.array([{values}], dtype=float)\n", namespace)
+        self._unpack, self._pack = namespace["unpack"], namespace["pack"]
 
     def index(self, name: str) -> int:
         """The slot of field ``name`` (``"outer.inner"`` for a nested record's field)."""
         return self._index[name]
 
     def pack(self, record) -> np.ndarray:
-        out: list = []
-        self._write(record, out)
-        return np.array(out, dtype=float)
+        """The vector holding ``record``."""
+        return self._pack(record)
 
     def unpack(self, vector):
         """The record held by ``vector`` (a numpy array or a sequence of floats)."""
-        return self._read(vector.tolist() if isinstance(vector, np.ndarray) else vector)
+        return self._unpack(vector.tolist() if isinstance(vector, np.ndarray) else vector)

@@ -154,6 +154,8 @@ class Algorithm1Supervisor(LeafSystem):
         self._state_index = self.DeclareDiscreteState(BasicVector(self._layout.pack(initial)))
         self.DeclarePeriodicDiscreteUpdateEvent(params.period_s, 0.0, self._update)
         ticket = {self.discrete_state_ticket(self._state_index)}
+        self._aim_slots = {name: self._layout.index(name) for name in (
+            "phase", "kick_sign", "alignment.aim_rad", "alignment.offset_rad")}
         self._aim_port = self.DeclareVectorOutputPort(
             "steering_aim", 1, self._calc_aim,
             prerequisites_of_calc=ticket | {self._state_port.ticket(), self._goal_port.ticket(),
@@ -179,33 +181,36 @@ class Algorithm1Supervisor(LeafSystem):
             output.SetFromVector(vector[start:start + size])
         return calc
 
-    def _translation_aim(self, context, phase: Phase) -> float:
-        """Eq. 14's shaft direction [rad] from the smoothed COM to ``phase``'s target."""
+    def _translation_aim(self, context, phase: Phase, goal) -> float:
+        """Eq. 14's shaft direction [rad] from the smoothed COM to ``phase``'s target, the
+        goal being (r_g [m], phi_g [rad], psi_g [rad])."""
         x, y = self._smoothed_port.Eval(context).tolist()
         target = (0.0, 0.0)
         if phase in _TO_GOAL:
-            r_goal, phi_goal, _ = self._goal_port.Eval(context).tolist()
-            target = (r_goal * math.cos(phi_goal), r_goal * math.sin(phi_goal))
+            target = (goal[0] * math.cos(goal[1]), goal[0] * math.sin(goal[1]))
         return position_law_aim(x, y, *target)
 
     def _calc_aim(self, context, output):
-        s = self._state(context)
+        # A few fields read from their slots: this output is evaluated at every tick.
+        vector = context.get_discrete_state(self._state_index).value()
+        phase = Phase(int(vector[self._aim_slots["phase"]]))
         phi = self._state_port.Eval(context)[1]
-        if s.phase == Phase.INITIATE_CIRCLE:
+        if phase == Phase.INITIATE_CIRCLE:
             aim = phi
-        elif s.phase == Phase.KICK:
-            aim = phi + s.kick_sign * self._params.kick_angle_rad
-        elif s.phase == Phase.ROTATE:
+        elif phase == Phase.KICK:
+            aim = phi + vector[self._aim_slots["kick_sign"]] * self._params.kick_angle_rad
+        elif phase == Phase.ROTATE:
             aim = phi + math.pi
-        elif s.phase == Phase.ALIGN:
-            aim = fine_alignment.shaft_aim(s.alignment)
+        elif phase == Phase.ALIGN:
+            aim = (vector[self._aim_slots["alignment.aim_rad"]]  # the stroke about the aim
+                   + vector[self._aim_slots["alignment.offset_rad"]])
         else:
-            aim = self._translation_aim(context, s.phase)
+            aim = self._translation_aim(context, phase, self._goal_port.Eval(context))
         output.SetAtIndex(0, aim)
 
     def _read(self, context, s: SupervisorState) -> _Readings:
         r, phi, _ = self._state_port.Eval(context).tolist()
-        r_goal, phi_goal, psi_goal = self._goal_port.Eval(context).tolist()
+        goal = self._goal_port.Eval(context).tolist()
         shaft = math.nan
         if self._shaft_port.HasValue(context):
             shaft = float(self._shaft_port.Eval(context)[0])
@@ -215,8 +220,8 @@ class Algorithm1Supervisor(LeafSystem):
             float(self._psi_port.Eval(context)[0]),
             float(self._psi_smoothed_port.Eval(context)[0]),
             float(self._psidot_port.Eval(context)[0]),
-            r_goal * math.cos(phi_goal), r_goal * math.sin(phi_goal), psi_goal, x, y,
-            self._translation_aim(context, s.phase), shaft)
+            goal[0] * math.cos(goal[1]), goal[0] * math.sin(goal[1]), goal[2], x, y,
+            self._translation_aim(context, s.phase, goal), shaft)
 
     def _update(self, context, discrete_state):
         p = self._params
