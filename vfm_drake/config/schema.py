@@ -15,6 +15,7 @@ from vfm_drake.config.controller import ControllerParams
 
 FIDELITIES = ("cycle", "averaged")
 AVERAGED_RESISTANCES = ("calibrated", "none")
+KERNELS = ("compiled", "python")
 CAMERA_MODES = ("pose_noise", "rendered")
 CORNER_REFINEMENTS = ("subpix", "apriltag")
 
@@ -144,6 +145,9 @@ class SimulationParams:
     # Inputs are sampled once per block of the fused system [s]; a whole multiple of both
     # model steps and of the steering tick, and shorter than the 60 Hz camera period.
     fused_block_period_s: float = 0.01
+    # The fused system's loop compiled by numba, or interpreted (the reference, the same
+    # trajectory 20-60x slower): vfm_drake/physics/jit.py.
+    kernels: str = "compiled"
 
 
 @dc.dataclass

@@ -116,6 +116,7 @@ def _check_simulation(sim: schema.SimulationParams, st: schema.SteeringParams) -
             sim.cycle_time_step_s)
     positive(sim.averaged_time_step_s, "simulation.averaged_time_step_s")
     positive(sim.fused_block_period_s, "simulation.fused_block_period_s")
+    one_of(sim.kernels, "simulation.kernels", schema.KERNELS)
     for name, step in (("steering.control_period_s", st.control_period_s),
                        ("simulation.averaged_time_step_s", sim.averaged_time_step_s),
                        ("simulation.cycle_time_step_s", sim.cycle_time_step_s)):
