@@ -48,8 +48,8 @@ class PoseWindow(LeafSystem):
     orientation window max(2, round(rate_window_s / period_s) + 1), each including the
     current estimate (direct feedthrough) and the last ones sampled before it; until a
     window is full it holds the samples so far. The discrete state holds the past samples,
-    updated every ``period_s``; like every discrete update at a tick, the others read the
-    outputs as they were before it, current estimate included.
+    stored every ``period_s``: a system updating at the same tick (the supervisor) reads
+    the outputs of the samples stored before it plus the current estimate.
     """
 
     def __init__(self, *, period_s: float, position_window_s: float, rate_window_s: float):
