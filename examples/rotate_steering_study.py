@@ -33,7 +33,7 @@ import math
 import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, EventStatus, LeafSystem
-from pydrake.systems.primitives import Demultiplexer, LogVectorOutput, TrajectorySource
+from pydrake.systems.primitives import Adder, Demultiplexer, LogVectorOutput, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from vfm_drake.config import InitialState, load_scenario
@@ -148,8 +148,12 @@ def add_steering(builder, station, scenario, theta_port, estimate_port, period_s
     from estimate_port's phi."""
     frame = builder.AddNamedSystem("steering_frame", SteeringFrame(
         period_s, scenario.controller.steering_max_lead_rad))
-    builder.Connect(estimate_port, frame.GetInputPort("estimated_state"))
-    builder.Connect(theta_port, frame.GetInputPort("theta"))
+    pose = builder.AddNamedSystem("pose", Demultiplexer([1, 1, 1]))  # (r, phi, psi)
+    aim = builder.AddNamedSystem("aim", Adder(2, 1))  # alpha = phi + theta
+    builder.Connect(estimate_port, pose.get_input_port())
+    builder.Connect(pose.get_output_port(1), aim.get_input_port(0))
+    builder.Connect(theta_port, aim.get_input_port(1))
+    builder.Connect(aim.get_output_port(), frame.GetInputPort("steering_aim"))
     builder.Connect(station.GetOutputPort("steering_angle_measured"),
                     frame.GetInputPort("steering_angle_measured"))
     builder.Connect(frame.GetOutputPort("steering_angle_command"),
