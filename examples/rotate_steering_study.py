@@ -33,7 +33,7 @@ import math
 import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, EventStatus, LeafSystem
-from pydrake.systems.primitives import Adder, Demultiplexer, LogVectorOutput, TrajectorySource
+from pydrake.systems.primitives import Demultiplexer, LogVectorOutput, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from vfm_drake.config import InitialState, load_scenario
@@ -41,6 +41,7 @@ from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.control.steering_frame import SteeringFrame
 from vfm_drake.estimation.pose_filter import PoseFilter, pose_filter_params
 from vfm_drake.estimation.pose_noise_estimator import PoseNoiseEstimator
+from vfm_drake.experiments.open_loop import connect_relative_steering
 from vfm_drake.physics import cyclic_radius
 from vfm_drake.physics.averaged import load_calibration
 from vfm_drake.physics.workspace import object_has_contact
@@ -148,16 +149,8 @@ def add_steering(builder, station, scenario, theta_port, estimate_port, period_s
     from estimate_port's phi."""
     frame = builder.AddNamedSystem("steering_frame", SteeringFrame(
         period_s, scenario.controller.steering_max_lead_rad))
-    pose = builder.AddNamedSystem("pose", Demultiplexer([1, 1, 1]))  # (r, phi, psi)
-    aim = builder.AddNamedSystem("aim", Adder(2, 1))  # alpha = phi + theta
-    builder.Connect(estimate_port, pose.get_input_port())
-    builder.Connect(pose.get_output_port(1), aim.get_input_port(0))
-    builder.Connect(theta_port, aim.get_input_port(1))
-    builder.Connect(aim.get_output_port(), frame.GetInputPort("steering_aim"))
-    builder.Connect(station.GetOutputPort("steering_angle_measured"),
-                    frame.GetInputPort("steering_angle_measured"))
-    builder.Connect(frame.GetOutputPort("steering_angle_command"),
-                    station.GetInputPort("steering_angle_command"))
+    connect_relative_steering(builder, station, frame, theta_port=theta_port,
+                              pose_port=estimate_port)
 
 
 def run_rotation(scenario, *, r_c, steering, lag_rad, seed, seconds, turns, sigma_m,

@@ -37,6 +37,15 @@ def _wait_running(process):
             raise RuntimeError(process.stderr.read())
 
 
+def _reap(process) -> None:
+    """Kills ``process`` if it still runs, waits for it and closes its pipes."""
+    if process.poll() is None:
+        process.kill()
+        process.wait()
+    process.stdout.close()
+    process.stderr.close()
+
+
 def round_trip(*, url: str, seconds: float, workdir: str) -> dict:
     """Round trips [ms] and the driver's status rate [Hz]."""
     summary = os.path.join(workdir, "driver.json")
@@ -65,11 +74,7 @@ def round_trip(*, url: str, seconds: float, workdir: str) -> dict:
         driver.terminate()
         driver.wait(timeout=30)
     finally:
-        if driver.poll() is None:
-            driver.kill()
-            driver.wait()
-        driver.stdout.close()
-        driver.stderr.close()
+        _reap(driver)
     trips = np.array([1e3 * (received[u] - t) for u, t in sent.items() if u in received])
     with open(summary, encoding="utf-8") as f:
         rate = json.load(f)["status_rate_hz"]
@@ -101,11 +106,7 @@ def camera_rate(*, url: str, seconds: float, workdir: str) -> dict:
             lcm.HandleSubscriptions(5)
         camera.wait(timeout=60)
     finally:
-        if camera.poll() is None:
-            camera.kill()
-            camera.wait()
-        camera.stdout.close()
-        camera.stderr.close()
+        _reap(camera)
     with open(summary, encoding="utf-8") as f:
         published = json.load(f)
     return {"camera_rate_hz": published["rate_hz"], "camera_frames_received": len(sizes),

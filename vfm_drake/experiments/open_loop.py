@@ -86,9 +86,18 @@ def connect_true_relative_steering(builder, station, theta_port, period_s: float
     r-hat (open-loop experiments; a controller uses an estimate): a SteeringFrame sampled
     every ``period_s`` aimed at alpha = phi + theta, phi from object_state."""
     frame = builder.AddNamedSystem("steering_frame", SteeringFrame(period_s))
-    pose = builder.AddNamedSystem("pose", Demultiplexer([1, 1, 4]))  # (r, phi, the rest)
+    connect_relative_steering(builder, station, frame, theta_port=theta_port,
+                              pose_port=station.GetOutputPort("object_state"))
+
+
+def connect_relative_steering(builder, station, frame, *, theta_port, pose_port):
+    """Aims ``frame`` (a SteeringFrame in ``builder``) at alpha = phi + theta [rad], phi
+    the second element of ``pose_port`` (object_state or an estimated_state, r first),
+    theta from ``theta_port``; and connects it to ``station``'s shaft."""
+    size = pose_port.size()
+    pose = builder.AddNamedSystem("pose", Demultiplexer([1, 1, size - 2]))  # r, phi, rest
     aim = builder.AddNamedSystem("aim", Adder(2, 1))
-    builder.Connect(station.GetOutputPort("object_state"), pose.get_input_port())
+    builder.Connect(pose_port, pose.get_input_port())
     builder.Connect(pose.get_output_port(1), aim.get_input_port(0))
     builder.Connect(theta_port, aim.get_input_port(1))
     builder.Connect(aim.get_output_port(), frame.GetInputPort("steering_aim"))
