@@ -127,8 +127,10 @@ def _check_outline(obj: schema.ObjectParams) -> None:
     area = 0.5 * sum(a[0] * b[1] - b[0] * a[1] for a, b in zip(outline, outline[1:] + outline[:1]))
     require(area > MIN_EDGE_M ** 2, "object.outline_m", "counter-clockwise vertices enclosing "
             "an area", f"an area of {area:g} m^2")
-    for field in _CUSTOM_OBJECT_FIELDS:
-        check_range(_value_of(obj, field), field, ranges.SCENARIO_RANGES[field])
+    for field in _CUSTOM_OBJECT_FIELDS:  # a custom outline brings its own lamina
+        allowed = ranges.SCENARIO_RANGES[field]
+        require(allowed.contains(_value_of(obj, field)), field,
+                f"{allowed.describe()} with a custom object.outline_m", _value_of(obj, field))
     try:
         thin_object = thin_object_from_params(obj)
     except ValueError as e:
