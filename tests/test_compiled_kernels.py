@@ -173,3 +173,20 @@ def test_with_no_writable_cache_the_kernels_compile_in_memory(tmp_path):
                                 NUMBA_CACHE_LOCATOR_CLASSES="UserProvidedCacheLocator")
     assert_both_ran(lines, "compiled")
     assert len(errors) == 1 and errors[0].startswith("vfm_drake: numba cannot write a cache")
+
+
+def test_a_kernel_marked_after_numba_was_loaded_is_registered_too():
+    """A module imported after the first compiled kernel (say the calibration's, after a
+    run's) adds jitable kernels: loading numba again registers them (the fuzz run found
+    this raising UnboundLocalError inside load_numba)."""
+    from vfm_drake.physics import jit
+
+    if jit.load_numba() is None:
+        pytest.skip("numba is not importable here")
+
+    @jit.jitable
+    def late_kernel(x):
+        return 2.0 * x
+
+    assert jit.load_numba() is not None
+    assert late_kernel._vfm_registered

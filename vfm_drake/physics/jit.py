@@ -130,9 +130,9 @@ def load_numba():
                  "python kernels, several times slower (install numba, or set "
                  "simulation.kernels: python to silence this)")
         return None
-    if STATUS["numba"] is None:
-        from numba.extending import overload, register_jitable
+    from numba.extending import overload, register_jitable
 
+    if STATUS["numba"] is None:
         @overload(fmod)
         def _fmod(a, b):
             return lambda a, b: np.fmod(a, b)
