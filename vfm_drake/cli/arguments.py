@@ -174,11 +174,14 @@ def add_object(p) -> None:
                         "the scenario's, disk)")
 
 
-def add_fidelity(p, *, default: str | None = None) -> None:
+def add_fidelity(p, *, default: str | None = None,
+                 choices: tuple[str, ...] = ("cycle", "averaged")) -> None:
+    """--fidelity; ``choices`` adds "multibody" (the MultibodyPlant reference, for spot
+    checks) where a command offers it."""
     shown = "the scenario's, cycle" if default is None else (
         f"{default}, whatever the scenario says")
-    p.add_argument("--fidelity", choices=("cycle", "averaged"), default=default,
-                   help="cycle-resolved or averaged model; shorthand for "
+    p.add_argument("--fidelity", choices=choices, default=default,
+                   help=" or ".join(choices) + " model; shorthand for "
                         f"simulation.fidelity (default: {shown})")
 
 

@@ -156,7 +156,7 @@ def register(sub) -> None:
 
 
 def _add_open_loop_common(p) -> None:
-    a.add_fidelity(p)
+    a.add_fidelity(p, choices=("cycle", "averaged", "multibody"))
     a.add_object(p)
     a.add_scenario(p)
     a.add_outputs(p, plot="r, phi, psi against time and the COM path", replay=True)

@@ -94,6 +94,14 @@ SCENARIO_RANGES: dict[str, Range] = {
     # The sleeve's contact patch [m]: a Hertz estimate gives 0.6 mm (ours, from 10 um);
     # it also lies inside the finger (a cross-field check).
     "contact.contact_patch_radius_m": Range(1e-5, 0.05, "m"),
+    # The normal law's sleeve and grip (vfm_drake/config/schema.py has the estimates):
+    # contact stiffness from a 1 mm foam pad (1e2 N/m) to steel on steel (1e9 N/m);
+    # Hunt-Crossley dissipation 0 (elastic) to 100 s/m (a restitution near 0 at 1 cm/s);
+    # the grip from nothing to a rigid jaw (1e8 N/m), damping up to 1e3 N s/m.
+    "contact.pad_stiffness_n_m": Range(1e2, 1e9, "N/m"),
+    "contact.pad_dissipation_s_m": Range(0.0, 100.0, "s/m"),
+    "contact.grip_stiffness_n_m": Range(0.0, 1e8, "N/m"),
+    "contact.grip_damping_n_s_m": Range(0.0, 1e3, "N s/m"),
     # The start (ours): the COM within the outline's extent, any angle, and speeds well
     # above what the VFM gives (drift of mm/s to cm/s, spins of a few rad/s).
     "initial_state.r_m": Range(0.0, MAX_OUTLINE_RADIUS_M, "m"),
@@ -107,6 +115,9 @@ SCENARIO_RANGES: dict[str, Range] = {
     # 1 MHz (a finer step resolves nothing more and a run would take days).
     "simulation.cycle_time_step_s": Range(1e-6, 2e-4, "s",
                                           note="(at least 16 steps per 300 Hz cycle)"),
+    # The multibody reference's step [s]: as the cycle model's.
+    "simulation.multibody_time_step_s": Range(1e-6, 2e-4, "s",
+                                              note="(at least 16 steps per 300 Hz cycle)"),
     # The averaged step [s]: a spinning orbit drifts out in proportion to it (0.2 mm/s at
     # 1 ms); ours, 0.1 ms to the block.
     "simulation.averaged_time_step_s": Range(1e-4, 0.01, "s"),

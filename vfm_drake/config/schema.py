@@ -13,7 +13,8 @@ import dataclasses as dc
 
 from vfm_drake.config.controller import ControllerParams
 
-FIDELITIES = ("cycle", "averaged")
+FIDELITIES = ("cycle", "averaged", "multibody")
+NORMAL_MODELS = ("quasi_static", "compliant")
 AVERAGED_RESISTANCES = ("calibrated", "none")
 KERNELS = ("compiled", "python")
 CAMERA_MODES = ("pose_noise", "rendered")
@@ -96,6 +97,27 @@ class ContactParams:
     # Radius of the sleeve's contact patch [m], setting the torsional friction: a Hertz
     # estimate gives 0.6 mm, 2 mm allows for the sleeve flattening (docs/design.md, "Contact law").
     contact_patch_radius_m: float = 0.002
+    # The normal load of the cycle law (vfm_drake/physics/normal_contact.py,
+    # docs/multibody.md): "quasi_static" is eq. 6 clipped at zero; "compliant" resolves
+    # the object's motion along the grasp axis on the pad's sleeve and the grip, with
+    # flights and impacts. The fields below serve "compliant" only.
+    normal_model: str = "quasi_static"
+    # The sleeve's contact stiffness k_c [N/m]: Hertz's tangent stiffness 1.5 F / delta
+    # of the 8 mm TPU-capped finger on a flat object at the static load F = 1.26 N (the
+    # disk's f_b + M g), with TPU 95A's E = 26 MPa, nu = 0.45 (estimate, ours).
+    pad_stiffness_n_m: float = 4.0e4
+    # Hunt-Crossley dissipation d of the sleeve [s/m]: f_c = k_c delta (1 + d delta').
+    # From TPU's loss factor eta ~ 0.1 at 100-300 Hz (estimate): eta k_c / w = k_c d
+    # delta_0 at 200 Hz and delta_0 = 1.26 N / k_c give d ~ 2.5 s/m; ours, 2.
+    pad_dissipation_s_m: float = 2.0
+    # The grip's stiffness k_g [N/m] behind the passive finger: the gripper's jaw and its
+    # adaptive linkage, not the steel roller ball; order 1e3 N/m (estimate, ours). Its
+    # bounce frequency with the 78 g disk, 18 Hz, is far below the vibration's: results
+    # barely depend on it (docs/multibody.md).
+    grip_stiffness_n_m: float = 1.0e3
+    # The grip's damping c_g [N s/m]: a damping ratio of ~0.1 with the disk on k_g
+    # (estimate, ours).
+    grip_damping_n_s_m: float = 2.0
 
     @property
     def torsion_radius_m(self) -> float:
@@ -134,6 +156,10 @@ class SimulationParams:
     # Step of the averaged model [s], a whole multiple of the steering tick; a spinning
     # object's orbit drifts outward in proportion to it (0.2 mm/s at 1 ms).
     averaged_time_step_s: float = 1.0e-3
+    # "multibody": the grasp in Drake's MultibodyPlant (vfm_drake/plants/
+    # multibody_reference.py, docs/multibody.md), a reference for spot checks that runs
+    # 0.1-0.3x real time; its SAP step [s] (the drift converges by 5e-5 s there).
+    multibody_time_step_s: float = 5.0e-5
     # "calibrated": the resistance fitted from the cycle model; "none": exactly eqs. 11-13.
     averaged_resistance: str = "calibrated"
     # The averaged model's calibration table; empty = the one shipped in vfm_drake/data,

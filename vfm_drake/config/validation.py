@@ -74,6 +74,16 @@ def _check_choices(scenario: schema.Scenario) -> None:
     one_of(sim.averaged_resistance, "simulation.averaged_resistance",
            schema.AVERAGED_RESISTANCES)
     one_of(sim.kernels, "simulation.kernels", schema.KERNELS)
+    one_of(scenario.contact.normal_model, "contact.normal_model", schema.NORMAL_MODELS)
+    require(sim.fused or scenario.contact.normal_model == "quasi_static",
+            "contact.normal_model", "quasi_static with simulation.fused: false (the "
+            "compliant law's normal state lives in the fused system)",
+            scenario.contact.normal_model)
+    if sim.fidelity == "multibody":  # the plant's joints start at rest
+        for name in ("rdot_m_s", "phidot_rad_s", "psidot_rad_s"):
+            require(getattr(scenario.initial_state, name) == 0.0, f"initial_state.{name}",
+                    "0 with simulation.fidelity multibody (its plant starts at rest)",
+                    getattr(scenario.initial_state, name))
     one_of(cam.mode, "camera.mode", schema.CAMERA_MODES)
     one_of(cam.corner_refinement, "camera.corner_refinement", schema.CORNER_REFINEMENTS)
 

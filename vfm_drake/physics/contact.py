@@ -115,6 +115,15 @@ class ContactParams(NamedTuple):
     inradius_sq: float      # [m^2]
     circumradius_sq: float  # [m^2]: and outside beyond it
     edges: tuple
+    # The normal law (vfm_drake.physics.normal_contact): its index in NORMAL_MODELS, the
+    # pad's stiffness [N/m] and Hunt-Crossley dissipation [s/m], the grip's stiffness
+    # [N/m] and damping [N s/m], and the rest gap [m] about which the grip holds f_b.
+    normal_model: int = 0
+    pad_stiffness: float = 1.0
+    pad_dissipation: float = 0.0
+    grip_stiffness: float = 0.0
+    grip_damping: float = 0.0
+    rest_gap: float = 0.0
 
 
 def contact_params(thin_object: ThinObject, contact, time_step_s: float) -> ContactParams:
@@ -129,7 +138,20 @@ def contact_params(thin_object: ThinObject, contact, time_step_s: float) -> Cont
         tilt_gain=weight / contact.finger_radius_m, inradius=thin_object.inradius_m,
         # The outline test of ThinObject.contains_B, with its own precomputed numbers.
         inradius_sq=thin_object._inradius_sq, circumradius_sq=thin_object._circumradius_sq,
-        edges=tuple(tuple(float(v) for v in edge) for edge in thin_object._edges))
+        edges=tuple(tuple(float(v) for v in edge) for edge in thin_object._edges),
+        **normal_fields(contact, contact.grip_force_n + weight))
+
+
+def normal_fields(contact, base_load: float) -> dict:
+    """ContactParams' normal-law fields for the scenario's ``contact`` under the load
+    f_b + M g = ``base_load`` [N]."""
+    compliant = contact.normal_model == "compliant"
+    return dict(normal_model=1 if compliant else 0,
+                pad_stiffness=contact.pad_stiffness_n_m,
+                pad_dissipation=contact.pad_dissipation_s_m,
+                grip_stiffness=contact.grip_stiffness_n_m,
+                grip_damping=contact.grip_damping_n_s_m,
+                rest_gap=-base_load / contact.pad_stiffness_n_m if compliant else 0.0)
 
 
 @jitable
@@ -180,6 +202,26 @@ def normal_load(r, f_n, p):
 
 
 @jitable
+def on_outline(x, y, psi, r, p):
+    """in_contact for the COM at distance r = |(x, y)| [m]: inside the inscribed circle
+    there is no need to locate the contact in the outline."""
+    return r <= p.inradius or in_contact(x, y, psi, p)
+
+
+@jitable
+def friction_wrench(x, y, vx, vy, w, f_v, f_normal, cos_alpha, sin_alpha, alpha_rate, p):
+    """The step's mean wrench (F_x, F_y, tau) under the normal load f_normal > 0 [N]: the
+    push f_v [N] along alpha at O and the friction impulse of solve_friction."""
+    fx = f_v * cos_alpha
+    fy = f_v * sin_alpha
+    tau, ux, uy, ut = free_slip(x, y, vx, vy, w, fx, fy, alpha_rate, p)
+    limit = f_normal * p.h
+    lx, ly, lt, _ = solve_friction(ux, uy, ut, x, y, p.mass, p.inertia, p.rho,
+                                   p.mu_s * limit, p.mu_k * limit)
+    return mean_wrench(x, y, fx, fy, tau, lx, ly, lt, p)
+
+
+@jitable
 def cycle_wrench(x, y, psi, vx, vy, w, f_v, f_n, cos_alpha, sin_alpha, alpha_rate, p):
     """Mean contact wrench of the cycle-resolved law over one step.
 
@@ -196,20 +238,13 @@ def cycle_wrench(x, y, psi, vx, vy, w, f_v, f_n, cos_alpha, sin_alpha, alpha_rat
         zero when the object has left the contact (dropped) or in a flight phase.
     """
     r = hypot(x, y)
-    # The contact is at distance r from the COM: inside the inscribed circle there is
-    # no need to locate it in the outline.
-    if r > p.inradius and not in_contact(x, y, psi, p):
+    if not on_outline(x, y, psi, r, p):
         return 0.0, 0.0, 0.0
     f_normal = normal_load(r, f_n, p)
     if f_normal <= 0.0:
         return 0.0, 0.0, 0.0
-    fx = f_v * cos_alpha
-    fy = f_v * sin_alpha
-    tau, ux, uy, ut = free_slip(x, y, vx, vy, w, fx, fy, alpha_rate, p)
-    limit = f_normal * p.h
-    lx, ly, lt, _ = solve_friction(ux, uy, ut, x, y, p.mass, p.inertia, p.rho,
-                                   p.mu_s * limit, p.mu_k * limit)
-    return mean_wrench(x, y, fx, fy, tau, lx, ly, lt, p)
+    return friction_wrench(x, y, vx, vy, w, f_v, f_normal, cos_alpha, sin_alpha,
+                           alpha_rate, p)
 
 
 class ContactLaw:

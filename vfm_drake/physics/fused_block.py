@@ -21,12 +21,14 @@ from vfm_drake.physics.erm import (
     target_rotor_speed,
     vibration_forces,
 )
+from vfm_drake.physics.normal_contact import COMPLIANT, compliant_cycle_wrench, pad_motion
 from vfm_drake.physics.planar_body import polar_state, step_planar_body
 from vfm_drake.physics.steering import SteeringParams, measured_angle, steering_ticks
 
 # The block state: x, y, psi, vx, vy, psidot (the COM in O), rotor speed and phase, shaft
-# angle, rate and integral term.
-STATE_SIZE = 11
+# angle, rate and integral term, and the normal law's gap and gap rate
+# (vfm_drake.physics.normal_contact; unused by the quasi-static law).
+STATE_SIZE = 13
 
 
 class BlockParams(NamedTuple):
@@ -62,6 +64,7 @@ def run_block(state, object_state, measured, steering_command, motor_command, t0
         return error
     x, y, psi, vx, vy, w = state[0], state[1], state[2], state[3], state[4], state[5]
     speed, phase, alpha, rate, integral = state[6], state[7], state[8], state[9], state[10]
+    gap, gap_rate = state[11], state[12]
     c = p.contact
     h = c.h
     cos_alpha, sin_alpha = math.cos(alpha), math.sin(alpha)
@@ -69,8 +72,14 @@ def run_block(state, object_state, measured, steering_command, motor_command, t0
         if averaged is None:
             f_v, f_n = vibration_forces(p.eccentric_moment, p.normal_force_ratio, speed,
                                         phase)
-            fx, fy, tau = cycle_wrench(x, y, psi, vx, vy, w, f_v, f_n, cos_alpha, sin_alpha,
-                                       rate, c)
+            if c.normal_model == COMPLIANT:
+                pad_z, pad_rate = pad_motion(f_v, f_n, speed, p.normal_force_ratio, c.mass)
+                fx, fy, tau, gap, gap_rate = compliant_cycle_wrench(
+                    x, y, psi, vx, vy, w, gap, gap_rate, f_v, f_n, pad_z, pad_rate,
+                    cos_alpha, sin_alpha, rate, c)
+            else:
+                fx, fy, tau = cycle_wrench(x, y, psi, vx, vy, w, f_v, f_n, cos_alpha,
+                                           sin_alpha, rate, c)
         else:
             fx, fy, tau = averaged_wrench(x, y, psi, vx, vy, w, speed, cos_alpha, sin_alpha,
                                           rate, c, averaged)
@@ -84,7 +93,8 @@ def run_block(state, object_state, measured, steering_command, motor_command, t0
                                                    p.ticks_per_step, p.loop)
             if alpha != previous:
                 cos_alpha, sin_alpha = math.cos(alpha), math.sin(alpha)
-    for k, value in enumerate((x, y, psi, vx, vy, w, speed, phase, alpha, rate, integral)):
+    for k, value in enumerate((x, y, psi, vx, vy, w, speed, phase, alpha, rate, integral,
+                               gap, gap_rate)):
         state[k] = value
     for k, value in enumerate(polar_state(x, y, psi, vx, vy, w)):
         object_state[k] = value

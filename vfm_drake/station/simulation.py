@@ -28,6 +28,7 @@ from vfm_drake.perception.marker import marker_geometry
 from vfm_drake.physics.averaged import AveragedContactLaw, load_calibration
 from vfm_drake.physics.contact import CycleContactLaw
 from vfm_drake.physics.thin_object import ThinObject
+from vfm_drake.plants.multibody_reference import add_multibody_grasp
 from vfm_drake.plants.polar_object_plant import PolarObjectPlant
 from vfm_drake.systems.averaged_contact import AveragedVibrationContact
 from vfm_drake.systems.erm_force_source import ErmForceSource
@@ -62,15 +63,18 @@ def make_overhead_camera(scenario: Scenario, thin_object: ThinObject) -> Overhea
 
 def make_simulation_station(scenario: Scenario) -> Diagram:
     """The simulated station for a validated scenario (vfm_drake.config.load_scenario):
-    the fused dynamics or the separate systems (``simulation.fused``), and the overhead
+    the fused dynamics or the separate systems (``simulation.fused``) or the multibody
+    grasp (``simulation.fidelity: multibody``), and the overhead
     camera with ``camera.mode: rendered``."""
     thin_object = thin_object_from_params(scenario.object)
-    law = make_contact_law(scenario, thin_object)
     builder = DiagramBuilder()
-    if scenario.simulation.fused:
-        ports = _add_fused_dynamics(builder, scenario, law)
+    if scenario.simulation.fidelity == "multibody":
+        ports = _add_multibody(builder, scenario, thin_object)
+    elif scenario.simulation.fused:
+        ports = _add_fused_dynamics(builder, scenario, make_contact_law(scenario, thin_object))
     else:
-        ports = _add_separate_systems(builder, scenario, thin_object, law)
+        ports = _add_separate_systems(builder, scenario, thin_object,
+                                      make_contact_law(scenario, thin_object))
     steering_in, motor_in, measured_out, state_out = ports
     builder.ExportInput(steering_in, "steering_angle_command")
     builder.ExportInput(motor_in, "motor_command")
@@ -98,6 +102,17 @@ def _add_fused_dynamics(builder, scenario: Scenario, law):
             dynamics.GetInputPort("motor_command"),
             dynamics.GetOutputPort("steering_angle_measured"),
             dynamics.GetOutputPort("object_state"))
+
+
+def _add_multibody(builder, scenario: Scenario, thin_object: ThinObject):
+    """The MultibodyPlant grasp (vfm_drake.plants.multibody_reference) steered by a
+    SteeringActuator; returns the same four ports as _add_fused_dynamics."""
+    shaft = builder.AddNamedSystem("steering_actuator", SteeringActuator(
+        scenario.steering, scenario.initial_state.shaft_angle_rad))
+    _, drive = add_multibody_grasp(builder, scenario=scenario, thin_object=thin_object)
+    builder.Connect(shaft.GetOutputPort("shaft_state"), drive.GetInputPort("shaft_state"))
+    return (shaft.GetInputPort("steering_angle_command"), drive.GetInputPort("motor_command"),
+            shaft.GetOutputPort("steering_angle_measured"), drive.GetOutputPort("object_state"))
 
 
 def _add_separate_systems(builder, scenario: Scenario, thin_object: ThinObject, law):

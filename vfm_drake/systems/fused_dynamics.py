@@ -82,7 +82,8 @@ class FusedVfmDynamics(LeafSystem):
         self._steps = int(round(block_period_s / h))
         s = initial_state
         x0 = [*cartesian_state(s.r_m, s.phi_rad, s.psi_rad, s.rdot_m_s, s.phidot_rad_s,
-                               s.psidot_rad_s), 0.0, 0.0, s.shaft_angle_rad, 0.0, 0.0]
+                               s.psidot_rad_s), 0.0, 0.0, s.shaft_angle_rad, 0.0, 0.0,
+              contact_law.params.rest_gap, 0.0]
         self._state_index = self.DeclareDiscreteState(BasicVector(x0))
         self._object_index = self.DeclareDiscreteState(BasicVector(polar_state(*x0[:6])))
         self._measured_index = self.DeclareDiscreteState(BasicVector(

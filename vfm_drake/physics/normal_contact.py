@@ -1,0 +1,118 @@
+"""The object's motion along the grasp axis: a compliant, unilateral pad contact.
+
+The quasi-static law (vfm_drake.physics.contact.normal_load) takes eq. 6's normal load
+f_N = f_b + f_n + M g + f_d as given and clips it at zero. Here the load comes from the
+object's normal dynamics instead (``contact.normal_model: compliant``; docs/multibody.md).
+
+Frame and coordinate. The pad is the ERM-driven tip of the VFM; the in-plane law reads
+eqs. 3-4 as the force the vibration exerts on the object in the pad's frame (the pad's
+acceleration times M: f_v - f_k drives the object relative to a pad that is fixed in
+that frame). In the same frame the object's normal coordinate is the gap g [m] between
+its face and the pad's undeformed surface (> 0 apart, < 0 the sleeve indented by
+delta = -g), positive away from the pad. Newton along +g:
+
+    M g'' = f_c(delta, delta') - f_n - (f_b + M g + f_d(r)) - k_g (g - g_0 + z_p) - c_g (g' + z_p')
+
+- f_n is eq. 4 with our spin sense (vfm_drake.physics.erm): in the pad's frame the
+  inertial force of a pad accelerating towards the object at f_n / M;
+- z_p, z_p' are the pad's own harmonic motion towards the object, z_p = -f_n / (M w^2):
+  the grip's spring is fixed to the gripper, not to the pad (pad_motion);
+- the grip (the passive roller-ball finger on its gripper jaw) holds the preload f_b
+  through a stiffness k_g and damping c_g about the rest gap g_0 = -(f_b + M g) / k_c;
+  M g and eq. 7's tilt couple f_d(r) press the object onto the pad as in eq. 6 (the tilt
+  is quasi-static: the object's tilt is no DOF);
+- the pad's sleeve is a Hunt-Crossley contact, f_c = k_c delta (1 + d delta') when
+  indented and >= 0 (it pushes, never pulls), the form of Drake's compliant point
+  contact: the object separates (a flight) when f_c reaches zero and impacts on landing,
+  with a restitution set by the dissipation d.
+
+With a rigid sleeve and a soft grip (k_c -> inf, k_g -> 0) this is eq. 6 whenever the
+object stays on the pad; a compliant sleeve filters the load above the object's bounce
+frequency sqrt(k_c / M) / (2 pi), and a load that would turn negative lifts the object.
+
+Step. Over a step h the spring and damping terms are implicit in the end-of-step gap rate
+(unconditionally stable for any stiffness), with the Hunt-Crossley damping linearised at
+the step's start: c_eff = k_c d delta_0. The contact is active when the free motion would
+indent the sleeve at the end of the step and then pushes with the force it has there; the
+friction of the step sees that force as its normal load.
+"""
+
+from __future__ import annotations
+
+from vfm_drake.physics.contact import friction_wrench, on_outline
+from vfm_drake.physics.jit import hypot, jitable
+
+# contact.normal_model as the kernels see it (ContactParams.normal_model): the index in
+# vfm_drake.config.schema.NORMAL_MODELS.
+QUASI_STATIC, COMPLIANT = 0, 1
+
+
+@jitable
+def pad_motion(f_v, f_n, speed, normal_force_ratio, mass):
+    """The pad's displacement z_p [m] and velocity z_p' [m/s] towards the object, the
+    harmonic motion whose acceleration times ``mass`` [kg] is f_n [N] at rotor speed
+    w [rad/s] (f_v = A cos(vartheta), f_n = -k_n A sin(vartheta)): z_p = -f_n / (M w^2),
+    z_p' = k_n f_v / (M w). Zero with the rotor at rest."""
+    if speed <= 0.0:
+        return 0.0, 0.0
+    return -f_n / (mass * speed * speed), normal_force_ratio * f_v / (mass * speed)
+
+
+@jitable
+def normal_step(gap, gap_rate, load, f_n, pad_z, pad_rate, h, mass, stiffness, dissipation,
+                grip_stiffness, grip_damping, rest_gap):
+    """One step of the object's normal motion.
+
+    Args:
+        gap, gap_rate: g [m] and g' [m/s] at the step's start (see the module).
+        load: f_b + M g + f_d(r) [N], pressing the object onto the pad.
+        f_n: eq. 4's normal force [N] (positive: the pad accelerates into the object).
+        pad_z, pad_rate: the pad's displacement [m] and velocity [m/s] (pad_motion).
+        h: the step [s]; mass [kg]; stiffness k_c [N/m]; dissipation d [s/m];
+        grip_stiffness k_g [N/m]; grip_damping c_g [N s/m]; rest_gap g_0 [m], where
+        the grip's spring holds exactly f_b.
+
+    Returns:
+        (f_c, gap, gap_rate): the pad's contact force over the step [N] (>= 0) and the
+        state at its end.
+    """
+    push = (-f_n - load - grip_stiffness * (gap - rest_gap + pad_z) - grip_damping * pad_rate)
+    grip_implicit = h * (grip_stiffness * h + grip_damping)
+    free_rate = (mass * gap_rate + h * push) / (mass + grip_implicit)
+    if gap + h * free_rate >= 0.0:  # the sleeve is not indented at the end: no contact
+        return 0.0, gap + h * free_rate, free_rate
+    indent = -gap if gap < 0.0 else 0.0
+    damping = stiffness * dissipation * indent
+    rate = ((mass * gap_rate + h * (push + stiffness * indent))
+            / (mass + grip_implicit + h * (stiffness * h + damping)))
+    force = stiffness * indent - (stiffness * h + damping) * rate
+    if force <= 0.0:  # Hunt-Crossley never pulls: the object lifts off the sleeve
+        return 0.0, gap + h * free_rate, free_rate
+    return force, gap + h * rate, rate
+
+
+@jitable
+def compliant_cycle_wrench(x, y, psi, vx, vy, w, gap, gap_rate, f_v, f_n, pad_z, pad_rate,
+                           cos_alpha, sin_alpha, alpha_rate, p):
+    """cycle_wrench (vfm_drake.physics.contact) with the normal load of normal_step.
+
+    Args: as cycle_wrench's, plus the normal state (gap [m], gap_rate [m/s]) and the pad's
+    motion (pad_z [m], pad_rate [m/s], pad_motion); ``p``: ContactParams.
+
+    Returns:
+        (F_x, F_y, tau, gap, gap_rate): the step's mean wrench (zero in a flight or once
+        the object has left the contact) and the normal state at its end (unchanged once
+        dropped: the object is gone).
+    """
+    r = hypot(x, y)
+    if not on_outline(x, y, psi, r, p):
+        return 0.0, 0.0, 0.0, gap, gap_rate
+    f_normal, gap, gap_rate = normal_step(
+        gap, gap_rate, p.base_load + p.tilt_gain * r, f_n, pad_z, pad_rate, p.h, p.mass,
+        p.pad_stiffness, p.pad_dissipation, p.grip_stiffness, p.grip_damping, p.rest_gap)
+    if f_normal <= 0.0:
+        return 0.0, 0.0, 0.0, gap, gap_rate
+    fx, fy, tau = friction_wrench(x, y, vx, vy, w, f_v, f_normal, cos_alpha, sin_alpha,
+                                  alpha_rate, p)
+    return fx, fy, tau, gap, gap_rate
+
