@@ -118,6 +118,9 @@ SCENARIO_RANGES: dict[str, Range] = {
     # The multibody reference's step [s]: as the cycle model's.
     "simulation.multibody_time_step_s": Range(1e-6, 2e-4, "s",
                                               note="(at least 16 steps per 300 Hz cycle)"),
+    # Elements across the multibody pad's patch: ours, from a coarse 0.5 to a fine 10
+    # (1e5 tetrahedra in the 8 mm sphere).
+    "simulation.multibody_patch_elements": Range(0.5, 10.0),
     # The averaged step [s]: a spinning orbit drifts out in proportion to it (0.2 mm/s at
     # 1 ms); ours, 0.1 ms to the block.
     "simulation.averaged_time_step_s": Range(1e-4, 0.01, "s"),

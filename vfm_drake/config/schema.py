@@ -160,6 +160,9 @@ class SimulationParams:
     # multibody_reference.py, docs/multibody.md), a reference for spot checks that runs
     # 0.1-0.3x real time; its SAP step [s] (the drift converges by 5e-5 s there).
     multibody_time_step_s: float = 5.0e-5
+    # The multibody pad's mesh: elements across the rest patch's radius (about 1 mm). The
+    # drift barely changes from 1 to 3 while the cost triples (docs/multibody.md).
+    multibody_patch_elements: float = 1.0
     # "calibrated": the resistance fitted from the cycle model; "none": exactly eqs. 11-13.
     averaged_resistance: str = "calibrated"
     # The averaged model's calibration table; empty = the one shipped in vfm_drake/data,

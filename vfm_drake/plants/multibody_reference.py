@@ -78,9 +78,6 @@ SHAFT_INERTIA_KG_M2 = 1.0e-5
 # whose loop has a 10 Hz bandwidth.
 SLIDE_GAINS = (3.5e7, 3.7e3)
 SHAFT_GAINS = (16.0, 0.025)
-# The pad's mesh: a third of the patch radius at rest (about 1 mm), so that the patch spans
-# several elements (ours; docs/multibody.md shows the speed and the sensitivity).
-PATCH_ELEMENTS = 3.0
 
 
 @dc.dataclass(frozen=True)
@@ -179,7 +176,7 @@ def add_multibody_grasp(builder, *, scenario, thin_object: ThinObject):
     props = _friction_properties(contact, dissipation_s=relaxation, stiffness=1e7,
                                  friction=friction)
     AddCompliantHydroelasticProperties(
-        resolution_hint=math.sqrt(2.0 * r_d * indent) / PATCH_ELEMENTS,
+        resolution_hint=math.sqrt(2.0 * r_d * indent) / sim.multibody_patch_elements,
         hydroelastic_modulus=sleeve_modulus_pa(contact.pad_stiffness_n_m, load),
         properties=props)
     pad_pose = RigidTransform([0.0, 0.0, -r_d])

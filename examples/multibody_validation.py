@@ -1,0 +1,167 @@
+"""The cycle law's normal direction against the MultibodyPlant grasp (docs/multibody.md).
+
+    python examples/multibody_validation.py [--objects disk card] [--seconds 0.5]
+        [--frequencies 150 168 200 240 270 300] [--output results.json]
+        [--figure docs/multibody_validation.png]
+
+For each object and frequency: the drift speed from rest with the shaft along +x, by the
+cycle law (quasi-static and compliant normal, three steps each) and by the multibody
+reference (three SAP steps: the convergence), all with mu_s = mu_k (SAP has no static
+friction); then the turn a motor-off shaft slew gives the object, by both. Writes the
+numbers as JSON and a two-panel figure. Long: the multibody runs at 0.02-0.05x real time.
+"""
+
+import argparse
+import json
+import math
+import sys
+import time
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from vfm_drake.config import load_scenario
+from vfm_drake.config.objects import thin_object_from_params
+from vfm_drake.experiments.open_loop import drift_velocity_m_s, simulate_open_loop
+from vfm_drake.physics.thin_object import STANDARD_GRAVITY_M_S2
+from vfm_drake.plants.multibody_reference import sleeve_modulus_pa
+from vfm_drake.station import make_simulation_station
+
+CYCLE_STEPS_S = (6.25e-5, 3.125e-5, 1.5625e-5)
+MULTIBODY_STEPS_S = (1e-4, 5e-5, 2.5e-5)
+
+
+def scenario_for(object_name: str, fidelity: str, step_s: float, normal_model: str,
+                 extra: str = ""):
+    """The default scenario with mu_s = mu_k and the given model and step."""
+    step_field = ("multibody_time_step_s" if fidelity == "multibody"
+                  else "cycle_time_step_s")
+    return load_scenario(overrides=[
+        f"{{object: {{name: {object_name}}}, simulation: {{fidelity: {fidelity}, "
+        f"{step_field}: {step_s}}}, contact: {{static_friction: 0.5, "
+        f"kinetic_friction: 0.5, normal_model: {normal_model} {extra}}}}}"])
+
+
+def drift_mm_s(scenario, frequency_hz: float, seconds: float) -> tuple[float, float]:
+    """(drift along +x [mm/s], wall seconds)."""
+    start = time.perf_counter()
+    result = simulate_open_loop(scenario=scenario, frequency_hz=frequency_hz,
+                                seconds=seconds, alpha_rad=0.0)
+    return 1e3 * drift_velocity_m_s(result), time.perf_counter() - start
+
+
+def slew_turn_deg(scenario, slew_rad: float, settle_s: float) -> float:
+    """The object's turn [deg] settle_s after a motor-off shaft slew from 0 to slew_rad,
+    the COM 1 mm from O."""
+    scenario.initial_state.r_m = 0.001
+    station = make_simulation_station(scenario)
+    simulator = Simulator(station)
+    context = simulator.get_mutable_context()
+    station.GetInputPort("steering_angle_command").FixValue(context, [slew_rad])
+    station.GetInputPort("motor_command").FixValue(context, [0.0, 1.0, 0.1])
+    simulator.AdvanceTo(settle_s)
+    return math.degrees(float(station.GetOutputPort("object_state").Eval(context)[2]))
+
+
+def hydroelastic_patch_radius_m(scenario) -> float:
+    """The multibody pad's patch radius at rest [m], sqrt(2 r_d delta)."""
+    c = scenario.contact
+    mass = thin_object_from_params(scenario.object).mass_kg
+    load = c.grip_force_n + mass * STANDARD_GRAVITY_M_S2
+    delta = math.sqrt(load / (math.pi * sleeve_modulus_pa(c.pad_stiffness_n_m, load)))
+    return math.sqrt(2.0 * c.finger_radius_m * delta)
+
+
+def run(objects, frequencies, seconds):
+    results = {"seconds": seconds, "drift": [], "slew": []}
+    for name in objects:
+        for f in frequencies:
+            row = {"object": name, "frequency_hz": f}
+            for model in ("quasi_static", "compliant"):
+                row[f"cycle_{model}"] = [drift_mm_s(scenario_for(name, "cycle", h, model),
+                                                    f, seconds)[0] for h in CYCLE_STEPS_S]
+            row["multibody"], row["multibody_wall_s"] = [], []
+            for h in MULTIBODY_STEPS_S:
+                v, wall = drift_mm_s(scenario_for(name, "multibody", h, "compliant"), f,
+                                     seconds)
+                row["multibody"].append(v)
+                row["multibody_wall_s"].append(wall)
+            results["drift"].append(row)
+            print(json.dumps(row), flush=True)
+        # The hydroelastic patch's torsional radius: (8/15) a for its paraboloid pressure
+        # on a patch of radius a = sqrt(2 r_d delta); the cycle law's is (2/3) of
+        # contact.contact_patch_radius_m, 2 mm by default, or matched to it.
+        reference = scenario_for(name, "multibody", MULTIBODY_STEPS_S[1], "compliant")
+        matched_patch_m = 0.8 * hydroelastic_patch_radius_m(reference)
+        for slew_deg in (45.0, 90.0):
+            row = {"object": name, "slew_deg": slew_deg, "matched_patch_m": matched_patch_m}
+            for label, fidelity, extra in (
+                    ("cycle", "cycle", ""),
+                    ("cycle_matched", "cycle", f", contact_patch_radius_m: {matched_patch_m}"),
+                    ("multibody", "multibody", "")):
+                step = CYCLE_STEPS_S[0] if fidelity == "cycle" else MULTIBODY_STEPS_S[1]
+                row[label] = slew_turn_deg(scenario_for(name, fidelity, step, "compliant",
+                                                        extra), math.radians(slew_deg), 0.6)
+            results["slew"].append(row)
+            print(json.dumps(row), flush=True)
+    return results
+
+
+def plot(results, filename: str) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    objects = sorted({row["object"] for row in results["drift"]})
+    fig, axes = plt.subplots(1, len(objects) + 1, figsize=(5 * (len(objects) + 1), 4))
+    for ax, name in zip(axes, objects):
+        rows = [r for r in results["drift"] if r["object"] == name]
+        f = [r["frequency_hz"] for r in rows]
+        for key, label, style in (("cycle_quasi_static", "cycle law, quasi-static", "k--"),
+                                  ("cycle_compliant", "cycle law, compliant", "b-o")):
+            ax.plot(f, [r[key][-1] for r in rows], style, label=label)
+        for i, (h, marker) in enumerate(zip(MULTIBODY_STEPS_S, "^sv")):
+            ax.plot(f, [r["multibody"][i] for r in rows], "r" + marker, fillstyle="none",
+                    label=f"multibody, h = {h:g} s")
+        ax.axhline(0.0, color="0.7", lw=0.8)
+        ax.set(title=f"{name}: drift from rest, mu = 0.5", xlabel="frequency [Hz]",
+               ylabel="drift along the shaft [mm/s]")
+        ax.legend(fontsize=7)
+    ax = axes[-1]
+    labels = [f"{r['object']} {r['slew_deg']:g}°" for r in results["slew"]]
+    x = np.arange(len(labels))
+    for i, (key, label) in enumerate((("cycle", "cycle law, 2 mm patch"),
+                                      ("cycle_matched", "cycle law, patch matched"),
+                                      ("multibody", "multibody (hydroelastic)"))):
+        ax.bar(x + 0.27 * (i - 1), [r[key] for r in results["slew"]], 0.27, label=label)
+    ax.set_xticks(x, labels)
+    ax.set(title="motor-off shaft slew: object's turn", ylabel="turn psi [deg]")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(filename, dpi=110)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--objects", nargs="+", default=["disk", "card"])
+    parser.add_argument("--frequencies", nargs="+", type=float,
+                        default=[150.0, 168.0, 200.0, 240.0, 270.0, 300.0])
+    parser.add_argument("--seconds", type=float, default=0.5)
+    parser.add_argument("--output", default="multibody_validation.json")
+    parser.add_argument("--figure", default="docs/multibody_validation.png")
+    parser.add_argument("--replot", action="store_true",
+                        help="only redraw the figure from --output")
+    args = parser.parse_args()
+    if args.replot:
+        with open(args.output, encoding="utf-8") as f:
+            results = json.load(f)
+    else:
+        results = run(args.objects, args.frequencies, args.seconds)
+        with open(args.output, "w", encoding="utf-8") as f:
+            json.dump(results, f, indent=1)
+    plot(results, args.figure)
+    print(f"wrote {args.output} and {args.figure}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
