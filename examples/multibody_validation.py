@@ -5,9 +5,9 @@
         [--figure docs/multibody_validation.png]
 
 For each object and frequency: the drift speed from rest with the shaft along +x, by the
-cycle law (quasi-static and compliant normal, three steps each) and by the multibody
-reference (three SAP steps: the convergence), all with mu_s = mu_k (SAP has no static
-friction); then the turn a motor-off shaft slew gives the object, by both. Writes the
+cycle law (quasi-static, and compliant with a linear and a quadratic sleeve, three steps
+each) and by the multibody reference (two SAP steps, three at FINEST_AT_HZ: the
+convergence), all with mu_s = mu_k (SAP has no static friction); then the turn a motor-off shaft slew gives the object, by both. Writes the
 numbers as JSON and a two-panel figure. Long: the multibody runs at 0.02-0.05x real time.
 """
 
@@ -29,6 +29,12 @@ from vfm_drake.station import make_simulation_station
 
 CYCLE_STEPS_S = (6.25e-5, 3.125e-5, 1.5625e-5)
 MULTIBODY_STEPS_S = (1e-4, 5e-5, 2.5e-5)
+# The multibody's finest step only at these frequencies [Hz] (it costs half the study).
+FINEST_AT_HZ = (150.0, 200.0, 240.0)
+# The cycle law's rows: (key, normal model, sleeve force exponent).
+CYCLE_ROWS = (("cycle_quasi_static", "quasi_static", 1.0),
+              ("cycle_compliant", "compliant", 1.0),
+              ("cycle_compliant_n2", "compliant", 2.0))
 
 
 def scenario_for(object_name: str, fidelity: str, step_s: float, normal_model: str,
@@ -77,11 +83,12 @@ def run(objects, frequencies, seconds):
     for name in objects:
         for f in frequencies:
             row = {"object": name, "frequency_hz": f}
-            for model in ("quasi_static", "compliant"):
-                row[f"cycle_{model}"] = [drift_mm_s(scenario_for(name, "cycle", h, model),
-                                                    f, seconds)[0] for h in CYCLE_STEPS_S]
+            for key, model, exponent in CYCLE_ROWS:
+                row[key] = [drift_mm_s(scenario_for(
+                    name, "cycle", h, model, f", pad_force_exponent: {exponent}"), f,
+                    seconds)[0] for h in CYCLE_STEPS_S]
             row["multibody"], row["multibody_wall_s"] = [], []
-            for h in MULTIBODY_STEPS_S:
+            for h in MULTIBODY_STEPS_S[:None if f in FINEST_AT_HZ else -1]:
                 v, wall = drift_mm_s(scenario_for(name, "multibody", h, "compliant"), f,
                                      seconds)
                 row["multibody"].append(v)
@@ -118,10 +125,13 @@ def plot(results, filename: str) -> None:
         rows = [r for r in results["drift"] if r["object"] == name]
         f = [r["frequency_hz"] for r in rows]
         for key, label, style in (("cycle_quasi_static", "cycle law, quasi-static", "k--"),
-                                  ("cycle_compliant", "cycle law, compliant", "b-o")):
-            ax.plot(f, [r[key][-1] for r in rows], style, label=label)
+                                  ("cycle_compliant", "cycle law, compliant, n = 1", "b-o"),
+                                  ("cycle_compliant_n2", "cycle law, compliant, n = 2", "g-s")):
+            ax.plot(f, [r[key][-1] for r in rows], style, label=label, ms=4)
         for i, (h, marker) in enumerate(zip(MULTIBODY_STEPS_S, "^sv")):
-            ax.plot(f, [r["multibody"][i] for r in rows], "r" + marker, fillstyle="none",
+            points = [(r["frequency_hz"], r["multibody"][i]) for r in rows
+                      if len(r["multibody"]) > i]
+            ax.plot(*zip(*points), "r" + marker, fillstyle="none",
                     label=f"multibody, h = {h:g} s")
         ax.axhline(0.0, color="0.7", lw=0.8)
         ax.set(title=f"{name}: drift from rest, mu = 0.5", xlabel="frequency [Hz]",

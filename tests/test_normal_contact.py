@@ -8,18 +8,19 @@ import pytest
 
 from vfm_drake.config import load_scenario
 from vfm_drake.errors import InputError
-from vfm_drake.physics.normal_contact import normal_step, pad_motion
+from vfm_drake.physics.normal_contact import normal_step, pad_motion, sleeve_law
 
 MASS = 0.078          # the disk [kg]
 LOAD = 1.26           # its f_b + M g [N]
 
 
 def run_normal(*, frequency_hz, amplitude, stiffness, dissipation, h, seconds,
-               grip_stiffness=0.0, grip_damping=0.0, mass=MASS, load=LOAD):
+               grip_stiffness=0.0, grip_damping=0.0, mass=MASS, load=LOAD, exponent=1.0):
     """The normal law under eq. 4's f_n at a steady rotor speed from rest: (times [s],
     contact forces [N], gaps [m], f_n [N])."""
     w = 2 * math.pi * frequency_hz
-    rest = -load / stiffness
+    coefficient, indent = sleeve_law(stiffness, exponent, load)
+    rest = -indent
     gap, rate = rest, 0.0
     rows = []
     for i in range(int(round(seconds / h))):
@@ -27,18 +28,28 @@ def run_normal(*, frequency_hz, amplitude, stiffness, dissipation, h, seconds,
         f_v, f_n = amplitude * math.cos(phase), -amplitude * math.sin(phase)
         pad_z, pad_rate = pad_motion(f_v, f_n, w, 1.0, mass)
         force, gap, rate = normal_step(gap, rate, load, f_n, pad_z, pad_rate, h, mass,
-                                       stiffness, dissipation, grip_stiffness, grip_damping,
-                                       rest)
+                                       coefficient, exponent, dissipation, grip_stiffness,
+                                       grip_damping, rest)
         rows.append((i * h, force, gap, f_n))
     return np.array(rows).T
 
 
-def test_at_rest_the_sleeve_carries_exactly_the_load():
+@pytest.mark.parametrize("exponent", [1.0, 1.5, 2.0])
+def test_at_rest_the_sleeve_carries_exactly_the_load(exponent):
     t, force, gap, _ = run_normal(frequency_hz=200, amplitude=0.0, stiffness=4e4,
                                   dissipation=2.0, h=6.25e-5, seconds=0.01,
-                                  grip_stiffness=1e3, grip_damping=2.0)
+                                  grip_stiffness=1e3, grip_damping=2.0, exponent=exponent)
     assert force == pytest.approx(LOAD, rel=1e-12)
-    assert gap == pytest.approx(-LOAD / 4e4, rel=1e-12)
+    assert gap == pytest.approx(-exponent * LOAD / 4e4, rel=1e-12)
+
+
+@pytest.mark.parametrize("exponent", [1.0, 1.5, 2.0])
+def test_the_sleeves_tangent_stiffness_at_rest_is_k_c(exponent):
+    coefficient, indent = sleeve_law(4e4, exponent, LOAD)
+    e = 1e-7 * indent
+    slope = coefficient * ((indent + e) ** exponent - (indent - e) ** exponent) / (2 * e)
+    assert coefficient * indent ** exponent == pytest.approx(LOAD, rel=1e-12)
+    assert slope == pytest.approx(4e4, rel=1e-6)
 
 
 def test_a_stiff_sleeve_and_a_soft_grip_give_eq_6():
@@ -76,7 +87,7 @@ def test_a_drop_on_the_sleeve_bounces_with_the_dissipations_restitution(dissipat
     h, gap, rate = 1e-6, 1e-6, -0.1
     touched = False
     for _ in range(200000):
-        force, gap, rate = normal_step(gap, rate, 0.0, 0.0, 0.0, 0.0, h, MASS, 4e4,
+        force, gap, rate = normal_step(gap, rate, 0.0, 0.0, 0.0, 0.0, h, MASS, 4e4, 1.0,
                                        dissipation, 0.0, 0.0, 0.0)
         assert force >= 0.0
         touched = touched or force > 0.0

@@ -89,7 +89,7 @@ def test_the_package_exports_every_section():
     ("simulation", "averaged_time_step_s", 2.5e-3,
      r"averaged_time_step_s.*whole multiple of steering\.control_period_s"),
     ("steering", "breakaway_duty", 1.0, r"steering\.breakaway_duty = 1\.0.*in \[0, 1\)"),
-    ("erm", "normal_force_ratio", -0.1, r"erm\.normal_force_ratio.*in \[0, 1\]"),
+    ("erm", "normal_force_ratio", 1.1, r"erm\.normal_force_ratio.*in \[-1, 1\]"),
     ("initial_state", "r_m", -0.01, r"initial_state\.r_m"),
 ])
 def test_bad_model_parameters_name_the_field(scenario, section, field, value, message):

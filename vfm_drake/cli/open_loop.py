@@ -107,16 +107,20 @@ def _finish(args, meshcat, scenario, result, title: str, **fields) -> None:
 
 def cmd_calibrate_averaged(args) -> int:
     """Writes the averaged model's dimensionless drift and resistance table
-    (vfm_drake/physics/averaged.py) for the scenario's friction coefficients."""
+    (vfm_drake/physics/averaged.py) for the scenario's friction coefficients (and, with
+    contact.normal_model compliant, for its object: --object)."""
     from vfm_drake.io import write_text
     from vfm_drake.physics.averaged_calibration import calibrate_averaged, calibration_yaml
 
     out.check_outputs(args)
     scenario = a.scenario_from_args(args, overrides=[_CALIBRATION_OVERRIDE])
     printer = out.progress_printer(args)
+    from vfm_drake.config.objects import thin_object_from_params
+
     calibration = calibrate_averaged(
         scenario.contact, scenario.erm, points=args.points, cycles=args.cycles,
-        progress=(lambda i, n: printer(i / n)) if printer else None)
+        progress=(lambda i, n: printer(i / n)) if printer else None,
+        thin_object=thin_object_from_params(scenario.object))
     write_text(args.output, calibration_yaml(calibration))
     out.say(args, f"wrote {args.output}: {len(calibration.amplitude_ratio)} points")
     return 0
@@ -151,6 +155,7 @@ def register(sub) -> None:
     p.add_argument("--output", metavar="FILE", required=True, help="table YAML to write")
     a.option(p, "--points", POINTS, "grid points (default 40)", default=40)
     a.option(p, "--cycles", CYCLES, "vibration cycles per run (default 300)", default=300)
+    a.add_object(p)
     a.add_scenario(p)
     a.add_verbosity(p)
 

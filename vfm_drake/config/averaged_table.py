@@ -34,6 +34,7 @@ def check_averaged_calibration(scenario) -> None:
             _read_table(sim.averaged_calibration_file)
         return
     table = _read_table(sim.averaged_calibration_file)
+    _check_normal_law(table, scenario)
     if table.matches(scenario.contact, scenario.erm):
         return
     wrong = [(f"{section}.{name}", getattr(getattr(scenario, section), name),
@@ -49,6 +50,27 @@ def check_averaged_calibration(scenario) -> None:
         + f" in {source}; make one with 'vfm-drake calibrate-averaged --output TABLE.yaml' "
         f"and the same --scenario/--scenario-text, then set {FIELD}: TABLE.yaml (or run "
         "--fidelity cycle)")
+
+
+def _check_normal_law(table: AveragedCalibration, scenario) -> None:
+    """A table made with the scenario's normal law: a compliant one for its object and
+    its sleeve, grip, preload and ERM (vfm_drake/physics/averaged_calibration.py)."""
+    from vfm_drake.physics.averaged_calibration import normal_parameters
+
+    c = scenario.contact
+    made = (table.normal_model, table.object_name if table.normal_model == "compliant" else "",
+            [round(v, 12) for v in table.normal_parameters])
+    wanted = (c.normal_model, scenario.object.name if c.normal_model == "compliant" else "",
+              [round(v, 12) for v in normal_parameters(c, scenario.erm)])
+    if made != wanted:
+        source = scenario.simulation.averaged_calibration_file or "the shipped table"
+        raise InputError(
+            f"simulation.fidelity averaged needs a calibration table made for this "
+            f"scenario's normal law: contact.normal_model = {c.normal_model!r}, object "
+            f"{scenario.object.name!r} (the table's, in {source}: {table.normal_model!r}, "
+            f"{table.object_name or 'any object'!r}, parameters {table.normal_parameters}); "
+            "make one with 'vfm-drake calibrate-averaged --output TABLE.yaml' and the same "
+            f"--scenario/--scenario-text, then set {FIELD}: TABLE.yaml")
 
 
 def _read_table(filename: str) -> AveragedCalibration:

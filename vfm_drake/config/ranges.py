@@ -60,8 +60,9 @@ SCENARIO_RANGES: dict[str, Range] = {
     # Rotor lags [s]: coin ERMs start in 40-100 ms (tau 20-45 ms); ours, 1 ms to 1 s.
     "erm.spin_up_time_constant_s": Range(1e-3, 1.0, "s"),
     "erm.spin_down_time_constant_s": Range(1e-3, 1.0, "s"),
-    # f_n / f_v: 1 in eqs. 3-4; the plate may pass the normal component less, not more.
-    "erm.normal_force_ratio": Range(0.0, 1.0),
+    # f_n / f_v: 1 in eqs. 3-4; the plate may pass the normal component less, not more;
+    # negative is the other spin sense.
+    "erm.normal_force_ratio": Range(-1.0, 1.0),
     # Micro metal gearmotors are sold from 5:1 to 1000:1.
     "steering.gear_ratio": Range(1.0, 1000.0),
     # Magnetic encoders have 3-14 lines, optical ones up to a few thousand.
@@ -100,6 +101,8 @@ SCENARIO_RANGES: dict[str, Range] = {
     # the grip from nothing to a rigid jaw (1e8 N/m), damping up to 1e3 N s/m.
     "contact.pad_stiffness_n_m": Range(1e2, 1e9, "N/m"),
     "contact.pad_dissipation_s_m": Range(0.0, 100.0, "s/m"),
+    # The sleeve's force exponent: 1 (linear) to 2 (a hydroelastic sphere); ours, up to 3.
+    "contact.pad_force_exponent": Range(1.0, 3.0),
     "contact.grip_stiffness_n_m": Range(0.0, 1e8, "N/m"),
     "contact.grip_damping_n_s_m": Range(0.0, 1e3, "N s/m"),
     # The start (ours): the COM within the outline's extent, any angle, and speeds well

@@ -48,7 +48,10 @@ class ErmParams:
     # Coasting down [s]: datasheet stop times are about twice the start times.
     spin_down_time_constant_s: float = 0.040
     # Amplitude of f_n relative to f_v: 1 in eqs. 3-4; the bending plate may transmit the
-    # normal component less well (docs/design.md, "ERM force source").
+    # normal component less well (docs/design.md, "ERM force source"). Negative: the rotor
+    # spins the other way, f_n = +|k_n| m l w^2 sin(vartheta) as eq. 4 is printed, the sense
+    # in which the compliant normal law (contact.normal_model) drifts the disk and the
+    # rectangle along +theta (docs/multibody.md).
     normal_force_ratio: float = 1.0
 
 
@@ -106,6 +109,11 @@ class ContactParams:
     # of the 8 mm TPU-capped finger on a flat object at the static load F = 1.26 N (the
     # disk's f_b + M g), with TPU 95A's E = 26 MPa, nu = 0.45 (estimate, ours).
     pad_stiffness_n_m: float = 4.0e4
+    # The sleeve's force law K delta^n, with k_c its tangent at the object's own rest load
+    # f_b + M g: 1 linear (Drake's point contact), 1.5 Hertz (a sphere on a flat), 2 a
+    # hydroelastic sphere (the multibody reference's). Ours, 1: the simplest, and the
+    # multibody comparison shows what n changes (docs/multibody.md).
+    pad_force_exponent: float = 1.0
     # Hunt-Crossley dissipation d of the sleeve [s/m]: f_c = k_c delta (1 + d delta').
     # From TPU's loss factor eta ~ 0.1 at 100-300 Hz (estimate): eta k_c / w = k_c d
     # delta_0 at 200 Hz and delta_0 = 1.26 N / k_c give d ~ 2.5 s/m; ours, 2.

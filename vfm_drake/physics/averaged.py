@@ -56,6 +56,12 @@ class AveragedCalibration:
     static_friction: float = 0.0
     kinetic_friction: float = 0.0
     normal_force_ratio: float = 0.0
+    # The normal law it was made with; a compliant table is one object's
+    # (vfm_drake/physics/averaged_calibration.py).
+    normal_model: str = "quasi_static"
+    object_name: str = ""
+    object_mass_kg: float = 0.0
+    normal_parameters: list[float] = dc.field(default_factory=list)
     steps_per_cycle: int = 0
     cycles: int = 0
     probe_force_ratio: float = 0.0

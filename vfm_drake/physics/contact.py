@@ -116,10 +116,12 @@ class ContactParams(NamedTuple):
     circumradius_sq: float  # [m^2]: and outside beyond it
     edges: tuple
     # The normal law (vfm_drake.physics.normal_contact): its index in NORMAL_MODELS, the
-    # pad's stiffness [N/m] and Hunt-Crossley dissipation [s/m], the grip's stiffness
-    # [N/m] and damping [N s/m], and the rest gap [m] about which the grip holds f_b.
+    # sleeve's force K delta^n (K [N/m^n], n) and Hunt-Crossley dissipation [s/m], the
+    # grip's stiffness [N/m] and damping [N s/m], and the rest gap [m] about which the
+    # grip holds f_b.
     normal_model: int = 0
-    pad_stiffness: float = 1.0
+    pad_coefficient: float = 1.0
+    pad_exponent: float = 1.0
     pad_dissipation: float = 0.0
     grip_stiffness: float = 0.0
     grip_damping: float = 0.0
@@ -145,13 +147,17 @@ def contact_params(thin_object: ThinObject, contact, time_step_s: float) -> Cont
 def normal_fields(contact, base_load: float) -> dict:
     """ContactParams' normal-law fields for the scenario's ``contact`` under the load
     f_b + M g = ``base_load`` [N]."""
+    from vfm_drake.physics.normal_contact import sleeve_law
+
     compliant = contact.normal_model == "compliant"
-    return dict(normal_model=1 if compliant else 0,
-                pad_stiffness=contact.pad_stiffness_n_m,
+    coefficient, indent = sleeve_law(contact.pad_stiffness_n_m, contact.pad_force_exponent,
+                                     base_load)
+    return dict(normal_model=1 if compliant else 0, pad_coefficient=coefficient,
+                pad_exponent=contact.pad_force_exponent,
                 pad_dissipation=contact.pad_dissipation_s_m,
                 grip_stiffness=contact.grip_stiffness_n_m,
                 grip_damping=contact.grip_damping_n_s_m,
-                rest_gap=-base_load / contact.pad_stiffness_n_m if compliant else 0.0)
+                rest_gap=-indent if compliant else 0.0)
 
 
 @jitable

@@ -21,20 +21,27 @@ delta = -g), positive away from the pad. Newton along +g:
   through a stiffness k_g and damping c_g about the rest gap g_0 = -(f_b + M g) / k_c;
   M g and eq. 7's tilt couple f_d(r) press the object onto the pad as in eq. 6 (the tilt
   is quasi-static: the object's tilt is no DOF);
-- the pad's sleeve is a Hunt-Crossley contact, f_c = k_c delta (1 + d delta') when
-  indented and >= 0 (it pushes, never pulls), the form of Drake's compliant point
-  contact: the object separates (a flight) when f_c reaches zero and impacts on landing,
-  with a restitution set by the dissipation d.
+- the pad's sleeve is a Hunt-Crossley contact, f_c = K delta^n (1 + d delta') when
+  indented and >= 0 (it pushes, never pulls): n = 1 is Drake's compliant point contact,
+  1.5 Hertz's sphere, 2 a hydroelastic sphere on a plane (F = pi E delta^2), K set so that
+  the tangent stiffness at the rest load F_0 = f_b + M g is k_c (sleeve_law). The object
+  separates (a flight) when f_c reaches zero and impacts on landing, with a restitution
+  set by the dissipation d.
 
 With a rigid sleeve and a soft grip (k_c -> inf, k_g -> 0) this is eq. 6 whenever the
-object stays on the pad; a compliant sleeve filters the load above the object's bounce
-frequency sqrt(k_c / M) / (2 pi), and a load that would turn negative lifts the object.
+object stays on the pad. A compliant sleeve has a bounce frequency sqrt(k_c / M) / (2 pi)
+(114 Hz for the disk on the default sleeve): below it the object follows the pad and the
+load swings with f_n as in eq. 6; above it the object cannot follow, the pad indents it
+by its own motion, and the load swings by about -(k_c / (M w^2)) f_n: against f_n, so
+that the drift reverses (docs/multibody.md). A load that would turn negative lifts the
+object.
 
 Step. Over a step h the spring and damping terms are implicit in the end-of-step gap rate
-(unconditionally stable for any stiffness), with the Hunt-Crossley damping linearised at
-the step's start: c_eff = k_c d delta_0. The contact is active when the free motion would
-indent the sleeve at the end of the step and then pushes with the force it has there; the
-friction of the step sees that force as its normal load.
+(unconditionally stable for any stiffness), linearised at the step's start: the tangent
+stiffness n K delta_0^(n-1) and the Hunt-Crossley damping K delta_0^n d. The contact is
+active when the free motion would indent the sleeve at the end of the step and then
+pushes with the force it has there; the friction of the step sees that force as its
+normal load.
 """
 
 from __future__ import annotations
@@ -59,8 +66,8 @@ def pad_motion(f_v, f_n, speed, normal_force_ratio, mass):
 
 
 @jitable
-def normal_step(gap, gap_rate, load, f_n, pad_z, pad_rate, h, mass, stiffness, dissipation,
-                grip_stiffness, grip_damping, rest_gap):
+def normal_step(gap, gap_rate, load, f_n, pad_z, pad_rate, h, mass, coefficient, exponent,
+                dissipation, grip_stiffness, grip_damping, rest_gap):
     """One step of the object's normal motion.
 
     Args:
@@ -68,7 +75,8 @@ def normal_step(gap, gap_rate, load, f_n, pad_z, pad_rate, h, mass, stiffness, d
         load: f_b + M g + f_d(r) [N], pressing the object onto the pad.
         f_n: eq. 4's normal force [N] (positive: the pad accelerates into the object).
         pad_z, pad_rate: the pad's displacement [m] and velocity [m/s] (pad_motion).
-        h: the step [s]; mass [kg]; stiffness k_c [N/m]; dissipation d [s/m];
+        h: the step [s]; mass [kg]; the sleeve's elastic force K delta^n: coefficient K
+        [N/m^n] and exponent n (sleeve_law); dissipation d [s/m];
         grip_stiffness k_g [N/m]; grip_damping c_g [N s/m]; rest_gap g_0 [m], where
         the grip's spring holds exactly f_b.
 
@@ -82,13 +90,23 @@ def normal_step(gap, gap_rate, load, f_n, pad_z, pad_rate, h, mass, stiffness, d
     if gap + h * free_rate >= 0.0:  # the sleeve is not indented at the end: no contact
         return 0.0, gap + h * free_rate, free_rate
     indent = -gap if gap < 0.0 else 0.0
-    damping = stiffness * dissipation * indent
-    rate = ((mass * gap_rate + h * (push + stiffness * indent))
-            / (mass + grip_implicit + h * (stiffness * h + damping)))
-    force = stiffness * indent - (stiffness * h + damping) * rate
+    elastic = coefficient * indent ** exponent
+    tangent = exponent * coefficient * indent ** (exponent - 1.0)
+    damping = elastic * dissipation
+    rate = ((mass * gap_rate + h * (push + elastic))
+            / (mass + grip_implicit + h * (tangent * h + damping)))
+    force = elastic - (tangent * h + damping) * rate
     if force <= 0.0:  # Hunt-Crossley never pulls: the object lifts off the sleeve
         return 0.0, gap + h * free_rate, free_rate
     return force, gap + h * rate, rate
+
+
+@jitable
+def sleeve_law(stiffness: float, exponent: float, load: float) -> tuple[float, float]:
+    """(K [N/m^n], rest indentation [m]) of the sleeve K delta^n whose tangent stiffness
+    under ``load`` [N] is ``stiffness`` [N/m]: delta_0 = n F_0 / k_c, K = F_0 / delta_0^n."""
+    indent = exponent * load / stiffness
+    return load / indent ** exponent, indent
 
 
 @jitable
@@ -109,7 +127,8 @@ def compliant_cycle_wrench(x, y, psi, vx, vy, w, gap, gap_rate, f_v, f_n, pad_z,
         return 0.0, 0.0, 0.0, gap, gap_rate
     f_normal, gap, gap_rate = normal_step(
         gap, gap_rate, p.base_load + p.tilt_gain * r, f_n, pad_z, pad_rate, p.h, p.mass,
-        p.pad_stiffness, p.pad_dissipation, p.grip_stiffness, p.grip_damping, p.rest_gap)
+        p.pad_coefficient, p.pad_exponent, p.pad_dissipation, p.grip_stiffness,
+        p.grip_damping, p.rest_gap)
     if f_normal <= 0.0:
         return 0.0, 0.0, 0.0, gap, gap_rate
     fx, fy, tau = friction_wrench(x, y, vx, vy, w, f_v, f_normal, cos_alpha, sin_alpha,
