@@ -167,7 +167,8 @@ def test_validation_returns_the_scenario_itself(scenario):
 
 
 # A field's unit by the suffix of its name (the schema's convention), longest first.
-UNITS = (("_n_s_m", "N s/m"), ("_s_m", "s/m"), ("_n_m", "N/m"), ("_rad_s2", "rad/s^2"), ("_rad_s", "rad/s"), ("_m_s", "m/s"), ("_kg_m", "kg m"),
+UNITS = (("_n_s_m", "N s/m"), ("_s_m", "s/m"), ("_n_m", "N/m"),
+         ("_rad_s2", "rad/s^2"), ("_rad_s", "rad/s"), ("_m_s", "m/s"), ("_kg_m", "kg m"),
          ("_hz", "Hz"), ("_deg", "deg"), ("_rad", "rad"), ("_px", "px"), ("_kg", "kg"),
          ("_levels", "grey levels"), ("_s", "s"), ("_m", "m"), ("_n", "N"))
 
