@@ -18,7 +18,7 @@ and vfm_drake.physics.erm.vibration_forces) with the same stick test.
 
 With ``contact.normal_model: compliant`` the normal load comes from
 vfm_drake.physics.normal_contact.normal_step, whose stiffness and damping bring the object's
-mass and the frequency into the law: in similarity units k_c / (M w^2), d F_0 / (M w),
+mass and the frequency into the law through the groups k_c / (M w^2), d F_0 / (M w),
 k_g / (M w^2) and c_g / (M w). The table is then one object's (``thin_object``), each grid
 point a at the frequency w = sqrt(a F_0 / (m l)) with the COM at O.
 """
@@ -95,10 +95,13 @@ def normal_in_similarity_units(amplitude_ratio: float, contact, erm,
         return 0.0, 1.0, 0.0, 0.0, 0.0
     load = contact.grip_force_n + mass_kg * STANDARD_GRAVITY_M_S2
     w = (amplitude_ratio * load / erm.eccentric_moment_kg_m) ** 0.5
-    return (contact.pad_stiffness_n_m / (mass_kg * w * w), contact.pad_force_exponent,
-            contact.pad_dissipation_s_m * load / (mass_kg * w),
-            contact.grip_stiffness_n_m / (mass_kg * w * w),
-            contact.grip_damping_n_s_m / (mass_kg * w))
+    # The groups k / (M w^2) and c / (M w) are the same in both systems of units; the
+    # similarity units' w is 2 pi.
+    stiffness_scale, damping_scale = TWO_PI ** 2 / (mass_kg * w * w), TWO_PI / (mass_kg * w)
+    return (contact.pad_stiffness_n_m * stiffness_scale, contact.pad_force_exponent,
+            contact.pad_dissipation_s_m * load * damping_scale,
+            contact.grip_stiffness_n_m * stiffness_scale,
+            contact.grip_damping_n_s_m * damping_scale)
 
 
 def normal_parameters(contact, erm) -> list[float]:
