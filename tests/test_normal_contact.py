@@ -8,6 +8,7 @@ import pytest
 
 from vfm_drake.config import load_scenario
 from vfm_drake.errors import InputError
+from vfm_drake.physics.erm import vibration_forces
 from vfm_drake.physics.normal_contact import normal_step, pad_motion, sleeve_law
 
 MASS = 0.078          # the disk [kg]
@@ -26,7 +27,7 @@ def run_normal(*, frequency_hz, amplitude, stiffness, dissipation, h, seconds,
     for i in range(int(round(seconds / h))):
         phase = w * i * h
         f_v, f_n = amplitude * math.cos(phase), -amplitude * math.sin(phase)
-        pad_z, pad_rate = pad_motion(f_v, f_n, w, 1.0, mass)
+        pad_z, pad_rate = pad_motion(amplitude / w ** 2, 1.0, w, phase, mass)
         force, gap, rate = normal_step(gap, rate, load, f_n, pad_z, pad_rate, h, mass,
                                        coefficient, exponent, dissipation, grip_stiffness,
                                        grip_damping, rest)
@@ -98,16 +99,14 @@ def test_a_drop_on_the_sleeve_bounces_with_the_dissipations_restitution(dissipat
 
 
 def test_the_pads_orbit_accelerates_at_f_n_over_m():
-    """pad_motion's z_p, z_p' are the harmonic motion whose acceleration times M is f_n."""
-    w, amplitude, k_n, h = 2 * math.pi * 200, 1.5, 0.7, 1e-6
-    z = []
-    for phase in (1.0 - w * h, 1.0, 1.0 + w * h):
-        f_v, f_n = amplitude * math.cos(phase), -k_n * amplitude * math.sin(phase)
-        z.append(pad_motion(f_v, f_n, w, k_n, MASS))
-    f_n = -k_n * amplitude * math.sin(1.0)
+    """pad_motion's z_p, z_p' are the harmonic motion whose acceleration times M is eq. 4's
+    f_n (vfm_drake.physics.erm.vibration_forces), at any rotor speed, at rest too."""
+    w, moment, k_n, h = 2 * math.pi * 200, 1.2e-6, 0.7, 1e-6
+    z = [pad_motion(moment, k_n, w, phase, MASS) for phase in (1.0 - w * h, 1.0, 1.0 + w * h)]
+    _, f_n = vibration_forces(moment, k_n, w, 1.0)
     assert (z[2][0] - 2 * z[1][0] + z[0][0]) / h ** 2 * MASS == pytest.approx(f_n, rel=1e-4)
     assert (z[2][0] - z[0][0]) / (2 * h) == pytest.approx(z[1][1], rel=1e-6)
-    assert pad_motion(1.0, 1.0, 0.0, k_n, MASS) == (0.0, 0.0)
+    assert pad_motion(moment, k_n, 0.0, 1.0, MASS)[1] == 0.0
 
 
 def test_the_normal_model_is_checked():

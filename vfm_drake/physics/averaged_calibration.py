@@ -63,7 +63,7 @@ def probe_run(amplitude_ratio, mu_s, mu_k, normal_force_ratio, lateral_force, st
     for i in range(steps):
         f_v, f_n = vibration_forces(moment, normal_force_ratio, speed, phase)
         if stiffness > 0.0:
-            pad_z, pad_rate = pad_motion(f_v, f_n, speed, normal_force_ratio, 1.0)
+            pad_z, pad_rate = pad_motion(moment, normal_force_ratio, speed, phase, 1.0)
             load, gap, gap_rate = normal_step(gap, gap_rate, 1.0, f_n, pad_z, pad_rate, h,
                                               1.0, coefficient, exponent, dissipation,
                                               grip_stiffness, grip_damping, rest)

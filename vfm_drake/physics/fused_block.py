@@ -73,7 +73,8 @@ def run_block(state, object_state, measured, steering_command, motor_command, t0
             f_v, f_n = vibration_forces(p.eccentric_moment, p.normal_force_ratio, speed,
                                         phase)
             if c.normal_model == COMPLIANT:
-                pad_z, pad_rate = pad_motion(f_v, f_n, speed, p.normal_force_ratio, c.mass)
+                pad_z, pad_rate = pad_motion(p.eccentric_moment, p.normal_force_ratio, speed,
+                                             phase, c.mass)
                 fx, fy, tau, gap, gap_rate = compliant_cycle_wrench(
                     x, y, psi, vx, vy, w, gap, gap_rate, f_v, f_n, pad_z, pad_rate,
                     cos_alpha, sin_alpha, rate, c)

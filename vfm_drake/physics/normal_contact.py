@@ -46,6 +46,8 @@ normal load.
 
 from __future__ import annotations
 
+import math
+
 from vfm_drake.physics.contact import friction_wrench, on_outline
 from vfm_drake.physics.jit import hypot, jitable
 
@@ -55,14 +57,14 @@ QUASI_STATIC, COMPLIANT = 0, 1
 
 
 @jitable
-def pad_motion(f_v, f_n, speed, normal_force_ratio, mass):
-    """The pad's displacement z_p [m] and velocity z_p' [m/s] towards the object, the
-    harmonic motion whose acceleration times ``mass`` [kg] is f_n [N] at rotor speed
-    w [rad/s] (f_v = A cos(vartheta), f_n = -k_n A sin(vartheta)): z_p = -f_n / (M w^2),
-    z_p' = k_n f_v / (M w). Zero with the rotor at rest."""
-    if speed <= 0.0:
-        return 0.0, 0.0
-    return -f_n / (mass * speed * speed), normal_force_ratio * f_v / (mass * speed)
+def pad_motion(eccentric_moment, normal_force_ratio, speed, phase, mass):
+    """The pad's displacement z_p [m] and velocity z_p' [m/s] towards the object: the
+    harmonic motion whose acceleration times ``mass`` M [kg] is eq. 4's
+    f_n = -k_n m l w^2 sin(vartheta) at a steady rotor speed w [rad/s] and phase vartheta
+    [rad] (vfm_drake.physics.erm.vibration_forces): z_p = k_n (m l / M) sin(vartheta),
+    z_p' = k_n (m l / M) w cos(vartheta). Its amplitude does not depend on w."""
+    amplitude = normal_force_ratio * eccentric_moment / mass
+    return amplitude * math.sin(phase), amplitude * speed * math.cos(phase)
 
 
 @jitable
