@@ -19,14 +19,13 @@ import sys
 import time
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
+from shaft_slew_drag import turn_after_slew_rad
 
 from vfm_drake.config import load_scenario
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.experiments.open_loop import drift_velocity_m_s, simulate_open_loop
 from vfm_drake.physics.thin_object import STANDARD_GRAVITY_M_S2
 from vfm_drake.plants.multibody_reference import sleeve_modulus_pa
-from vfm_drake.station import make_simulation_station
 
 CYCLE_STEPS_S = (6.25e-5, 3.125e-5, 1.5625e-5)
 MULTIBODY_STEPS_S = (1e-4, 5e-5, 2.5e-5)
@@ -59,15 +58,8 @@ def drift_mm_s(scenario, frequency_hz: float, seconds: float) -> tuple[float, fl
 
 def slew_turn_deg(scenario, slew_rad: float, settle_s: float) -> float:
     """The object's turn [deg] settle_s after a motor-off shaft slew from 0 to slew_rad,
-    the COM 1 mm from O."""
-    scenario.initial_state.r_m = 0.001
-    station = make_simulation_station(scenario)
-    simulator = Simulator(station)
-    context = simulator.get_mutable_context()
-    station.GetInputPort("steering_angle_command").FixValue(context, [slew_rad])
-    station.GetInputPort("motor_command").FixValue(context, [0.0, 1.0, 0.1])
-    simulator.AdvanceTo(settle_s)
-    return math.degrees(float(station.GetOutputPort("object_state").Eval(context)[2]))
+    the COM 1 mm from O (examples/shaft_slew_drag.py)."""
+    return math.degrees(turn_after_slew_rad(scenario, slew_rad, settle_s))
 
 
 def hydroelastic_patch_radius_m(scenario) -> float:

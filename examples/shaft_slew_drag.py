@@ -26,6 +26,11 @@ def slew_turn_rad(*, object_name: str, fidelity: str, slew_rad: float,
     scenario = load_scenario()
     scenario.object = dc.replace(scenario.object, name=object_name)
     scenario.simulation = dc.replace(scenario.simulation, fidelity=fidelity)
+    return turn_after_slew_rad(scenario, slew_rad, settle_s)
+
+
+def turn_after_slew_rad(scenario, slew_rad: float, settle_s: float) -> float:
+    """slew_turn_rad for a whole scenario, its COM 1 mm from O at rest."""
     scenario.initial_state = InitialState(r_m=0.001)
     station = make_simulation_station(scenario)
     simulator = Simulator(station)

@@ -26,7 +26,7 @@ def run_normal(*, frequency_hz, amplitude, stiffness, dissipation, h, seconds,
     rows = []
     for i in range(int(round(seconds / h))):
         phase = w * i * h
-        f_v, f_n = amplitude * math.cos(phase), -amplitude * math.sin(phase)
+        f_n = -amplitude * math.sin(phase)
         pad_z, pad_rate = pad_motion(amplitude / w ** 2, 1.0, w, phase, mass)
         force, gap, rate = normal_step(gap, rate, load, f_n, pad_z, pad_rate, h, mass,
                                        coefficient, exponent, dissipation, grip_stiffness,
