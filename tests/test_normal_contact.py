@@ -7,9 +7,16 @@ import numpy as np
 import pytest
 
 from vfm_drake.config import load_scenario
+from vfm_drake.config.objects import OBJECT_CATALOGUE
 from vfm_drake.errors import InputError
+from vfm_drake.physics.contact import CycleContactLaw
 from vfm_drake.physics.erm import vibration_forces
-from vfm_drake.physics.normal_contact import normal_step, pad_motion, sleeve_law
+from vfm_drake.physics.normal_contact import (
+    compliant_cycle_wrench,
+    normal_step,
+    pad_motion,
+    sleeve_law,
+)
 
 MASS = 0.078          # the disk [kg]
 LOAD = 1.26           # its f_b + M g [N]
@@ -155,3 +162,17 @@ def test_compiled_and_python_kernels_agree_on_the_compliant_law():
     assert (runs[0][0], runs[1][0]) == ("compiled", "python")
     assert runs[0][1] == pytest.approx(runs[1][1], rel=1e-9, abs=1e-15)
     assert np.max(runs[0][1][:, 0]) > 0.003  # it moved
+
+
+def test_in_a_flight_the_object_feels_only_the_pad_frames_inertial_force():
+    """Off the sleeve no friction and no torque act; in the pad's frame the object then
+    accelerates at -a_pad = f_v / M along the shaft (it keeps its velocity in the
+    gripper's frame), whatever its slip."""
+    scenario = load_scenario(overrides=["{contact: {normal_model: compliant}}"])
+    law = CycleContactLaw(OBJECT_CATALOGUE["disk"], scenario.contact, 6.25e-5)
+    c, s = math.cos(0.3), math.sin(0.3)
+    fx, fy, tau, gap, rate = compliant_cycle_wrench(
+        0.003, 0.001, 0.0, 0.02, -0.01, 0.5, 1e-3, 0.05, 0.9, -0.2, 0.0, 0.0, c, s, 0.0,
+        law.params)
+    assert (fx, fy, tau) == (0.9 * c, 0.9 * s, 0.0)
+    assert gap > 1e-3 and rate < 0.05  # flying on, decelerated by the load

@@ -120,9 +120,11 @@ def compliant_cycle_wrench(x, y, psi, vx, vy, w, gap, gap_rate, f_v, f_n, pad_z,
     motion (pad_z [m], pad_rate [m/s], pad_motion); ``p``: ContactParams.
 
     Returns:
-        (F_x, F_y, tau, gap, gap_rate): the step's mean wrench (zero in a flight or once
-        the object has left the contact) and the normal state at its end (unchanged once
-        dropped: the object is gone).
+        (F_x, F_y, tau, gap, gap_rate): the step's mean wrench and the normal state at its
+        end. In a flight the wrench is the inertial force f_v of the pad's frame alone,
+        which acts at the COM (the object keeps its velocity in the gripper's frame while
+        the pad moves on under it); zero once the object has left the contact (dropped:
+        the object is gone, its normal state unchanged).
     """
     r = hypot(x, y)
     if not on_outline(x, y, psi, r, p):
@@ -131,8 +133,8 @@ def compliant_cycle_wrench(x, y, psi, vx, vy, w, gap, gap_rate, f_v, f_n, pad_z,
         gap, gap_rate, p.base_load + p.tilt_gain * r, f_n, pad_z, pad_rate, p.h, p.mass,
         p.pad_coefficient, p.pad_exponent, p.pad_dissipation, p.grip_stiffness,
         p.grip_damping, p.rest_gap)
-    if f_normal <= 0.0:
-        return 0.0, 0.0, 0.0, gap, gap_rate
+    if f_normal <= 0.0:  # a flight: only the pad frame's inertial force, at the COM
+        return f_v * cos_alpha, f_v * sin_alpha, 0.0, gap, gap_rate
     fx, fy, tau = friction_wrench(x, y, vx, vy, w, f_v, f_normal, cos_alpha, sin_alpha,
                                   alpha_rate, p)
     return fx, fy, tau, gap, gap_rate
