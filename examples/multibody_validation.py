@@ -71,15 +71,27 @@ def hydroelastic_patch_radius_m(scenario) -> float:
     return math.sqrt(2.0 * c.finger_radius_m * delta)
 
 
+def cycle_drifts(name: str, frequency_hz: float, seconds: float) -> dict:
+    """The cycle law's drift rows [mm/s] at CYCLE_STEPS_S, keyed as in CYCLE_ROWS."""
+    return {key: [drift_mm_s(scenario_for(name, "cycle", h, model,
+                                          f", pad_force_exponent: {exponent}"),
+                             frequency_hz, seconds)[0] for h in CYCLE_STEPS_S]
+            for key, model, exponent in CYCLE_ROWS}
+
+
+def redo_cycle_rows(results) -> None:
+    """Recomputes the cycle law's rows of ``results`` in place (the cheap part, after a
+    change of the law), keeping the multibody's."""
+    for row in results["drift"]:
+        row.update(cycle_drifts(row["object"], row["frequency_hz"], results["seconds"]))
+        print(json.dumps(row), flush=True)
+
+
 def run(objects, frequencies, seconds):
     results = {"seconds": seconds, "drift": [], "slew": []}
     for name in objects:
         for f in frequencies:
-            row = {"object": name, "frequency_hz": f}
-            for key, model, exponent in CYCLE_ROWS:
-                row[key] = [drift_mm_s(scenario_for(
-                    name, "cycle", h, model, f", pad_force_exponent: {exponent}"), f,
-                    seconds)[0] for h in CYCLE_STEPS_S]
+            row = {"object": name, "frequency_hz": f, **cycle_drifts(name, f, seconds)}
             row["multibody"], row["multibody_wall_s"] = [], []
             for h in MULTIBODY_STEPS_S[:None if f in FINEST_AT_HZ else -1]:
                 v, wall = drift_mm_s(scenario_for(name, "multibody", h, "compliant"), f,
@@ -154,10 +166,16 @@ def main():
     parser.add_argument("--figure", default="docs/multibody_validation.png")
     parser.add_argument("--replot", action="store_true",
                         help="only redraw the figure from --output")
+    parser.add_argument("--redo-cycle", action="store_true",
+                        help="recompute the cycle law's drift rows in --output, then draw")
     args = parser.parse_args()
-    if args.replot:
+    if args.replot or args.redo_cycle:
         with open(args.output, encoding="utf-8") as f:
             results = json.load(f)
+        if args.redo_cycle:
+            redo_cycle_rows(results)
+            with open(args.output, "w", encoding="utf-8") as f:
+                json.dump(results, f, indent=1)
     else:
         results = run(args.objects, args.frequencies, args.seconds)
         with open(args.output, "w", encoding="utf-8") as f:
