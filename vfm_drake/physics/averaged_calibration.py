@@ -75,7 +75,9 @@ def probe_run(amplitude_ratio, mu_s, mu_k, normal_force_ratio, lateral_force, st
             lx, ly, _, _ = solve_friction(ux, uy, 0.0, 0.0, 0.0, 1.0, _PROBE_INERTIA_KG_M2,
                                           _PROBE_RHO_M, mu_s * load * h, mu_k * load * h)
             vx, vy = ux + lx, uy + ly
-        else:
+        else:  # a flight: the compliant law's pad frame still pushes (normal_contact)
+            if stiffness > 0.0:
+                vx += h * f_v
             vy += h * lateral_force
         px += h * vx
         py += h * vy
