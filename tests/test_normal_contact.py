@@ -9,14 +9,9 @@ import pytest
 from vfm_drake.config import load_scenario
 from vfm_drake.config.objects import OBJECT_CATALOGUE
 from vfm_drake.errors import InputError
-from vfm_drake.physics.contact import CycleContactLaw
+from vfm_drake.physics.contact import CycleContactLaw, compliant_cycle_wrench
 from vfm_drake.physics.erm import vibration_forces
-from vfm_drake.physics.normal_contact import (
-    compliant_cycle_wrench,
-    normal_step,
-    pad_motion,
-    sleeve_law,
-)
+from vfm_drake.physics.normal_contact import normal_step, pad_motion, sleeve_law
 
 MASS = 0.078          # the disk [kg]
 LOAD = 1.26           # its f_b + M g [N]

@@ -32,6 +32,7 @@ import math
 from typing import NamedTuple
 
 from vfm_drake.physics.jit import hypot, jitable
+from vfm_drake.physics.normal_contact import normal_step, sleeve_law
 from vfm_drake.physics.thin_object import STANDARD_GRAVITY_M_S2, ThinObject
 
 
@@ -147,8 +148,6 @@ def contact_params(thin_object: ThinObject, contact, time_step_s: float) -> Cont
 def normal_fields(contact, base_load: float) -> dict:
     """ContactParams' normal-law fields for the scenario's ``contact`` under the load
     f_b + M g = ``base_load`` [N]."""
-    from vfm_drake.physics.normal_contact import sleeve_law
-
     compliant = contact.normal_model == "compliant"
     coefficient, indent = sleeve_law(contact.pad_stiffness_n_m, contact.pad_force_exponent,
                                      base_load)
@@ -251,6 +250,35 @@ def cycle_wrench(x, y, psi, vx, vy, w, f_v, f_n, cos_alpha, sin_alpha, alpha_rat
         return 0.0, 0.0, 0.0
     return friction_wrench(x, y, vx, vy, w, f_v, f_normal, cos_alpha, sin_alpha,
                            alpha_rate, p)
+
+
+@jitable
+def compliant_cycle_wrench(x, y, psi, vx, vy, w, gap, gap_rate, f_v, f_n, pad_z, pad_rate,
+                           cos_alpha, sin_alpha, alpha_rate, p):
+    """cycle_wrench with the normal load of vfm_drake.physics.normal_contact.normal_step.
+
+    Args: as cycle_wrench's, plus the normal state (gap [m], gap_rate [m/s]) and the pad's
+    motion (pad_z [m], pad_rate [m/s], pad_motion); ``p``: ContactParams.
+
+    Returns:
+        (F_x, F_y, tau, gap, gap_rate): the step's mean wrench and the normal state at its
+        end. In a flight the wrench is the inertial force f_v of the pad's frame alone,
+        which acts at the COM (the object keeps its velocity in the gripper's frame while
+        the pad moves on under it); zero once the object has left the contact (dropped:
+        the object is gone, its normal state unchanged).
+    """
+    r = hypot(x, y)
+    if not on_outline(x, y, psi, r, p):
+        return 0.0, 0.0, 0.0, gap, gap_rate
+    f_normal, gap, gap_rate = normal_step(
+        gap, gap_rate, p.base_load + p.tilt_gain * r, f_n, pad_z, pad_rate, p.h, p.mass,
+        p.pad_coefficient, p.pad_exponent, p.pad_dissipation, p.grip_stiffness,
+        p.grip_damping, p.rest_gap)
+    if f_normal <= 0.0:  # a flight: only the pad frame's inertial force, at the COM
+        return f_v * cos_alpha, f_v * sin_alpha, 0.0, gap, gap_rate
+    fx, fy, tau = friction_wrench(x, y, vx, vy, w, f_v, f_normal, cos_alpha, sin_alpha,
+                                  alpha_rate, p)
+    return fx, fy, tau, gap, gap_rate
 
 
 class ContactLaw:

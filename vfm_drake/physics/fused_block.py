@@ -13,7 +13,7 @@ import math
 from typing import NamedTuple
 
 from vfm_drake.physics.averaged import averaged_wrench
-from vfm_drake.physics.contact import ContactParams, cycle_wrench
+from vfm_drake.physics.contact import ContactParams, compliant_cycle_wrench, cycle_wrench
 from vfm_drake.physics.erm import (
     RotorLagParams,
     motor_command_error,
@@ -21,7 +21,7 @@ from vfm_drake.physics.erm import (
     target_rotor_speed,
     vibration_forces,
 )
-from vfm_drake.physics.normal_contact import COMPLIANT, compliant_cycle_wrench, pad_motion
+from vfm_drake.physics.normal_contact import COMPLIANT, pad_motion
 from vfm_drake.physics.planar_body import polar_state, step_planar_body
 from vfm_drake.physics.steering import SteeringParams, measured_angle, steering_ticks
 

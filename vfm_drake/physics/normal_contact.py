@@ -48,11 +48,11 @@ from __future__ import annotations
 
 import math
 
-from vfm_drake.physics.contact import friction_wrench, on_outline
-from vfm_drake.physics.jit import hypot, jitable
+from vfm_drake.physics.jit import jitable
 
 # contact.normal_model as the kernels see it (ContactParams.normal_model): the index in
-# vfm_drake.config.schema.NORMAL_MODELS.
+# vfm_drake.config.schema.NORMAL_MODELS. vfm_drake.physics.contact.compliant_cycle_wrench
+# is the cycle law with this normal load.
 QUASI_STATIC, COMPLIANT = 0, 1
 
 
@@ -109,33 +109,3 @@ def sleeve_law(stiffness: float, exponent: float, load: float) -> tuple[float, f
     under ``load`` [N] is ``stiffness`` [N/m]: delta_0 = n F_0 / k_c, K = F_0 / delta_0^n."""
     indent = exponent * load / stiffness
     return load / indent ** exponent, indent
-
-
-@jitable
-def compliant_cycle_wrench(x, y, psi, vx, vy, w, gap, gap_rate, f_v, f_n, pad_z, pad_rate,
-                           cos_alpha, sin_alpha, alpha_rate, p):
-    """cycle_wrench (vfm_drake.physics.contact) with the normal load of normal_step.
-
-    Args: as cycle_wrench's, plus the normal state (gap [m], gap_rate [m/s]) and the pad's
-    motion (pad_z [m], pad_rate [m/s], pad_motion); ``p``: ContactParams.
-
-    Returns:
-        (F_x, F_y, tau, gap, gap_rate): the step's mean wrench and the normal state at its
-        end. In a flight the wrench is the inertial force f_v of the pad's frame alone,
-        which acts at the COM (the object keeps its velocity in the gripper's frame while
-        the pad moves on under it); zero once the object has left the contact (dropped:
-        the object is gone, its normal state unchanged).
-    """
-    r = hypot(x, y)
-    if not on_outline(x, y, psi, r, p):
-        return 0.0, 0.0, 0.0, gap, gap_rate
-    f_normal, gap, gap_rate = normal_step(
-        gap, gap_rate, p.base_load + p.tilt_gain * r, f_n, pad_z, pad_rate, p.h, p.mass,
-        p.pad_coefficient, p.pad_exponent, p.pad_dissipation, p.grip_stiffness,
-        p.grip_damping, p.rest_gap)
-    if f_normal <= 0.0:  # a flight: only the pad frame's inertial force, at the COM
-        return f_v * cos_alpha, f_v * sin_alpha, 0.0, gap, gap_rate
-    fx, fy, tau = friction_wrench(x, y, vx, vy, w, f_v, f_normal, cos_alpha, sin_alpha,
-                                  alpha_rate, p)
-    return fx, fy, tau, gap, gap_rate
-
