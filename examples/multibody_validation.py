@@ -3,6 +3,7 @@
     python examples/multibody_validation.py [--objects disk card] [--seconds 0.5]
         [--frequencies 150 168 200 240 270 300] [--output results.json]
         [--figure docs/multibody_validation.png]
+    python examples/multibody_validation.py --stiffnesses 1e4 4e4 4e5 1e7 --frequencies 240
 
 For each object and frequency: the drift speed from rest with the shaft along +x, by the
 cycle law (quasi-static, and compliant with a linear and a quadratic sleeve, three steps
@@ -87,6 +88,20 @@ def redo_cycle_rows(results) -> None:
         print(json.dumps(row), flush=True)
 
 
+def stiffness_sweep(stiffnesses, frequencies, seconds) -> None:
+    """Prints the disk's compliant drift [mm/s] against the sleeve's stiffness k_c [N/m],
+    at the default and the finest cycle step: where the reversal comes from."""
+    for f in frequencies:
+        for k in stiffnesses:
+            v = [drift_mm_s(scenario_for("disk", "cycle", h, "compliant",
+                                         f", pad_stiffness_n_m: {k}"), f, seconds)[0]
+                 for h in (CYCLE_STEPS_S[0], CYCLE_STEPS_S[-1])]
+            bounce = math.sqrt(k / thin_object_from_params(
+                scenario_for("disk", "cycle", CYCLE_STEPS_S[0], "compliant").object).mass_kg)
+            print(f"{f:5.0f} Hz  k_c {k:8.0e} N/m (bounce {bounce / (2 * math.pi):5.0f} Hz): "
+                  f"{v[0]:8.2f} / {v[1]:8.2f} mm/s", flush=True)
+
+
 def run(objects, frequencies, seconds):
     results = {"seconds": seconds, "drift": [], "slew": []}
     for name in objects:
@@ -166,9 +181,14 @@ def main():
     parser.add_argument("--figure", default="docs/multibody_validation.png")
     parser.add_argument("--replot", action="store_true",
                         help="only redraw the figure from --output")
+    parser.add_argument("--stiffnesses", nargs="+", type=float, default=None,
+                        help="only sweep the disk's sleeve stiffness [N/m] at --frequencies")
     parser.add_argument("--redo-cycle", action="store_true",
                         help="recompute the cycle law's drift rows in --output, then draw")
     args = parser.parse_args()
+    if args.stiffnesses:
+        stiffness_sweep(args.stiffnesses, args.frequencies, args.seconds)
+        return
     if args.replot or args.redo_cycle:
         with open(args.output, encoding="utf-8") as f:
             results = json.load(f)
