@@ -113,12 +113,14 @@ def _inertia(mass, unit_inertia) -> SpatialInertia:
     return SpatialInertia(mass, np.zeros(3), unit_inertia)
 
 
-def _friction_properties(contact, *, dissipation_s: float, stiffness: float,
-                         friction: CoulombFriction) -> ProximityProperties:
+def _contact_properties(*, hunt_crossley_s_m: float, relaxation_time_s: float,
+                        stiffness: float, friction: CoulombFriction) -> ProximityProperties:
+    """A geometry's contact material: the Hunt-Crossley dissipation [s/m] (which SAP
+    ignores), SAP's relaxation time [s], the point-contact stiffness [N/m] and friction."""
     props = ProximityProperties()
-    AddContactMaterial(dissipation=0.0, point_stiffness=stiffness, friction=friction,
-                       properties=props)
-    props.AddProperty("material", "relaxation_time", dissipation_s)
+    AddContactMaterial(dissipation=hunt_crossley_s_m, point_stiffness=stiffness,
+                       friction=friction, properties=props)
+    props.AddProperty("material", "relaxation_time", relaxation_time_s)
     return props
 
 
@@ -150,8 +152,8 @@ def add_multibody_grasp(builder, *, scenario, thin_object: ThinObject):
     planar = plant.AddJoint(PlanarJoint("object_planar", world, carriage.body_frame()))
     normal = plant.AddJoint(PrismaticJoint("object_normal", carriage.body_frame(),
                                            body.body_frame(), [0.0, 0.0, 1.0]))
-    props = _friction_properties(contact, dissipation_s=relaxation, stiffness=1e7,
-                                 friction=friction)
+    props = _contact_properties(hunt_crossley_s_m=contact.pad_dissipation_s_m,
+                                relaxation_time_s=relaxation, stiffness=1e7, friction=friction)
     AddRigidHydroelasticProperties(props)
     plant.RegisterCollisionGeometry(body, RigidTransform(), Convex(InMemoryMesh(
         mesh_file=_prism_obj(thin_object))), "object", props)
@@ -173,8 +175,8 @@ def add_multibody_grasp(builder, *, scenario, thin_object: ThinObject):
     for joint, (kp, kd) in zip(joints, (SHAFT_GAINS, SLIDE_GAINS, SLIDE_GAINS)):
         actuator = plant.AddJointActuator(joint.name(), joint)
         actuator.set_controller_gains(PdControllerGains(p=kp, d=kd))
-    props = _friction_properties(contact, dissipation_s=relaxation, stiffness=1e7,
-                                 friction=friction)
+    props = _contact_properties(hunt_crossley_s_m=contact.pad_dissipation_s_m,
+                                relaxation_time_s=relaxation, stiffness=1e7, friction=friction)
     AddCompliantHydroelasticProperties(
         resolution_hint=math.sqrt(2.0 * r_d * indent) / sim.multibody_patch_elements,
         hydroelastic_modulus=sleeve_modulus_pa(contact.pad_stiffness_n_m, load),
@@ -193,8 +195,9 @@ def add_multibody_grasp(builder, *, scenario, thin_object: ThinObject):
     ball_rest = t - indent + BALL_RADIUS_M  # on the object's top face at rest
     plant.AddForceElement(PrismaticSpring(ball_slide, ball_rest, contact.grip_stiffness_n_m))
     plant.AddJointActuator("grip", ball_slide)
-    props = _friction_properties(contact, dissipation_s=relaxation,
-                                 stiffness=BALL_STIFFNESS_N_M, friction=CoulombFriction(0, 0))
+    props = _contact_properties(hunt_crossley_s_m=contact.pad_dissipation_s_m,
+                                relaxation_time_s=relaxation, stiffness=BALL_STIFFNESS_N_M,
+                                friction=CoulombFriction(0, 0))
     plant.RegisterCollisionGeometry(ball, RigidTransform(), Sphere(BALL_RADIUS_M), "ball",
                                     props)
     plant.Finalize()
