@@ -7,8 +7,8 @@
 
 For each object and frequency: the drift speed from rest with the shaft along +x, by the
 cycle law (quasi-static, and compliant with a linear and a quadratic sleeve, three steps
-each) and by the multibody reference (two SAP steps, three at FINEST_AT_HZ: the
-convergence), all with mu_s = mu_k (SAP has no static friction); then the turn a
+each) and by the multibody reference (three SAP steps for the disk, for other objects
+two, three at FINEST_AT_HZ: the convergence), all with mu_s = mu_k (SAP has no static friction); then the turn a
 motor-off shaft slew gives the object, by both. Writes the numbers as JSON and a figure.
 Long: the multibody runs at 0.02-0.05x real time.
 """
@@ -30,7 +30,8 @@ from vfm_drake.plants.multibody_reference import sleeve_modulus_pa
 
 CYCLE_STEPS_S = (6.25e-5, 3.125e-5, 1.5625e-5)
 MULTIBODY_STEPS_S = (1e-4, 5e-5, 2.5e-5)
-# The multibody's finest step only at these frequencies [Hz] (it costs half the study).
+# The multibody's finest step for the disk, and for other objects only at these
+# frequencies [Hz] (it costs half the study; the card's bouncing converges slowly anyway).
 FINEST_AT_HZ = (150.0, 200.0, 240.0)
 # The cycle law's rows: (key, normal model, sleeve force exponent).
 CYCLE_ROWS = (("cycle_quasi_static", "quasi_static", 1.0),
@@ -108,7 +109,8 @@ def run(objects, frequencies, seconds):
         for f in frequencies:
             row = {"object": name, "frequency_hz": f, **cycle_drifts(name, f, seconds)}
             row["multibody"], row["multibody_wall_s"] = [], []
-            for h in MULTIBODY_STEPS_S[:None if f in FINEST_AT_HZ else -1]:
+            finest = name == "disk" or f in FINEST_AT_HZ
+            for h in MULTIBODY_STEPS_S[:None if finest else -1]:
                 v, wall = drift_mm_s(scenario_for(name, "multibody", h, "compliant"), f,
                                      seconds)
                 row["multibody"].append(v)
