@@ -8,9 +8,10 @@
 For each object and frequency: the drift speed from rest with the shaft along +x, by the
 cycle law (quasi-static, and compliant with a linear and a quadratic sleeve, three steps
 each) and by the multibody reference (three SAP steps for the disk, for other objects
-two, three at FINEST_AT_HZ: the convergence), all with mu_s = mu_k (SAP has no static friction); then the turn a
-motor-off shaft slew gives the object, by both. Writes the numbers as JSON and a figure.
-Long: the multibody runs at 0.02-0.05x real time.
+two, three at FINEST_AT_HZ: the convergence), all with mu_s = mu_k (SAP has no static
+friction); then the turn a motor-off shaft slew gives the object, by both. Writes the
+numbers as JSON and a figure. Long (about an hour on a shared machine): the multibody
+runs at 0.05-0.2x real time.
 """
 
 import argparse
