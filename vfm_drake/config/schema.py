@@ -166,7 +166,8 @@ class SimulationParams:
     averaged_time_step_s: float = 1.0e-3
     # "multibody": the grasp in Drake's MultibodyPlant (vfm_drake/plants/
     # multibody_reference.py, docs/multibody.md), a reference for spot checks that runs
-    # 0.1-0.3x real time; its SAP step [s] (the drift converges by 5e-5 s there).
+    # 0.05-0.2x real time; its SAP step [s] (the disk's drift there is within 5 % of its
+    # value at 2.5e-5 s).
     multibody_time_step_s: float = 5.0e-5
     # The multibody pad's mesh: elements across the rest patch's radius (about 1 mm). The
     # drift barely changes from 1 to 3 while the cost triples (docs/multibody.md).

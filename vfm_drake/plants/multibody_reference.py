@@ -69,7 +69,8 @@ BALL_RADIUS_M = 0.004
 BALL_MASS_KG = 4.0 / 3.0 * math.pi * BALL_RADIUS_M ** 3 * 7850.0
 BALL_STIFFNESS_N_M = 1.0e6
 # The driven bodies' masses [kg]: any, since SAP's PD actuators with feedforward make them
-# follow the orbit (ours: a few grams' error force against gains of 1e7 N/m is < 1 nm).
+# follow the orbit (ours; the object's ~1 N against 3.5e7 N/m moves the pad by 30 nm, 0.2 %
+# of the disk's 15 um orbit).
 SLIDE_MASS_KG = 0.05
 PAD_MASS_KG = 0.05
 SHAFT_INERTIA_KG_M2 = 1.0e-5
