@@ -42,6 +42,9 @@ ESTIMATE_ONLY = ("estimate (hardware: no ground truth; errors are estimated and 
 _CHUNK_S = 1.0
 _HARDWARE_CHUNK_S = 0.5
 _FAILURE_REASONS = {Failure.TIMEOUT: "timeout", Failure.ESTIMATE_LOST: "marker lost"}
+# Phase.DONE as a float, for the monitor's test at every step (an enum's attribute lookup
+# costs more than the port's Eval).
+_DONE = float(Phase.DONE)
 
 
 @dc.dataclass
@@ -111,6 +114,7 @@ class RunMonitor:
     on ``simulator``; ``dropped`` tells afterwards."""
 
     def __init__(self, simulator: Simulator, *, station, thin_object=None, supervisor=None):
+        # Called at every step: the ports and contexts are looked up once here.
         root = simulator.get_context()
         self.dropped = False
         self._thin_object = thin_object
@@ -122,22 +126,23 @@ class RunMonitor:
         self._supervisor = supervisor
         if supervisor is not None:
             self._supervisor_context = supervisor.GetMyContextFromRoot(root)
+            self._phase_port = supervisor.GetOutputPort("phase")
+            self._failure_port = supervisor.GetOutputPort("failure")
         simulator.set_monitor(self)
 
     def phase(self) -> Phase:
-        return Phase(int(self._supervisor.GetOutputPort("phase").Eval(
-            self._supervisor_context)[0]))
+        return Phase(int(self._phase_port.Eval(self._supervisor_context)[0]))
 
     def failure(self) -> Failure:
-        return Failure(int(self._supervisor.GetOutputPort("failure").Eval(
-            self._supervisor_context)[0]))
+        return Failure(int(self._failure_port.Eval(self._supervisor_context)[0]))
 
     def __call__(self, root_context):
         if self._state is not None and not object_has_contact(
                 self._thin_object, self._state.Eval(self._station_context)):
             self.dropped = True
             return EventStatus.ReachedTermination(self._station, "object dropped")
-        if self._supervisor is not None and self.phase() >= Phase.DONE:
+        if self._supervisor is not None and (self._phase_port.Eval(
+                self._supervisor_context)[0] >= _DONE):
             return EventStatus.ReachedTermination(self._supervisor, self.phase().name)
         return EventStatus.Succeeded()
 

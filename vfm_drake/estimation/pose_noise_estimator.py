@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from vfm_drake.estimation.sampled_pose_estimator import SampledPoseEstimator, frame_rng
 
 
@@ -40,16 +38,19 @@ class PoseNoiseEstimator(SampledPoseEstimator):
         SampledPoseEstimator.__init__(self, frame_rate_hz=frame_rate_hz,
                                       latency_frames=latency_frames,
                                       dropout_probability=dropout_probability, seed=seed)
-        self._sigmas = np.array([position_sigma_m, position_sigma_m, orientation_sigma_rad])
+        self._sigmas = (float(position_sigma_m), float(orientation_sigma_rad))
         self._visible = visible
         self._state_port = self.DeclareVectorInputPort("object_state", 6)
 
     def _measure(self, context, frame):
-        r, phi, psi = self._state_port.Eval(context)[:3]
-        true_pose = np.array([r * math.cos(phi), r * math.sin(phi), psi])
-        if self._visible is not None and not self._visible(*true_pose):
+        # Python floats: called at every frame.
+        r, phi, psi = self._state_port.Eval(context)[:3].tolist()
+        x, y = r * math.cos(phi), r * math.sin(phi)
+        if self._visible is not None and not self._visible(x, y, psi):
             return None
-        noise = frame_rng(self._seed, frame, 2).standard_normal(3)
-        x, y, psi_hat = true_pose + self._sigmas * noise
+        noise_x, noise_y, noise_psi = frame_rng(self._seed, frame, 2).standard_normal(3).tolist()
+        x += self._sigmas[0] * noise_x
+        y += self._sigmas[0] * noise_y
+        psi_hat = psi + self._sigmas[1] * noise_psi
         return (math.hypot(x, y), math.atan2(y, x),
                 math.atan2(math.sin(psi_hat), math.cos(psi_hat)))

@@ -65,24 +65,23 @@ class SampledPoseEstimator(LeafSystem):
         raise NotImplementedError(f"{type(self).__name__} must define _measure")
 
     def _update(self, context, discrete_state):
+        # Python floats and in-place writes: called at every frame (the next state arrives
+        # initialised to the current one).
         t = context.get_time()
         frame = int(round(t * self._rate))
         measured = None
         if self._dropout == 0.0 or frame_rng(self._seed, frame, 1).random() >= self._dropout:
             measured = self._measure(context, frame)
-        entry = np.zeros(_ENTRY)
-        entry[4] = t
-        if measured is not None:
-            entry[:3] = measured
-            entry[3] = 1.0
+        entry = (0.0, 0.0, 0.0, 0.0, t) if measured is None else (*measured, 1.0, t)
         if self._queue_index is not None:
-            queue = np.concatenate([context.get_discrete_state(self._queue_index).value(),
-                                    entry])
-            entry, queue = queue[:_ENTRY], queue[_ENTRY:]
-            discrete_state.set_value(self._queue_index, queue)
+            queue = discrete_state.get_mutable_value(self._queue_index)
+            released = tuple(queue[:_ENTRY].tolist())
+            queue[:-_ENTRY] = queue[_ENTRY:].copy()
+            queue[-_ENTRY:] = entry
+            entry = released
         if entry[3] > 0.5:
-            discrete_state.set_value(self._estimate_index, entry[:3])
-            discrete_state.set_value(self._time_index, entry[4:5])
-            discrete_state.set_value(self._valid_index, [1.0])
+            discrete_state.get_mutable_value(self._estimate_index)[:] = entry[:3]
+            discrete_state.get_mutable_value(self._time_index)[0] = entry[4]
+            discrete_state.get_mutable_value(self._valid_index)[0] = 1.0
         else:
-            discrete_state.set_value(self._valid_index, [0.0])
+            discrete_state.get_mutable_value(self._valid_index)[0] = 0.0

@@ -15,6 +15,7 @@ target placed at the contact).
 from __future__ import annotations
 
 import dataclasses as dc
+import functools
 import math
 import os
 
@@ -47,9 +48,14 @@ class CameraModel:
         """Vertical field of view [rad]."""
         return 2.0 * math.atan2(self.height_px / 2.0, self.camera_matrix[1, 1])
 
+    @functools.cached_property
+    def X_CO(self) -> RigidTransform:
+        """The inverse of X_OC: O's pose in C (computed once)."""
+        return self.X_OC.inverse()
+
     def project_O(self, p_O: np.ndarray) -> np.ndarray:
         """Pixel coordinates (N, 2) of points p_O (N, 3) [m] given in O."""
-        X_CO = self.X_OC.inverse()
+        X_CO = self.X_CO
         p_C = (X_CO.rotation().matrix() @ np.asarray(p_O, float).T).T + X_CO.translation()
         pixels, _ = cv2.projectPoints(p_C.reshape(-1, 1, 3), np.zeros(3), np.zeros(3),
                                       self.camera_matrix, self.distortion)
@@ -57,13 +63,37 @@ class CameraModel:
 
     def sees_O(self, p_O: np.ndarray) -> bool:
         """Whether all points p_O (N, 3) [m] are in front of the lens and inside the image."""
-        X_CO = self.X_OC.inverse()
+        X_CO = self.X_CO
         z_C = (X_CO.rotation().matrix() @ np.asarray(p_O, float).T)[2] + X_CO.translation()[2]
         if np.any(z_C <= 0.0):
             return False
         uv = self.project_O(p_O)
         return bool(np.all((uv[:, 0] >= -0.5) & (uv[:, 0] <= self.width_px - 0.5)
                            & (uv[:, 1] >= -0.5) & (uv[:, 1] <= self.height_px - 0.5)))
+
+    def view_disc_O(self, z_m: float) -> tuple[float, float, float]:
+        """A disc (x [m], y [m], radius [m]) of the plane z = ``z_m`` of O that the image
+        shows whole: the image's outline back-projected onto the plane is a convex
+        quadrilateral (a pinhole maps lines to lines); the disc is centred on its vertices'
+        mean and touches its nearest edge, shrunk by 1e-9 relative for rounding. Radius 0
+        where that does not hold: a lens with distortion, or a plane not wholly in front
+        of the lens."""
+        if np.any(np.asarray(self.distortion) != 0.0):
+            return 0.0, 0.0, 0.0
+        w, h = self.width_px - 0.5, self.height_px - 0.5
+        pixels = np.array([[-0.5, -0.5, 1.0], [w, -0.5, 1.0], [w, h, 1.0], [-0.5, h, 1.0]])
+        rays_O = self.X_OC.rotation().matrix() @ np.linalg.solve(self.camera_matrix,
+                                                                 pixels.T)
+        origin = self.X_OC.translation()
+        reach = (z_m - origin[2]) / rays_O[2]
+        if np.any(reach <= 0.0):
+            return 0.0, 0.0, 0.0
+        quad = origin[:2, None] + reach * rays_O[:2]  # (2, 4) vertices in order
+        centre = quad.mean(axis=1)
+        edges = np.roll(quad, -1, axis=1) - quad
+        normals = np.array([edges[1], -edges[0]]) / np.hypot(*edges)
+        distances = np.abs(np.sum(normals * (centre[:, None] - quad), axis=0))
+        return float(centre[0]), float(centre[1]), float(distances.min() * (1.0 - 1e-9))
 
 
 def overhead_camera_model(camera_params) -> CameraModel:

@@ -129,11 +129,18 @@ def marker_visibility(camera_model: CameraModel, marker: MarkerGeometry,
                       marker_height_m: float):
     """A function (x [m], y [m], psi [rad]) -> whether all four corners of the marker's
     black square, on an object with its COM at (x, y) in O turned by psi, are in the
-    image."""
+    image. A COM whose every possible corner lies in the camera's view disc at the
+    marker's height (CameraModel.view_disc_O) is seen without projecting (about 1 us
+    instead of 30-65)."""
     corners_B = np.array([marker.X_BM.multiply(p) for p in marker.corners_M()])
     corners_B[:, 2] = marker_height_m
+    reach = float(np.max(np.hypot(corners_B[:, 0], corners_B[:, 1])))
+    centre_x, centre_y, radius = camera_model.view_disc_O(marker_height_m)
+    safe_radius = radius - reach
 
     def visible(x, y, psi):
+        if math.hypot(x - centre_x, y - centre_y) < safe_radius:
+            return True
         c, s = math.cos(psi), math.sin(psi)
         p_O = corners_B.copy()
         p_O[:, 0] = x + c * corners_B[:, 0] - s * corners_B[:, 1]
