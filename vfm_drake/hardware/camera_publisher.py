@@ -1,7 +1,9 @@
 """The camera channel's publishing side: ImageRgba8U frames as Drake's lcmt_image_array
-(one zlib-compressed colour image, ImageToLcmImageArrayT) on VFM_CAMERA, which the
-hardware station decodes with LcmImageArrayToImages. zlib takes a 640x480 RGBA frame
-(1.2 MB raw, 74 MB/s at 60 Hz) to a fraction of that; the benchmark reports the size.
+on VFM_CAMERA, which the hardware station decodes with LcmImageArrayToImages: one colour
+image, zlib-compressed RGBA (ImageToLcmImageArrayT: lossless, 9.9 ms for a 640x480 frame)
+or JPEG-compressed RGB (JpegImageArrayEncoder: what a webcam's MJPEG stream delivers,
+1.6 ms). A raw 640x480 RGBA frame is 1.2 MB (74 MB/s at 60 Hz); the benchmark reports
+the compressed size.
 
 ``run_camera_publisher`` is ``vfm-drake camera``: cv2.VideoCapture frames
 (VideoCaptureCameraSource) published in real time; the SIL process publishes its rendered
@@ -12,32 +14,95 @@ from __future__ import annotations
 
 import time
 
-from drake import lcmt_image_array
+import cv2
+from drake import lcmt_image, lcmt_image_array
+from pydrake.common.value import AbstractValue
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem
-from pydrake.systems.sensors import ImageToLcmImageArrayT, PixelType
+from pydrake.systems.sensors import ImageRgba8U, ImageToLcmImageArrayT, PixelType
 
 from vfm_drake.hardware.camera_source import VideoCaptureCameraSource
 from vfm_drake.hardware.lcm_url import check_lcm_url
 from vfm_drake.hardware.signals import run_until_stopped
 from vfm_drake.lcmtypes.channels import CAMERA_CHANNEL
 
+# JPEG quality of the camera channel (OpenCV's scale, 0-100), a webcam's MJPEG setting:
+# on rendered default frames the estimate moves by 0.02 mm and 0.02 degree (median; at
+# most 0.17 mm, 0.09 degree) against the lossless frame, 1.6 ms and 140 KiB a frame
+# (quality 90: 0.05 mm, 0.07 degree).
+JPEG_QUALITY = 95
+COMPRESSIONS = ("zlib", "jpeg")
+
+
+class JpegImageArrayEncoder(LeafSystem):
+    """An ImageRgba8U as an lcmt_image_array of one JPEG-compressed RGB image (the alpha
+    dropped: the camera's frames are opaque), the Python message for an
+    LcmPublisherSystem with the Python serializer.
+
+    .. pydrake_system::
+
+        name: JpegImageArrayEncoder
+        input_ports:
+        - color
+        output_ports:
+        - lcmt_image_array
+    """
+
+    def __init__(self, *, quality: int = JPEG_QUALITY):
+        LeafSystem.__init__(self)
+        self._quality = int(quality)
+        self._image_port = self.DeclareAbstractInputPort(
+            "color", AbstractValue.Make(ImageRgba8U()))
+        self.DeclareAbstractOutputPort("lcmt_image_array",
+                                       lambda: AbstractValue.Make(lcmt_image_array()),
+                                       self._calc_message)
+
+    def _calc_message(self, context, output):
+        image = self._image_port.Eval(context)
+        bgr = cv2.cvtColor(image.data, cv2.COLOR_RGBA2BGR)
+        ok, jpeg = cv2.imencode(".jpg", bgr, [cv2.IMWRITE_JPEG_QUALITY, self._quality])
+        if not ok:
+            raise RuntimeError("cv2.imencode could not compress a camera frame as JPEG")
+        color = lcmt_image()
+        color.header.utime = int(1e6 * context.get_time())
+        color.header.frame_name = "color"
+        color.width, color.height = image.width(), image.height()
+        color.row_stride = 3 * image.width()
+        color.pixel_format = lcmt_image.PIXEL_FORMAT_RGB
+        color.channel_type = lcmt_image.CHANNEL_TYPE_UINT8
+        color.compression_method = lcmt_image.COMPRESSION_METHOD_JPEG
+        color.data = jpeg.tobytes()
+        color.size = len(color.data)
+        message = lcmt_image_array()
+        message.header.utime = color.header.utime
+        message.num_images, message.images = 1, [color]
+        output.set_value(message)
+
 
 def add_camera_image_publisher(builder: DiagramBuilder, image_port, *, lcm: DrakeLcm,
-                               frame_rate_hz: float, channel: str = CAMERA_CHANNEL):
-    """Adds ImageToLcmImageArrayT (zlib) and an LcmPublisherSystem publishing
-    ``image_port`` (ImageRgba8U) on ``channel`` every 1 / ``frame_rate_hz`` s; returns
-    the publisher."""
-    encoder = builder.AddNamedSystem("camera_image_encoder", ImageToLcmImageArrayT(
-        do_compress=True))
-    color = encoder.DeclareImageInputPort[PixelType.kRgba8U]("color")
+                               frame_rate_hz: float, channel: str = CAMERA_CHANNEL,
+                               compression: str = "zlib"):
+    """Adds an encoder (``compression`` "zlib": ImageToLcmImageArrayT; "jpeg":
+    JpegImageArrayEncoder) and an LcmPublisherSystem publishing ``image_port``
+    (ImageRgba8U) on ``channel`` every 1 / ``frame_rate_hz`` s; returns the publisher."""
+    if compression not in COMPRESSIONS:
+        raise ValueError(f"compression = {compression!r} is not allowed: must be one of "
+                         f"{', '.join(COMPRESSIONS)}")
+    if compression == "jpeg":
+        encoder = builder.AddNamedSystem("camera_image_encoder", JpegImageArrayEncoder())
+        color, message = encoder.GetInputPort("color"), encoder.get_output_port()
+    else:
+        encoder = builder.AddNamedSystem("camera_image_encoder", ImageToLcmImageArrayT(
+            do_compress=True))
+        color = encoder.DeclareImageInputPort[PixelType.kRgba8U]("color")
+        message = encoder.image_array_t_msg_output_port()
     publisher = builder.AddNamedSystem("camera_image_publisher", LcmPublisherSystem.Make(
         channel=channel, lcm_type=lcmt_image_array, lcm=lcm,
-        publish_period=1.0 / frame_rate_hz, use_cpp_serializer=True))
+        publish_period=1.0 / frame_rate_hz, use_cpp_serializer=compression == "zlib"))
     builder.Connect(image_port, color)
-    builder.Connect(encoder.image_array_t_msg_output_port(), publisher.get_input_port())
+    builder.Connect(message, publisher.get_input_port())
     return publisher
 
 

@@ -3,7 +3,8 @@ station's LCM channels (``vfm-drake sil``), so the controller's hardware path ru
 end on one machine.
 
 VFM_COMMAND -> VfmCommandDecoder -> simulation station -> VfmStatusEncoder -> VFM_STATUS
-(100 Hz), and the station's rendered ``camera_image`` -> VFM_CAMERA at the camera rate.
+(100 Hz), and the station's rendered ``camera_image`` -> VFM_CAMERA at the camera rate,
+JPEG-compressed as a webcam's MJPEG stream (1.6 ms a frame; zlib took 9.9).
 The SIL applies a command exactly as the driver does (vfm_drake.hardware.command_check):
 a message that is not exactly one lcmt_vfm_command is counted as malformed and ignored, a
 command the checks refuse is not applied (the vibration off, the shaft held, the status
@@ -229,7 +230,7 @@ def make_sil_diagram(*, scenario, lcm: DrakeLcm, config: HardwareConfig = Hardwa
     if station.HasOutputPort("camera_image"):
         add_camera_image_publisher(builder, station.GetOutputPort("camera_image"), lcm=lcm,
                                    frame_rate_hz=scenario.camera.frame_rate_hz,
-                                   channel=config.camera_channel)
+                                   channel=config.camera_channel, compression="jpeg")
     return builder.Build(), station
 
 
