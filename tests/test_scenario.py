@@ -100,6 +100,7 @@ def test_bad_model_parameters_name_the_field(scenario, section, field, value, me
 
 @pytest.mark.parametrize("field, value, message", [
     ("mode", "stereo", "camera.mode"),
+    ("renderer", "ray_tracer", "camera.renderer"),
     ("frame_rate_hz", 0.0, "camera.frame_rate_hz"),
     ("width_px", 8, "camera.width_px"),
     ("latency_frames", -1, "camera.latency_frames"),

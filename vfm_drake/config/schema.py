@@ -17,6 +17,7 @@ FIDELITIES = ("cycle", "averaged")
 AVERAGED_RESISTANCES = ("calibrated", "none")
 KERNELS = ("compiled", "python")
 CAMERA_MODES = ("pose_noise", "rendered")
+CAMERA_RENDERERS = ("sprite", "vtk")
 CORNER_REFINEMENTS = ("subpix", "apriltag")
 
 
@@ -206,6 +207,11 @@ class CameraParams:
     # "pose_noise": no rendering, the true pose plus noise (fast, for campaigns); "rendered":
     # RgbdSensor images through ArucoPoseEstimator (about 20 ms a frame).
     mode: str = "pose_noise"
+    # How the rendered mode draws a frame: "vtk", RenderEngineVtk each frame (25 ms at
+    # 640x480 in software OpenGL); "sprite", the same engine's background and object
+    # rendered once and the object warped by its plane's homography each frame (1.4 ms;
+    # systems/sprite_renderer.py), so the SIL keeps the camera's rate.
+    renderer: str = "sprite"
     # The paper's camera tracks at 60 Hz (section III).
     frame_rate_hz: float = 60.0
     # Image size [px] and vertical field of view [deg]: a 640x480 USB camera at 60 Hz with

@@ -75,6 +75,7 @@ def _check_choices(scenario: schema.Scenario) -> None:
            schema.AVERAGED_RESISTANCES)
     one_of(sim.kernels, "simulation.kernels", schema.KERNELS)
     one_of(cam.mode, "camera.mode", schema.CAMERA_MODES)
+    one_of(cam.renderer, "camera.renderer", schema.CAMERA_RENDERERS)
     one_of(cam.corner_refinement, "camera.corner_refinement", schema.CORNER_REFINEMENTS)
 
 

@@ -57,7 +57,7 @@ def make_overhead_camera(scenario: Scenario, thin_object: ThinObject) -> Overhea
                           camera_model=overhead_camera_model(cam),
                           finger_radius_m=scenario.contact.finger_radius_m,
                           frame_rate_hz=cam.frame_rate_hz, degradation=cam.degradation,
-                          seed=cam.seed)
+                          seed=cam.seed, renderer=cam.renderer)
 
 
 def make_simulation_station(scenario: Scenario) -> Diagram:

@@ -33,6 +33,7 @@ from pydrake.geometry import (
     Rgba,
 )
 from pydrake.math import RigidTransform
+from pydrake.systems.sensors import CameraInfo
 
 from vfm_drake.perception.marker import LABEL_THICKNESS_M
 from vfm_drake.physics.thin_object import prism_mesh
@@ -45,6 +46,23 @@ BACKGROUND_DEPTH_M = 0.05
 OBJECT_RGBA = Rgba(0.85, 0.85, 0.82, 1.0)
 FINGER_RGBA = Rgba(0.25, 0.25, 0.25, 1.0)
 BACKGROUND_RGBA = Rgba(0.15, 0.18, 0.22, 1.0)
+# RenderEngineVtk draws a point at pixel (cx_drake - 0.5, cy_drake - 0.5) in OpenCV's
+# convention (pixel centres at integers): measured, a rendered marker's detected corners sit
+# half a pixel up and left of where the same CameraInfo projects them with cv2. So Drake's
+# principal point is OpenCV's plus half a pixel, and the estimator's calibration of the
+# simulated camera is exact (tests/test_perception_rendered.py checks the bias).
+RENDER_PIXEL_OFFSET_PX = 0.5
+# Render labels: the object's body and its marker label (the object as the camera sees
+# it), the finger, the background.
+OBJECT_LABELS = (1, 2)
+_FINGER_LABEL, _BACKGROUND_LABEL = 3, 4
+
+
+def render_camera_info(camera_matrix, width_px: int, height_px: int) -> CameraInfo:
+    """Drake's CameraInfo that renders as OpenCV's pinhole ``camera_matrix`` [px] sees."""
+    K = camera_matrix
+    return CameraInfo(width_px, height_px, K[0, 0], K[1, 1], K[0, 2] + RENDER_PIXEL_OFFSET_PX,
+                      K[1, 2] + RENDER_PIXEL_OFFSET_PX)
 
 
 def extruded_polygon_obj(thin_object) -> str:
@@ -76,7 +94,7 @@ def register_scene(scene_graph, source_id, thin_object, marker, finger_radius_m:
                                 f"{thin_object.name}.obj")
     body = scene_graph.RegisterGeometry(source_id, frame_id, GeometryInstance(
         RigidTransform(), Convex(MeshSource(mesh)), "object_body"))
-    scene_graph.AssignRole(source_id, body, _perception(OBJECT_RGBA, 1))
+    scene_graph.AssignRole(source_id, body, _perception(OBJECT_RGBA, OBJECT_LABELS[0]))
 
     texture = os.path.join(texture_directory, f"aruco_{marker.marker_id}.png")
     cv2.imwrite(texture, cv2.cvtColor(marker.label_texture_rgb(), cv2.COLOR_RGB2BGR))
@@ -85,14 +103,16 @@ def register_scene(scene_graph, source_id, thin_object, marker, finger_radius_m:
     side = marker.label_size_m
     label = scene_graph.RegisterGeometry(source_id, frame_id, GeometryInstance(
         X_BL, Box(side, side, LABEL_THICKNESS_M), "marker_label"))
-    scene_graph.AssignRole(source_id, label, _perception(Rgba(1, 1, 1, 1), 2, texture))
+    scene_graph.AssignRole(source_id, label, _perception(Rgba(1, 1, 1, 1), OBJECT_LABELS[1],
+                                                        texture))
 
     finger = scene_graph.RegisterAnchoredGeometry(source_id, GeometryInstance(
         RigidTransform([0.0, 0.0, -FINGER_LENGTH_M / 2.0 - 1e-4]),
         Cylinder(finger_radius_m, FINGER_LENGTH_M), "vfm_finger"))
-    scene_graph.AssignRole(source_id, finger, _perception(FINGER_RGBA, 3))
+    scene_graph.AssignRole(source_id, finger, _perception(FINGER_RGBA, _FINGER_LABEL))
     background = scene_graph.RegisterAnchoredGeometry(source_id, GeometryInstance(
         RigidTransform([0.0, 0.0, -BACKGROUND_DEPTH_M]), Box(2.0, 2.0, 0.001),
         "background"))
-    scene_graph.AssignRole(source_id, background, _perception(BACKGROUND_RGBA, 4))
+    scene_graph.AssignRole(source_id, background, _perception(BACKGROUND_RGBA,
+                                                             _BACKGROUND_LABEL))
     return frame_id

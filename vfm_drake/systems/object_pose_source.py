@@ -21,16 +21,19 @@ class ObjectPoseSource(LeafSystem):
         - object_state
         output_ports:
         - geometry_pose
+        - exposed_pose
 
     - ``object_state`` (6): (r [m], phi [rad], psi [rad], rdot, phidot, psidot) in O.
     - ``geometry_pose`` (FramePoseVector): X_OB of the object's frame (B's origin at the
       COM on the object's underside, in O's plane).
+    - ``exposed_pose`` (3): the same pose as (x [m], y [m], psi [rad]) in O.
 
     The sample is an unrestricted update every ``period_s`` (offset 0) and at
     initialisation, so the image is a zero-order hold at the camera's frame rate, and an
     estimator's discrete update at the same instant sees the frame just exposed (Drake
     handles unrestricted updates before discrete ones). Holding three numbers costs nothing;
-    rendering happens only when someone evaluates the image.
+    rendering happens only when someone evaluates the image. ``frame_id`` may be None where
+    only ``exposed_pose`` is read (SpriteRenderer).
     """
 
     def __init__(self, *, frame_id, period_s: float):
@@ -44,6 +47,7 @@ class ObjectPoseSource(LeafSystem):
         self._pose_port = self.DeclareAbstractOutputPort(
             "geometry_pose", lambda: AbstractValue.Make(FramePoseVector()), self._calc_pose,
             prerequisites_of_calc={self.discrete_state_ticket(self._exposure_index)})
+        self._exposed_port = self.DeclareStateOutputPort("exposed_pose", self._exposure_index)
 
     def _expose(self, context, state):
         r, phi, psi = self._state_port.Eval(context)[:3]

@@ -17,26 +17,24 @@ from pydrake.geometry import (
 )
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.sensors import CameraInfo, RgbdSensor
+from pydrake.systems.sensors import RgbdSensor
 
 from vfm_drake.perception.camera_model import CameraModel
-from vfm_drake.systems.camera_scene import register_scene
+from vfm_drake.systems.camera_scene import register_scene, render_camera_info
 from vfm_drake.systems.image_degradation import ImageDegradation
 from vfm_drake.systems.object_pose_source import ObjectPoseSource
+from vfm_drake.systems.sprite_renderer import SpriteRenderer
 
 RENDERER_NAME = "vfm_overhead_vtk"
-# RenderEngineVtk draws a point at pixel (cx_drake - 0.5, cy_drake - 0.5) in OpenCV's
-# convention (pixel centres at integers): measured, a rendered marker's detected corners sit
-# half a pixel up and left of where the same CameraInfo projects them with cv2. So Drake's
-# principal point is OpenCV's plus half a pixel, and the estimator's calibration of the
-# simulated camera is exact (tests/test_perception_rendered.py checks the bias).
-RENDER_PIXEL_OFFSET_PX = 0.5
+RENDERERS = ("sprite", "vtk")
 
 
 class OverheadCamera(Diagram):
-    """Drake's RgbdSensor with RenderEngineVtk (EGL backend: headless, no display) over the
-    gripper, seeing the object with its printed ArUco label, the VFM finger and a plain
-    background, with the image degraded as a real camera's.
+    """The camera over the gripper, seeing the object with its printed ArUco label, the VFM
+    finger and a plain background by RenderEngineVtk (EGL backend: headless, no display),
+    with the image degraded as a real camera's. ``renderer`` "vtk": Drake's RgbdSensor
+    renders each frame; "sprite": SpriteRenderer composes it from the same engine's
+    renderings made once (exact for the marker's plane, 18x faster).
 
     .. pydrake_system::
 
@@ -52,16 +50,47 @@ class OverheadCamera(Diagram):
       the frame is rendered and degraded only when the port is evaluated, once per
       exposure. An unconnected camera renders nothing.
 
-    Inside: ObjectPoseSource -> SceneGraph -> RgbdSensor -> ImageDegradation. The
-    simulated lens is an ideal pinhole (distortion is not rendered).
+    Inside: ObjectPoseSource -> SceneGraph -> RgbdSensor -> ImageDegradation ("vtk"), or
+    ObjectPoseSource -> SpriteRenderer -> ImageDegradation ("sprite"). The simulated lens
+    is an ideal pinhole (distortion is not rendered).
     """
 
     def __init__(self, *, thin_object, marker, camera_model: CameraModel,
-                 finger_radius_m: float, frame_rate_hz: float, degradation, seed: int):
+                 finger_radius_m: float, frame_rate_hz: float, degradation, seed: int,
+                 renderer: str = "sprite"):
         Diagram.__init__(self)
+        if renderer not in RENDERERS:
+            raise ValueError(f"renderer = {renderer!r} is not allowed: must be one of "
+                             f"{', '.join(RENDERERS)}")
         # The marker texture must exist as long as the render engine may reload it.
         self._texture_directory = tempfile.TemporaryDirectory(prefix="vfm_marker_")
         builder = DiagramBuilder()
+        degrade = builder.AddNamedSystem("image_degradation", ImageDegradation(
+            degradation, frame_rate_hz=frame_rate_hz, seed=seed,
+            width_px=camera_model.width_px, height_px=camera_model.height_px))
+        if renderer == "sprite":
+            poser = builder.AddNamedSystem("object_pose_source", ObjectPoseSource(
+                frame_id=None, period_s=1.0 / frame_rate_hz))
+            sprite = builder.AddNamedSystem("sprite_renderer", SpriteRenderer(
+                thin_object=thin_object, marker=marker, camera_model=camera_model,
+                finger_radius_m=finger_radius_m,
+                texture_directory=self._texture_directory.name))
+            builder.Connect(poser.GetOutputPort("exposed_pose"),
+                            sprite.GetInputPort("exposed_pose"))
+            rendered = sprite.GetOutputPort("rendered_image")
+        else:
+            poser, rendered = self._add_rgbd_sensor(builder, thin_object, marker,
+                                                    camera_model, finger_radius_m,
+                                                    frame_rate_hz)
+        builder.Connect(rendered, degrade.GetInputPort("rendered_image"))
+        builder.ExportInput(poser.GetInputPort("object_state"), "object_state")
+        builder.ExportOutput(degrade.GetOutputPort("camera_image"), "camera_image")
+        builder.BuildInto(self)
+
+    def _add_rgbd_sensor(self, builder, thin_object, marker, camera_model, finger_radius_m,
+                         frame_rate_hz):
+        """SceneGraph with the scene and an RgbdSensor: (the ObjectPoseSource, the color
+        image port)."""
         scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
         scene_graph.AddRenderer(RENDERER_NAME,
                                 MakeRenderEngineVtk(RenderEngineVtkParams(backend="EGL")))
@@ -72,9 +101,8 @@ class OverheadCamera(Diagram):
             frame_id=frame_id, period_s=1.0 / frame_rate_hz))
         builder.Connect(poser.GetOutputPort("geometry_pose"),
                         scene_graph.get_source_pose_port(source_id))
-        K = camera_model.camera_matrix
-        info = CameraInfo(camera_model.width_px, camera_model.height_px, K[0, 0], K[1, 1],
-                          K[0, 2] + RENDER_PIXEL_OFFSET_PX, K[1, 2] + RENDER_PIXEL_OFFSET_PX)
+        info = render_camera_info(camera_model.camera_matrix, camera_model.width_px,
+                                  camera_model.height_px)
         core = RenderCameraCore(RENDERER_NAME, info, ClippingRange(0.01, 5.0),
                                 RigidTransform())
         sensor = builder.AddNamedSystem("rgbd_sensor", RgbdSensor(
@@ -82,11 +110,4 @@ class OverheadCamera(Diagram):
             color_camera=ColorRenderCamera(core, False),
             depth_camera=DepthRenderCamera(core, DepthRange(0.011, 4.9))))
         builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
-        degrade = builder.AddNamedSystem("image_degradation", ImageDegradation(
-            degradation, frame_rate_hz=frame_rate_hz, seed=seed,
-            width_px=camera_model.width_px, height_px=camera_model.height_px))
-        builder.Connect(sensor.color_image_output_port(),
-                        degrade.GetInputPort("rendered_image"))
-        builder.ExportInput(poser.GetInputPort("object_state"), "object_state")
-        builder.ExportOutput(degrade.GetOutputPort("camera_image"), "camera_image")
-        builder.BuildInto(self)
+        return poser, sensor.color_image_output_port()
