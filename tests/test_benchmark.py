@@ -12,9 +12,10 @@ KERNELS = {"compiled", "python"}
 def test_a_tiny_run_has_every_figure():
     out = run_benchmark(cycle_seconds=0.05, averaged_seconds=0.5, repeats=1,
                         closed_loop_timeout_s=0.3, trials=2, workers=1,
-                        campaigns=(("averaged", "compiled"),), compile_time=False)
+                        campaigns=(("averaged", "compiled"),), compile_time=False,
+                        sil_seconds=0.2, sil_renderers=("sprite",))
     assert set(out) == {"machine", "targets", "compile", "open_loop", "closed_loop",
-                        "campaign", "peer"}
+                        "campaign", "peer", "sil"}
     assert {"processor", "cpus", "python", "drake", "numba", "scipy", "load_average",
             "load_average_after"} <= set(out["machine"])
     for fidelity in ("cycle", "averaged"):
@@ -29,14 +30,19 @@ def test_a_tiny_run_has_every_figure():
     assert {"solve_ivp_realtime_factor", "solve_ivp_rhs_evaluations",
             "averaged_none_compiled_realtime_factor", "averaged_none_python_realtime_factor",
             "max_difference_mm", "drift_mm", "sim_seconds"} == set(out["peer"])
-    assert "campaign, averaged, compiled: 2 trials" in format_benchmark(out)
+    assert set(out["sil"]) == {"sprite"}
+    assert set(out["sil"]["sprite"]) == {"real_time_factor", "status_rate_hz",
+                                         "camera_rate_hz", "cpu_seconds_per_sim_second",
+                                         "start_cpu_seconds"}
+    text = format_benchmark(out)
+    assert "campaign, averaged, compiled: 2 trials" in text and "sil, sprite camera" in text
 
 
 def test_the_averaged_model_without_resistance_integrates_eqs_11_to_13():
     """The drift from rest at O until the drive stops, by the station (1 ms symplectic
     Euler) and by solve_ivp: within 0.1 mm over about 40 mm."""
     peer = run_benchmark(repeats=1, closed_loop=False, trials=0, compile_time=False,
-                         cycle_seconds=0.01, averaged_seconds=0.1)["peer"]
+                         cycle_seconds=0.01, averaged_seconds=0.1, sil_seconds=0)["peer"]
     assert peer["drift_mm"] > 30.0
     assert peer["max_difference_mm"] < 0.1
 

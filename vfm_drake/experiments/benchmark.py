@@ -17,6 +17,9 @@ turn with its counterpart, and the load average is recorded.
 - peer: the paper's eqs. 11-13 with the averaged law's drive and no resistance, written as
   a script would (scipy.integrate.solve_ivp, the drive interpreted), over the same drift
   as the averaged fidelity with ``averaged_resistance: none``, until the same drop.
+- sil: ``vfm-drake sil`` with its default rendered camera, with each renderer
+  (experiments.hardware_benchmark.sil_rates): the real-time factor it keeps, the status
+  and camera rates received, its CPU seconds per simulated second.
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ import numpy as np
 from vfm_drake.config import InitialState, load_scenario
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.experiments.campaign import run_campaign
+from vfm_drake.experiments.hardware_benchmark import sil_rates
 from vfm_drake.experiments.open_loop import simulate_open_loop
 from vfm_drake.physics.averaged import AveragedContactLaw, load_calibration
 from vfm_drake.trial import run_trial
@@ -50,7 +54,9 @@ QUICK_START = ((0.010, math.radians(-30.0), 0.0), (0.015, math.radians(60.0), ma
 CAMPAIGNS = (("averaged", "compiled"), ("averaged", "python"), ("cycle", "compiled"))
 TARGETS = {"open_loop_cycle": 300.0, "open_loop_averaged": 1000.0, "closed_loop_cycle": 100.0,
            "closed_loop_averaged": 300.0, "campaign_averaged_wall_s": 15.0,
-           "campaign_cycle_wall_s": 90.0}
+           "campaign_cycle_wall_s": 90.0, "quick_start_wall_s": 0.5, "sil_status_rate_hz": 95.0}
+# The SIL's LCM: multicast on this host only.
+SIL_URL = "udpm://239.255.76.67:7667?ttl=0"
 
 
 def machine_description() -> dict:
@@ -232,6 +238,8 @@ DEFAULTS = {
     "trials": 100, "workers": 2,    # the campaigns; 0 trials: none
     "campaigns": CAMPAIGNS,         # (fidelity, kernels) pairs
     "peer": True, "compile_time": True,
+    "sil_seconds": 10.0,            # each SIL run, simulated [s]; 0: no SIL
+    "sil_renderers": ("sprite", "vtk"),
     "progress": None,               # gets a line before each part
 }
 
@@ -248,7 +256,7 @@ def run_benchmark(**options) -> dict:
     seconds = {"cycle": o["cycle_seconds"], "averaged": o["averaged_seconds"]}
     repeats, trials, workers = o["repeats"], o["trials"], o["workers"]
     out = {"machine": machine_description(), "targets": TARGETS, "compile": None,
-           "open_loop": {}, "closed_loop": {}, "campaign": None, "peer": None}
+           "open_loop": {}, "closed_loop": {}, "campaign": None, "peer": None, "sil": None}
     if o["compile_time"]:
         say("compiling the kernels in fresh processes (cold, then from the cache) ...")
         out["compile"] = compile_times()
@@ -290,6 +298,12 @@ def run_benchmark(**options) -> dict:
         say("peer: eqs. 11-13 by scipy.integrate.solve_ivp against the averaged model "
             "without resistance ...")
         out["peer"] = peer_run(max(repeats, 5))
+    if o["sil_seconds"] > 0:
+        say(f"sil: {o['sil_seconds']:g} s with each camera renderer "
+            f"({', '.join(o['sil_renderers'])}) ...")
+        with tempfile.TemporaryDirectory() as workdir:
+            out["sil"] = sil_rates(url=SIL_URL, seconds=o["sil_seconds"], workdir=workdir,
+                                   renderers=o["sil_renderers"])
     out["machine"]["load_average_after"] = list(os.getloadavg())
     return out
 
@@ -336,6 +350,16 @@ def format_benchmark(out: dict) -> str:
             f"compiled, {peer['averaged_none_python_realtime_factor']:.1f} x python, over "
             f"the {peer['drift_mm']:.1f} mm drift until the drive stops; trajectories "
             f"within {peer['max_difference_mm']:.3f} mm")
+    quick_start = (out["closed_loop"].get("cycle") or {}).get("compiled")
+    if quick_start:
+        lines.append(f"the Quick start: {quick_start['wall_seconds']:.2f} s of simulation "
+                     f"wall for {quick_start['sim_seconds']:.1f} s simulated (target "
+                     f"{out['targets']['quick_start_wall_s']:g} s)")
+    for renderer, run in (out["sil"] or {}).items():
+        lines.append(f"sil, {renderer} camera: {run['real_time_factor']:.2f} x real time, "
+                     f"status {run['status_rate_hz']:.0f} Hz, camera "
+                     f"{run['camera_rate_hz']:.0f} Hz, "
+                     f"{run['cpu_seconds_per_sim_second']:.2f} CPU s per simulated s")
     m = out["machine"]
     lines.append(f"on {m['processor']} ({m['cpus']} cpus), load "
                  f"{m['load_average'][0]:.2f} -> {m['load_average_after'][0]:.2f}; python "
