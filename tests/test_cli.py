@@ -62,6 +62,7 @@ def test_bench_writes_both_factors_and_the_machine(tmp_path, monkeypatch):
     monkeypatch.setitem(benchmark.DEFAULTS, "closed_loop", False)
     monkeypatch.setitem(benchmark.DEFAULTS, "peer", False)
     monkeypatch.setitem(benchmark.DEFAULTS, "compile_time", False)
+    monkeypatch.setitem(benchmark.DEFAULTS, "sil_seconds", 0.0)
     out = tmp_path / "bench.json"
     assert main(["bench", "--trials", "0", "--json", str(out), "--quiet"]) == 0
     data = json.loads(out.read_text())
