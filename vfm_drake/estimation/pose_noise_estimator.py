@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import math
 
-from vfm_drake.estimation.sampled_pose_estimator import SampledPoseEstimator, frame_rng
+from vfm_drake.estimation.frame_random import FrameRandom
+from vfm_drake.estimation.sampled_pose_estimator import SampledPoseEstimator
 
 
 class PoseNoiseEstimator(SampledPoseEstimator):
@@ -40,6 +41,7 @@ class PoseNoiseEstimator(SampledPoseEstimator):
                                       dropout_probability=dropout_probability, seed=seed)
         self._sigmas = (float(position_sigma_m), float(orientation_sigma_rad))
         self._visible = visible
+        self._noise_random = FrameRandom(seed, 2)
         self._state_port = self.DeclareVectorInputPort("object_state", 6)
 
     def _measure(self, context, frame):
@@ -48,7 +50,8 @@ class PoseNoiseEstimator(SampledPoseEstimator):
         x, y = r * math.cos(phi), r * math.sin(phi)
         if self._visible is not None and not self._visible(x, y, psi):
             return None
-        noise_x, noise_y, noise_psi = frame_rng(self._seed, frame, 2).standard_normal(3).tolist()
+        noise = self._noise_random.generator(frame).standard_normal(3).tolist()
+        noise_x, noise_y, noise_psi = noise
         x += self._sigmas[0] * noise_x
         y += self._sigmas[0] * noise_y
         psi_hat = psi + self._sigmas[1] * noise_psi

@@ -8,14 +8,11 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+# frame_rng: the reference definition of a frame's random numbers, re-exported here.
+from vfm_drake.estimation.frame_random import FrameRandom, frame_rng  # noqa: F401
+
 # Fields of one queued measurement: r, phi, psi, valid, capture time.
 _ENTRY = 5
-
-
-def frame_rng(seed: int, frame: int, stream: int) -> np.random.Generator:
-    """The random generator of one frame: a pure function of (seed, frame, stream), so a
-    run is reproducible and independent of how often anything is evaluated."""
-    return np.random.default_rng([seed, stream, frame])
 
 
 class SampledPoseEstimator(LeafSystem):
@@ -32,7 +29,8 @@ class SampledPoseEstimator(LeafSystem):
       from (-inf before the first valid frame).
 
     A frame captured at tick k is released ``latency_frames`` ticks later. With
-    probability ``dropout_probability`` a frame is lost (drawn from (seed, k)). Subclasses
+    probability ``dropout_probability`` a frame is lost (drawn from (seed, k) by
+    FrameRandom, stream 1; subclasses use their own streams). Subclasses
     implement ``_measure(context, frame) -> (r, phi, psi) or None``.
     """
 
@@ -43,6 +41,7 @@ class SampledPoseEstimator(LeafSystem):
         self._latency = latency_frames
         self._dropout = dropout_probability
         self._seed = seed
+        self._dropout_random = FrameRandom(seed, 1)
         self._estimate_index = self.DeclareDiscreteState(BasicVector(np.zeros(3)))
         self._valid_index = self.DeclareDiscreteState(BasicVector([0.0]))
         self._time_index = self.DeclareDiscreteState(BasicVector([-math.inf]))
@@ -70,7 +69,7 @@ class SampledPoseEstimator(LeafSystem):
         t = context.get_time()
         frame = int(round(t * self._rate))
         measured = None
-        if self._dropout == 0.0 or frame_rng(self._seed, frame, 1).random() >= self._dropout:
+        if self._dropout == 0.0 or self._dropout_random.generator(frame).random() >= self._dropout:
             measured = self._measure(context, frame)
         entry = (0.0, 0.0, 0.0, 0.0, t) if measured is None else (*measured, 1.0, t)
         if self._queue_index is not None:

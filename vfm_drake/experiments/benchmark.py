@@ -18,7 +18,7 @@ turn with its counterpart, and the load average is recorded.
   a script would (scipy.integrate.solve_ivp, the drive interpreted), over the same drift
   as the averaged fidelity with ``averaged_resistance: none``, until the same drop.
 - sil: ``vfm-drake sil`` with its default rendered camera, with each renderer
-  (experiments.hardware_benchmark.sil_rates): the real-time factor it keeps, the status
+  (experiments.sil_benchmark): the real-time factor it keeps, the status
   and camera rates received, its CPU seconds per simulated second.
 """
 
@@ -39,8 +39,8 @@ import numpy as np
 from vfm_drake.config import InitialState, load_scenario
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.experiments.campaign import run_campaign
-from vfm_drake.experiments.hardware_benchmark import sil_rates
 from vfm_drake.experiments.open_loop import simulate_open_loop
+from vfm_drake.experiments.sil_benchmark import sil_rates
 from vfm_drake.physics.averaged import AveragedContactLaw, load_calibration
 from vfm_drake.trial import run_trial
 
