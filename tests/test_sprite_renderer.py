@@ -66,3 +66,13 @@ def test_an_unknown_renderer_is_refused():
     scenario.camera.renderer = "ray_tracer"
     with pytest.raises(ValueError, match="renderer = 'ray_tracer'"):
         make_overhead_camera(scenario, thin_object_from_params(scenario.object))
+
+
+def test_a_view_too_narrow_for_a_sprite_renders_each_frame():
+    """A 1 degree view shows the disk 100 times magnified: its sprite would be 55000 px
+    across, so the frames are rendered directly."""
+    scenario = load_scenario()
+    scenario.camera.vertical_fov_deg = 1.0
+    camera = make_overhead_camera(scenario, thin_object_from_params(scenario.object))
+    assert camera.HasSubsystemNamed("rgbd_sensor")
+    assert not camera.HasSubsystemNamed("sprite_renderer")

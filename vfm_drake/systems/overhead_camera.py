@@ -23,7 +23,7 @@ from vfm_drake.perception.camera_model import CameraModel
 from vfm_drake.systems.camera_scene import register_scene, render_camera_info
 from vfm_drake.systems.image_degradation import ImageDegradation
 from vfm_drake.systems.object_pose_source import ObjectPoseSource
-from vfm_drake.systems.sprite_renderer import SpriteRenderer
+from vfm_drake.systems.sprite_renderer import SpriteRenderer, sprite_fits
 
 RENDERER_NAME = "vfm_overhead_vtk"
 RENDERERS = ("sprite", "vtk")
@@ -34,7 +34,9 @@ class OverheadCamera(Diagram):
     finger and a plain background by RenderEngineVtk (EGL backend: headless, no display),
     with the image degraded as a real camera's. ``renderer`` "vtk": Drake's RgbdSensor
     renders each frame; "sprite": SpriteRenderer composes it from the same engine's
-    renderings made once (exact for the marker's plane, 18x faster).
+    renderings made once (exact for the marker's plane, 18x faster), unless the object
+    spans more than MAX_SPRITE_PX of the image (a narrow view: sprite_fits), where the
+    frames are rendered as with "vtk".
 
     .. pydrake_system::
 
@@ -68,7 +70,7 @@ class OverheadCamera(Diagram):
         degrade = builder.AddNamedSystem("image_degradation", ImageDegradation(
             degradation, frame_rate_hz=frame_rate_hz, seed=seed,
             width_px=camera_model.width_px, height_px=camera_model.height_px))
-        if renderer == "sprite":
+        if renderer == "sprite" and sprite_fits(thin_object, camera_model):
             poser = builder.AddNamedSystem("object_pose_source", ObjectPoseSource(
                 frame_id=None, period_s=1.0 / frame_rate_hz))
             sprite = builder.AddNamedSystem("sprite_renderer", SpriteRenderer(

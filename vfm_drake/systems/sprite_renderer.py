@@ -56,6 +56,28 @@ _OUT_OF_VIEW_M = -10.0
 # with the default degradation 0.62 against 0.75 mm, the orientation's the same 0.55 deg.
 _MARGIN_PX = 8
 SUPERSAMPLE = 4
+# The largest sprite side [px]: a 4096^2 RGBA sprite is 64 MB. A camera that would need a
+# larger one even at the image's resolution (the object over 4096 px across: a narrow
+# view) cannot use a sprite (sprite_fits).
+MAX_SPRITE_PX = 4096
+
+
+def _sprite_half_width_px(thin_object, camera_model: CameraModel, scale: float) -> int:
+    """Half the side of the square sprite holding the whole object from straight above
+    its COM at the camera's height, at ``scale`` times the image's resolution [px]."""
+    K = camera_model.camera_matrix
+    z = marker_plane_height_m(thin_object)
+    reach = float(np.max(np.hypot(*np.asarray(thin_object.outline_B, float).T)))
+    depth = camera_model.X_OC.translation()[2] - z
+    return int(math.ceil(scale * max(K[0, 0], K[1, 1]) * reach / depth)) + _MARGIN_PX
+
+
+def sprite_fits(thin_object, camera_model: CameraModel) -> bool:
+    """Whether a sprite of ``thin_object`` at the image's resolution fits MAX_SPRITE_PX
+    (and the camera is above the object)."""
+    if camera_model.X_OC.translation()[2] <= marker_plane_height_m(thin_object):
+        return False
+    return 2 * _sprite_half_width_px(thin_object, camera_model, 1.0) + 1 <= MAX_SPRITE_PX
 
 
 def plane_to_image(camera_matrix: np.ndarray, X_CO: RigidTransform, z_m: float):
@@ -128,18 +150,24 @@ class SpriteRenderer(LeafSystem):
         K = np.asarray(camera_model.camera_matrix, float)
         self._background, _ = scene.render(RigidTransform([0.0, 0.0, _OUT_OF_VIEW_M]), K, size,
                                            camera_model.X_OC)
-        # The sprite: from straight above O at the camera's height, the object at X_OB = I.
+        # The sprite: from straight above O at the camera's height, the object at X_OB = I,
+        # as fine as SUPERSAMPLE or MAX_SPRITE_PX allow.
+        if not sprite_fits(thin_object, camera_model):
+            raise ValueError(f"SpriteRenderer: the {thin_object.name} spans more than "
+                             f"{MAX_SPRITE_PX} px of this camera's image (sprite_fits)")
         z = marker_plane_height_m(thin_object)
         height = camera_model.X_OC.translation()[2]
-        reach = float(np.max(np.hypot(*np.asarray(thin_object.outline_B, float).T)))
-        half = int(math.ceil(SUPERSAMPLE * K[0, 0] * reach / (height - z))) + _MARGIN_PX
-        K_sprite = np.array([[SUPERSAMPLE * K[0, 0], 0.0, half],
-                             [0.0, SUPERSAMPLE * K[1, 1], half], [0.0, 0.0, 1.0]])
+        scale = SUPERSAMPLE
+        while 2 * _sprite_half_width_px(thin_object, camera_model, scale) + 1 > MAX_SPRITE_PX:
+            scale -= 1
+        half = _sprite_half_width_px(thin_object, camera_model, scale)
+        K_sprite = np.array([[scale * K[0, 0], 0.0, half],
+                             [0.0, scale * K[1, 1], half], [0.0, 0.0, 1.0]])
         X_OS = RigidTransform(RotationMatrix.MakeXRotation(math.pi), [0.0, 0.0, height])
         sprite, mask = scene.render(RigidTransform(), K_sprite, (2 * half + 1, 2 * half + 1),
                                     X_OS)
         sprite[:, :, 3] = np.where(mask, 255, 0)
-        self._sprite = cv2.blur(sprite, (SUPERSAMPLE, SUPERSAMPLE))
+        self._sprite = cv2.blur(sprite, (scale, scale)) if scale > 1 else sprite
         self._to_image = plane_to_image(K, camera_model.X_CO, z)
         self._from_sprite = np.linalg.inv(plane_to_image(K_sprite, X_OS.inverse(), z))
         self._pose_port = self.DeclareVectorInputPort("exposed_pose", 3)
