@@ -24,7 +24,12 @@ import numpy as np
 from pydrake.lcm import DrakeLcm
 
 from vfm_drake.experiments.benchmark import machine_description
-from vfm_drake.experiments.subprocesses import cli_command, reap, wait_running
+from vfm_drake.experiments.subprocesses import (
+    cli_command,
+    reap,
+    run_to_summary,
+    wait_running,
+)
 from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_status
 from vfm_drake.lcmtypes.channels import CAMERA_CHANNEL, COMMAND_CHANNEL, STATUS_CHANNEL
 
@@ -82,17 +87,8 @@ def camera_rate(*, url: str, seconds: float, workdir: str) -> dict:
     sizes = []
     lcm.Subscribe(CAMERA_CHANNEL, lambda data: sizes.append(len(data)))
     summary = os.path.join(workdir, "camera.json")
-    camera = subprocess.Popen(cli_command("camera", "--device", video, "--lcm-url", url,
-                                          "--seconds", str(seconds), "--json", summary),
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        while camera.poll() is None:
-            lcm.HandleSubscriptions(5)
-        camera.wait(timeout=60)
-    finally:
-        reap(camera)
-    with open(summary, encoding="utf-8") as f:
-        published = json.load(f)
+    published = run_to_summary(("camera", "--device", video, "--lcm-url", url, "--seconds",
+                                str(seconds)), summary=summary, lcm=lcm)
     return {"camera_rate_hz": published["rate_hz"], "camera_frames_received": len(sizes),
             "camera_frame_kib": float(np.median(sizes)) / 1024 if sizes else None}
 

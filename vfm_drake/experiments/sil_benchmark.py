@@ -7,18 +7,11 @@ hardware."""
 
 from __future__ import annotations
 
-import json
 import os
-import subprocess
 
 from pydrake.lcm import DrakeLcm
 
-from vfm_drake.experiments.subprocesses import (
-    children_cpu_seconds,
-    cli_command,
-    reap,
-    wait_running,
-)
+from vfm_drake.experiments.subprocesses import children_cpu_seconds, run_to_summary
 from vfm_drake.lcmtypes.channels import CAMERA_CHANNEL, STATUS_CHANNEL
 
 
@@ -29,19 +22,10 @@ def _run_sil(*, url: str, seconds: float, renderer: str, summary: str, counts=No
     for channel in counts or ():
         lcm.Subscribe(channel, lambda data, c=channel: counts.__setitem__(c, counts[c] + 1))
     cpu = children_cpu_seconds()
-    sil = subprocess.Popen(cli_command("sil", "--seconds", str(seconds), "--lcm-url", url,
-                                       "--scenario-text", f"camera: {{renderer: {renderer}}}",
-                                       "--json", summary),
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        wait_running(sil)
-        while sil.poll() is None:
-            lcm.HandleSubscriptions(5)
-        sil.wait(timeout=60)
-    finally:
-        reap(sil)
-    with open(summary, encoding="utf-8") as f:
-        return json.load(f), children_cpu_seconds() - cpu
+    run = run_to_summary(("sil", "--seconds", str(seconds), "--lcm-url", url,
+                          "--scenario-text", f"camera: {{renderer: {renderer}}}"),
+                         summary=summary, lcm=lcm, ready=True)
+    return run, children_cpu_seconds() - cpu
 
 
 def sil_rates(*, url: str, seconds: float, workdir: str,
