@@ -103,15 +103,19 @@ def open_loop_realtime_factor(fidelity: str, kernels: str, seconds: float,
 
 
 def closed_loop_run(fidelity: str, kernels: str, timeout_s: float | None = None) -> dict:
-    """The Quick start: its real-time factor and result."""
+    """The Quick start: its real-time factor, this process's CPU seconds for the trial
+    (the diagram's building included: the figure a loaded machine does not distort), and
+    its result."""
     scenario = _scenario(fidelity, kernels)
     start, goal = QUICK_START
     scenario.initial_state = InitialState(r_m=start[0], phi_rad=start[1], psi_rad=start[2])
     if timeout_s is not None:
         scenario.controller.timeout_s = timeout_s
+    cpu = time.process_time()
     result = run_trial(scenario=scenario, goal=goal)
     return {"realtime_factor": result.sim_seconds / result.wall_seconds,
             "sim_seconds": result.sim_seconds, "wall_seconds": result.wall_seconds,
+            "cpu_seconds": time.process_time() - cpu,  # building included; load-proof
             "reason": result.reason, "position_error_mm": 1e3 * result.position_error_m,
             "orientation_error_deg": math.degrees(result.orientation_error_rad)}
 
@@ -353,7 +357,8 @@ def format_benchmark(out: dict) -> str:
     quick_start = (out["closed_loop"].get("cycle") or {}).get("compiled")
     if quick_start:
         lines.append(f"the Quick start: {quick_start['wall_seconds']:.2f} s of simulation "
-                     f"wall for {quick_start['sim_seconds']:.1f} s simulated (target "
+                     f"wall ({quick_start['cpu_seconds']:.2f} CPU s with the building) for "
+                     f"{quick_start['sim_seconds']:.1f} s simulated (target "
                      f"{out['targets']['quick_start_wall_s']:g} s)")
     for renderer, run in (out["sil"] or {}).items():
         lines.append(f"sil, {renderer} camera: {run['real_time_factor']:.2f} x real time, "
