@@ -85,6 +85,7 @@ def _check_choices(scenario: schema.Scenario) -> None:
                     "0 with simulation.fidelity multibody (its plant starts at rest)",
                     getattr(scenario.initial_state, name))
     one_of(cam.mode, "camera.mode", schema.CAMERA_MODES)
+    one_of(cam.renderer, "camera.renderer", schema.CAMERA_RENDERERS)
     one_of(cam.corner_refinement, "camera.corner_refinement", schema.CORNER_REFINEMENTS)
 
 

@@ -8,14 +8,11 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+# frame_rng: the reference definition of a frame's random numbers, re-exported here.
+from vfm_drake.estimation.frame_random import FrameRandom, frame_rng  # noqa: F401
+
 # Fields of one queued measurement: r, phi, psi, valid, capture time.
 _ENTRY = 5
-
-
-def frame_rng(seed: int, frame: int, stream: int) -> np.random.Generator:
-    """The random generator of one frame: a pure function of (seed, frame, stream), so a
-    run is reproducible and independent of how often anything is evaluated."""
-    return np.random.default_rng([seed, stream, frame])
 
 
 class SampledPoseEstimator(LeafSystem):
@@ -32,7 +29,8 @@ class SampledPoseEstimator(LeafSystem):
       from (-inf before the first valid frame).
 
     A frame captured at tick k is released ``latency_frames`` ticks later. With
-    probability ``dropout_probability`` a frame is lost (drawn from (seed, k)). Subclasses
+    probability ``dropout_probability`` a frame is lost (drawn from (seed, k) by
+    FrameRandom, stream 1; subclasses use their own streams). Subclasses
     implement ``_measure(context, frame) -> (r, phi, psi) or None``.
     """
 
@@ -43,6 +41,7 @@ class SampledPoseEstimator(LeafSystem):
         self._latency = latency_frames
         self._dropout = dropout_probability
         self._seed = seed
+        self._dropout_random = FrameRandom(seed, 1)
         self._estimate_index = self.DeclareDiscreteState(BasicVector(np.zeros(3)))
         self._valid_index = self.DeclareDiscreteState(BasicVector([0.0]))
         self._time_index = self.DeclareDiscreteState(BasicVector([-math.inf]))
@@ -65,24 +64,23 @@ class SampledPoseEstimator(LeafSystem):
         raise NotImplementedError(f"{type(self).__name__} must define _measure")
 
     def _update(self, context, discrete_state):
+        # Python floats and in-place writes: called at every frame (the next state arrives
+        # initialised to the current one).
         t = context.get_time()
         frame = int(round(t * self._rate))
         measured = None
-        if self._dropout == 0.0 or frame_rng(self._seed, frame, 1).random() >= self._dropout:
+        if self._dropout == 0.0 or self._dropout_random.generator(frame).random() >= self._dropout:
             measured = self._measure(context, frame)
-        entry = np.zeros(_ENTRY)
-        entry[4] = t
-        if measured is not None:
-            entry[:3] = measured
-            entry[3] = 1.0
+        entry = (0.0, 0.0, 0.0, 0.0, t) if measured is None else (*measured, 1.0, t)
         if self._queue_index is not None:
-            queue = np.concatenate([context.get_discrete_state(self._queue_index).value(),
-                                    entry])
-            entry, queue = queue[:_ENTRY], queue[_ENTRY:]
-            discrete_state.set_value(self._queue_index, queue)
+            queue = discrete_state.get_mutable_value(self._queue_index)
+            released = tuple(queue[:_ENTRY].tolist())
+            queue[:-_ENTRY] = queue[_ENTRY:].copy()
+            queue[-_ENTRY:] = entry
+            entry = released
         if entry[3] > 0.5:
-            discrete_state.set_value(self._estimate_index, entry[:3])
-            discrete_state.set_value(self._time_index, entry[4:5])
-            discrete_state.set_value(self._valid_index, [1.0])
+            discrete_state.get_mutable_value(self._estimate_index)[:] = entry[:3]
+            discrete_state.get_mutable_value(self._time_index)[0] = entry[4]
+            discrete_state.get_mutable_value(self._valid_index)[0] = 1.0
         else:
-            discrete_state.set_value(self._valid_index, [0.0])
+            discrete_state.get_mutable_value(self._valid_index)[0] = 0.0

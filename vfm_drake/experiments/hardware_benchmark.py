@@ -7,6 +7,8 @@
 - the status rate the driver sustains (its own count over its run);
 - the rate the camera publisher sustains on a 640x480 video file, and a frame's size.
 
+The SIL's rates are ``vfm-drake bench``'s (experiments/sil_benchmark.py).
+
 ``run_hardware_benchmark`` is the library function behind ``vfm-drake bench --hardware``.
 """
 
@@ -15,7 +17,6 @@ from __future__ import annotations
 import json
 import os
 import subprocess
-import sys
 import time
 
 import cv2
@@ -23,37 +24,25 @@ import numpy as np
 from pydrake.lcm import DrakeLcm
 
 from vfm_drake.experiments.benchmark import machine_description
+from vfm_drake.experiments.subprocesses import (
+    cli_command,
+    reap,
+    run_to_summary,
+    wait_running,
+)
 from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_status
 from vfm_drake.lcmtypes.channels import CAMERA_CHANNEL, COMMAND_CHANNEL, STATUS_CHANNEL
-
-
-def _cli(*args):
-    return [sys.executable, "-m", "vfm_drake.cli", *args]
-
-
-def _wait_running(process):
-    while "running" not in (line := process.stdout.readline()):
-        if not line and process.poll() is not None:
-            raise RuntimeError(process.stderr.read())
-
-
-def _reap(process) -> None:
-    """Kills ``process`` if it still runs, waits for it and closes its pipes."""
-    if process.poll() is None:
-        process.kill()
-        process.wait()
-    process.stdout.close()
-    process.stderr.close()
 
 
 def round_trip(*, url: str, seconds: float, workdir: str) -> dict:
     """Round trips [ms] and the driver's status rate [Hz]."""
     summary = os.path.join(workdir, "driver.json")
-    driver = subprocess.Popen(_cli("driver", "--can-interface", "virtual", "--can-channel",
-                                   "bench", "--lcm-url", url, "--json", summary),
+    driver = subprocess.Popen(cli_command("driver", "--can-interface", "virtual",
+                                          "--can-channel", "bench", "--lcm-url", url,
+                                          "--json", summary),
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        _wait_running(driver)
+        wait_running(driver)
         lcm = DrakeLcm(url)
         received = {}
         lcm.Subscribe(STATUS_CHANNEL, lambda data: received.setdefault(
@@ -74,7 +63,7 @@ def round_trip(*, url: str, seconds: float, workdir: str) -> dict:
         driver.terminate()
         driver.wait(timeout=30)
     finally:
-        _reap(driver)
+        reap(driver)
     trips = np.array([1e3 * (received[u] - t) for u, t in sent.items() if u in received])
     with open(summary, encoding="utf-8") as f:
         rate = json.load(f)["status_rate_hz"]
@@ -98,17 +87,8 @@ def camera_rate(*, url: str, seconds: float, workdir: str) -> dict:
     sizes = []
     lcm.Subscribe(CAMERA_CHANNEL, lambda data: sizes.append(len(data)))
     summary = os.path.join(workdir, "camera.json")
-    camera = subprocess.Popen(_cli("camera", "--device", video, "--lcm-url", url,
-                                   "--seconds", str(seconds), "--json", summary),
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        while camera.poll() is None:
-            lcm.HandleSubscriptions(5)
-        camera.wait(timeout=60)
-    finally:
-        _reap(camera)
-    with open(summary, encoding="utf-8") as f:
-        published = json.load(f)
+    published = run_to_summary(("camera", "--device", video, "--lcm-url", url, "--seconds",
+                                str(seconds)), summary=summary, lcm=lcm)
     return {"camera_rate_hz": published["rate_hz"], "camera_frames_received": len(sizes),
             "camera_frame_kib": float(np.median(sizes)) / 1024 if sizes else None}
 
