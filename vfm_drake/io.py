@@ -115,17 +115,23 @@ class RowLog:
     (replacing a previous one) only when the first row is ready, so a run stopped before
     its first row leaves the previous file as it was; each row is then one write (the
     header with the first), straight to the kernel, so a stopped or killed run leaves every
-    finished row whole. Mode 0644. Close it, or use it as a context manager."""
+    finished row whole. With ``append`` the rows go after the file's (a resumed run; the
+    header only if it is empty). Mode 0644. Close it, or use it as a context manager."""
 
-    def __init__(self, path: str, fields):
+    def __init__(self, path: str, fields, *, append: bool = False):
         self._path, self._fields, self._fd = path, tuple(fields), None
+        self._append = append
 
     def write(self, row: dict) -> None:
-        data = csv_text(self._fields, [row], header=self._fd is None).encode("utf-8")
         if self._fd is None:
-            self._fd = os.open(self._path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC
-                               | os.O_CLOEXEC, FILE_MODE)
+            mode = os.O_APPEND if self._append else os.O_TRUNC
+            self._fd = os.open(self._path, os.O_WRONLY | os.O_CREAT | mode | os.O_CLOEXEC,
+                               FILE_MODE)
             os.fchmod(self._fd, FILE_MODE)
+            header = os.fstat(self._fd).st_size == 0
+        else:
+            header = False
+        data = csv_text(self._fields, [row], header=header).encode("utf-8")
         view = memoryview(data)
         while view:
             view = view[os.write(self._fd, view):]

@@ -62,6 +62,9 @@ ANGLE_DEG = Range(-360.0, 360.0, "deg")
 R_MM = SCENARIO_RANGES["initial_state.r_m"].scaled(1e3, "mm")
 RATE_DEG_S = SCENARIO_RANGES["initial_state.psidot_rad_s"].scaled(180 / math.pi, "deg/s")
 PORT = Range(0, 65535, integer=True)
+# The --csv of a run that can resume from it.
+TRIAL_LOG_HELP = ("one row per trial, each written whole as its trial finishes (a previous "
+                  "file is kept until the first), sorted by trial at the end")
 
 
 class Parser(argparse.ArgumentParser):
@@ -270,6 +273,48 @@ def add_trials(p, default: int, *, seeds: str, what: str = "number of trials") -
     """--trials and the --seed of what is random in them (``seeds``)."""
     option(p, "--trials", TRIALS, f"{what} (default {default})", default=default)
     add_seed(p, f"seed of {seeds}")
+
+
+def add_engine(p) -> None:
+    """--workers, --engine and --ray-address: where the command's simulations run
+    (vfm_drake.experiments.engine); the results do not depend on them."""
+    option(p, "--workers", WORKERS, "local worker processes (default 1), or with --engine "
+           "ray and no --ray-address the CPUs of the Ray instance started here; results do "
+           "not depend on it", default=1)
+    p.add_argument("--engine", choices=("local", "ray"), default="local",
+                   help="run the simulations on this machine's process pool (default) or on "
+                        "Ray (the [cluster] extra; docs/cluster.md)")
+    p.add_argument("--ray-address", type=ray_address, default=None, metavar="ADDRESS",
+                   help="with --engine ray: auto (the cluster `ray start` runs here) or "
+                        "HOST:PORT of a head node (default: start a Ray instance here)")
+
+
+def ray_address(text: str) -> str:
+    """An argparse ``type``: "auto" or HOST:PORT."""
+    host, _, port = text.rpartition(":")
+    if text == "auto" or (host and port.isdigit() and PORT.contains(int(port))):
+        return text
+    raise argparse.ArgumentTypeError(f"{text} is not allowed: must be auto or HOST:PORT "
+                                     f"(a port {PORT.describe()})")
+
+
+def engine_from_args(args):
+    """The Engine of --engine, --workers and --ray-address; InputError if Ray is asked for
+    and not installed, or --ray-address comes without it."""
+    from vfm_drake.experiments.engine import Engine, import_ray
+
+    if args.ray_address is not None and args.engine != "ray":
+        raise InputError(f"--ray-address {args.ray_address} is not allowed with --engine "
+                         f"{args.engine}: must come with --engine ray")
+    if args.engine == "ray":
+        import_ray()
+    return Engine(kind=args.engine, workers=args.workers, ray_address=args.ray_address)
+
+
+def add_resume(p) -> None:
+    p.add_argument("--resume", action="store_true",
+                   help="continue the run whose rows are in --csv: only the trials without a "
+                        "row run (a CSV from other settings is refused)")
 
 
 def add_lcm(p, *, seconds: str | None = None) -> None:

@@ -1,5 +1,6 @@
 """The paper's other experiments: ``tasks`` (Table II), ``cyclic`` (the cyclic motion)
-and ``sweep-frequency`` (the FEM figure)."""
+and ``sweep-frequency`` (the FEM figure); and ``robustness`` (Table I under model
+uncertainty)."""
 
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ def cmd_tasks(args) -> int:
     out.check_outputs(args)
     scenario = a.scenario_from_args(args)
     summary, rows = run_tasks(scenario=scenario, trials=args.trials, seed=args.seed or 0,
+                              engine=a.engine_from_args(args),
                               progress=out.progress_printer(args))
     return out.report(args, "\n".join(
         f"{name:6s} success {100 * result['success_rate']:5.1f} % of {result['trials']}, "
@@ -41,6 +43,7 @@ def cmd_cyclic(args) -> int:
     scenario = a.scenario_from_args(args)
     summary, rows, first = run_cyclic(scenario=scenario, trials=args.trials,
                                       seed=args.seed or 0, seconds=args.seconds,
+                                      engine=a.engine_from_args(args),
                                       progress=out.progress_printer(args))
     return out.report(args, f"{summary['object']}: the cyclic motion at r_c = "
                             f"{summary['cyclic_radius_mm']:.2f} mm sustained in "
@@ -81,6 +84,7 @@ def cmd_sweep_frequency(args) -> int:
                            pulse_period_s=scenario.controller.pulse_period_s,
                            drift_seconds=args.drift_seconds,
                            rotation_seconds=args.rotation_seconds,
+                           engine=a.engine_from_args(args),
                            progress=out.progress_printer(args))
     return out.report(
         args, "\n".join(f"{row['frequency_hz']:6.0f} Hz: drift "
@@ -94,10 +98,48 @@ def cmd_sweep_frequency(args) -> int:
             rows, title=f"{scenario.object.name}, {scenario.simulation.fidelity} model"))
 
 
+def cmd_robustness(args) -> int:
+    """Table I's trials (the campaign's goals, starts and seeds), each with its physics
+    drawn from the scenario's uncertainty ranges (contact patch, mu_s, mu_k, grip force,
+    eccentric moment, camera noise, latency, dropout; docs/robustness.md): the success rate
+    and the errors overall and by each parameter, and the parameters they depend on most."""
+    from vfm_drake.experiments.robustness import CSV_FIELDS, run_robustness
+    from vfm_drake.experiments.robustness_plot import plot_robustness
+
+    out.check_outputs(args)
+    scenario = a.scenario_from_args(args)
+    summary, rows = run_robustness(scenario=scenario, trials=args.trials,
+                                   seed=args.seed or 0, engine=a.engine_from_args(args),
+                                   csv_path=args.csv, resume=args.resume,
+                                   progress=out.progress_printer(args))
+    n = out.number
+    position, orientation = summary["position_error_mm"], summary["orientation_error_deg"]
+    lines = [f"{summary['object']}, {summary['trials']} trials with uncertain physics: "
+             f"success {n(100 * summary['success_rate'], '.1f')} %, position error "
+             f"{n(position['mean'])} +- {n(position['std'])} mm, orientation error "
+             f"{n(orientation['mean'])} +- {n(orientation['std'])} deg, dropped "
+             f"{summary['dropped']}"]
+    for column, d in summary["parameters"].items():
+        rates = [b["success_rate"] for b in d["bins"] if b["trials"]]
+        lines.append(f"  {d['label']:28s} success {n(100 * min(rates), '5.1f')}-"
+                     f"{n(100 * max(rates), '5.1f')} % by bin (p {d['success_p']:.2g}), "
+                     f"error rho {n(d['position_rho'], '+.2f')} mm, "
+                     f"{n(d['orientation_rho'], '+.2f')} deg")
+    names = {c: summary["parameters"][c]["label"] for c in summary["parameters"]}
+    lines.append("success depends most on: " + (", ".join(
+        names[c] for c in summary["success_depends_most_on"]) or "none beyond chance"))
+    lines.append("errors correlate most with: " + (", ".join(
+        names[c] for c in summary["errors_correlate_with"]) or "none beyond chance"))
+    return out.report(args, "\n".join(lines), data=summary, scenario=scenario,
+                      figure=lambda: plot_robustness(
+                          summary, title=f"robustness: {summary['object']}"))
+
+
 def register(sub) -> None:
     p = a.command(sub, "tasks", cmd_tasks,
                   help="Table II: card into a slot, ruler to a point, phone handed over")
     a.add_trials(p, 10, what="trials per task", seeds="the starts and each trial's camera")
+    a.add_engine(p)
     a.add_fidelity(p, default="averaged")
     a.add_scenario(p)
     a.add_outputs(p, csv="one row per trial")
@@ -107,6 +149,7 @@ def register(sub) -> None:
     a.add_object(p)
     a.add_fidelity(p)
     a.add_trials(p, 10, seeds="the starts and each trial's camera")
+    a.add_engine(p)
     a.add_seconds(p, 40.0, "length of each trial [s] (default 40)")
     a.add_scenario(p)
     a.add_outputs(p, csv="one row per trial", plot="the first trial: r, phi, psi against "
@@ -125,7 +168,20 @@ def register(sub) -> None:
              default=1.0)
     a.add_seconds(p, 3.0, "length of each rotation run [s] (default 3), at least "
                   "controller.kick_duration_s + 0.6 s", flag="--rotation-seconds")
+    a.add_engine(p)
     a.add_fidelity(p)
     a.add_scenario(p)
     a.add_outputs(p, csv="one row per frequency",
                   plot="rotation and drift speed against frequency")
+
+    p = a.command(sub, "robustness", cmd_robustness,
+                  help="Table I with the physics drawn per trial from uncertainty ranges")
+    a.add_object(p)
+    a.add_trials(p, 100, seeds="the goals, each trial's camera and its physics")
+    a.add_engine(p)
+    a.add_fidelity(p, default="averaged")
+    a.add_controller(p)
+    a.add_scenario(p)
+    a.add_outputs(p, csv=a.TRIAL_LOG_HELP + ", with the drawn parameters",
+                  plot="success and errors against each parameter")
+    a.add_resume(p)

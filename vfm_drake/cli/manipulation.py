@@ -68,14 +68,15 @@ def _run_on_hardware(args, scenario, goal, meshcat):
 
 def cmd_campaign(args) -> int:
     """Goals uniform over the object's workspace, each trial starting at the previous
-    trial's goal; per-trial rows go to --csv as they finish."""
+    trial's goal; per-trial rows go to --csv as they finish, and --resume continues a run
+    stopped anyhow from them."""
     from vfm_drake.experiments.campaign import run_campaign
 
     out.check_outputs(args)
     scenario = a.scenario_from_args(args)
     summary, rows = run_campaign(scenario=scenario, trials=args.trials, seed=args.seed or 0,
-                                 workers=args.workers, csv_path=args.csv,
-                                 progress=out.progress_printer(args))
+                                 engine=a.engine_from_args(args), csv_path=args.csv,
+                                 resume=args.resume, progress=out.progress_printer(args))
     position, orientation = summary["position_error_mm"], summary["orientation_error_deg"]
     n = out.number
     return out.report(args, f"{summary['object']}, {summary['translation']} translation, "
@@ -125,11 +126,9 @@ def register(sub) -> None:
                   help="Table I: Algorithm 1 over random goals")
     a.add_object(p)
     a.add_trials(p, 100, seeds="the goals and each trial's camera")
-    a.option(p, "--workers", a.WORKERS, "worker processes (default 1); results do not depend "
-             "on it", default=1)
+    a.add_engine(p)
     a.add_fidelity(p, default="averaged")
     a.add_controller(p)
     a.add_scenario(p)
-    a.add_outputs(p, csv="one row per trial, each written whole as its trial finishes (a previous "
-                  "file is kept until the first), sorted by trial at the end",
-                  plot="the position and orientation error histograms")
+    a.add_outputs(p, csv=a.TRIAL_LOG_HELP, plot="the position and orientation error histograms")
+    a.add_resume(p)

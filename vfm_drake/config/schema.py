@@ -12,6 +12,7 @@ justified beside its field (docs/design.md, "Scenario parameters").
 import dataclasses as dc
 
 from vfm_drake.config.controller import ControllerParams
+from vfm_drake.config.uncertainty import UncertaintyParams
 
 FIDELITIES = ("cycle", "averaged")
 AVERAGED_RESISTANCES = ("calibrated", "none")
@@ -248,3 +249,5 @@ class Scenario:
     simulation: SimulationParams = dc.field(default_factory=SimulationParams)
     controller: ControllerParams = dc.field(default_factory=ControllerParams)
     camera: CameraParams = dc.field(default_factory=CameraParams)
+    # The ranges vfm-drake robustness draws from (config/uncertainty.py).
+    uncertainty: UncertaintyParams = dc.field(default_factory=UncertaintyParams)

@@ -25,6 +25,7 @@ from vfm_drake.config.checks import (
 )
 from vfm_drake.config.controller import validate_controller
 from vfm_drake.config.objects import OBJECT_CATALOGUE, thin_object_from_params
+from vfm_drake.config.uncertainty import validate_uncertainty
 from vfm_drake.errors import InputError
 from vfm_drake.perception.camera_model import read_calibration
 from vfm_drake.perception.marker import (
@@ -60,6 +61,7 @@ def validate_scenario(scenario: schema.Scenario) -> schema.Scenario:
         check_range(_value(scenario, field), field, allowed)
     _check_camera(scenario.camera)
     _check_marker(scenario.camera.marker, scenario.object, thin_object)
+    validate_uncertainty(scenario.uncertainty)
     return scenario
 
 

@@ -6,6 +6,10 @@ of trial k - 1, the paper's "initiated from the endpoint of the previous trial" 
 its intended endpoint: the trials are then independent, each with its own seed, so the
 results do not depend on the number of workers (the true endpoint differs from the goal
 by the previous trial's error, a millimetre or a degree or two).
+
+The trials run on an experiments.engine Engine (this process, the local pool or Ray) and
+each row goes to the CSV as it finishes, with the digest of the run's settings: a run
+stopped anyhow continues with ``resume`` (experiments.trial_log).
 """
 
 from __future__ import annotations
@@ -13,25 +17,43 @@ from __future__ import annotations
 import contextlib
 import dataclasses as dc
 import math
-import multiprocessing
-import os
-import signal
-import threading
-import time
 
 import numpy as np
 
-from vfm_drake.config import InitialState, Scenario
+from vfm_drake.config import InitialState, Scenario, scenario_as_dict
 from vfm_drake.config.objects import thin_object_from_params
+from vfm_drake.experiments.engine import Engine, run_unordered
+from vfm_drake.experiments.trial_log import (
+    SETTINGS_FIELD,
+    parse_bool,
+    read_rows,
+    resumed_rows,
+    settings_digest,
+)
 from vfm_drake.io import RowLog, write_csv
 from vfm_drake.physics.workspace import workspace_radius_m
 from vfm_drake.trial import run_trial
 
 CSV_FIELDS = ("trial", "seed", "start_r_mm", "start_phi_deg", "start_psi_deg", "goal_r_mm",
               "goal_phi_deg", "goal_psi_deg", "position_error_mm", "orientation_error_deg",
-              "success", "dropped", "reason", "sim_seconds", "wall_seconds")
-# How often a worker checks that its parent lives [s].
-PARENT_POLL_S = 0.1
+              "success", "dropped", "reason", "sim_seconds", "wall_seconds", SETTINGS_FIELD)
+# How a CSV cell reads back (experiments.trial_log.read_rows; the others are floats).
+CSV_TYPES = {"trial": int, "seed": int, "success": parse_bool, "dropped": parse_bool,
+             "reason": str, SETTINGS_FIELD: str}
+
+
+@dc.dataclass(frozen=True)
+class CampaignJob:
+    """One trial: from ``start`` to ``goal`` (r [m], phi, psi [rad]) with the camera's
+    ``seed``; ``extra`` holds the row's further columns (robustness: the drawn physics)."""
+
+    scenario: Scenario
+    trial: int
+    seed: int
+    start: tuple
+    goal: tuple
+    settings: str
+    extra: dict = dc.field(default_factory=dict)
 
 
 def campaign_poses(scenario: Scenario, trials: int, seed: int) -> list:
@@ -46,14 +68,25 @@ def campaign_poses(scenario: Scenario, trials: int, seed: int) -> list:
     return poses
 
 
-def _campaign_trial(job):
-    scenario, trial, seed, start, goal = job
-    scenario = dc.replace(scenario, initial_state=InitialState(
+def campaign_jobs(scenario: Scenario, trials: int, seed: int, *, command: str = "campaign"
+                  ) -> list:
+    """The trials' CampaignJobs: trial k from pose k to pose k + 1 with the camera seed
+    seed * 100003 + k, all with the settings digest of (``command``, scenario, seed)."""
+    poses = campaign_poses(scenario, trials, seed)
+    settings = settings_digest(command, scenario_as_dict(scenario), seed)
+    return [CampaignJob(scenario, k, seed * 100_003 + k, poses[k], poses[k + 1], settings)
+            for k in range(trials)]
+
+
+def _campaign_trial(job: CampaignJob) -> dict:
+    """Runs one trial; its CSV row."""
+    start, goal = job.start, job.goal
+    scenario = dc.replace(job.scenario, initial_state=InitialState(
         r_m=start[0], phi_rad=start[1], psi_rad=start[2]))
-    scenario.camera = dc.replace(scenario.camera, seed=seed)
+    scenario.camera = dc.replace(scenario.camera, seed=job.seed)
     result = run_trial(scenario=scenario, goal=goal)
     return {
-        "trial": trial, "seed": seed,
+        "trial": job.trial, "seed": job.seed,
         "start_r_mm": 1e3 * start[0], "start_phi_deg": math.degrees(start[1]),
         "start_psi_deg": math.degrees(start[2]),
         "goal_r_mm": 1e3 * goal[0], "goal_phi_deg": math.degrees(goal[1]),
@@ -62,59 +95,55 @@ def _campaign_trial(job):
         "orientation_error_deg": math.degrees(result.orientation_error_rad),
         "success": result.success, "dropped": result.dropped, "reason": result.reason,
         "sim_seconds": result.sim_seconds, "wall_seconds": result.wall_seconds,
+        **job.extra, SETTINGS_FIELD: job.settings,
     }
 
 
-def run_campaign(*, scenario: Scenario, trials: int, seed: int = 0, workers: int = 1,
-                 csv_path: str | None = None, progress=None) -> tuple[dict, list]:
-    """Runs the trials on ``workers`` processes (at most one per trial); returns (summary,
-    rows sorted by trial).
+def run_trials(*, jobs: list, engine: Engine, fields=CSV_FIELDS, types=CSV_TYPES,
+               trial=None, csv_path: str | None = None, resume: bool = False,
+               progress=None) -> list:
+    """Runs ``jobs`` (CampaignJobs), one trial each by ``trial`` (a module-level function
+    of a job giving its row; default the campaign's), on ``engine``; returns their rows
+    sorted by trial, read back from ``csv_path`` if given.
 
-    ``csv_path``, if given, gets each row as its trial finishes (vfm_drake.io.RowLog: the
-    previous file is replaced only once the first row is ready, every row is whole), and
-    is rewritten sorted by trial at the end. ``progress`` gets the fraction done.
-
-    The worker processes end with this one: on any exception here (a KeyboardInterrupt,
-    the command line's SIGTERM) the pool is terminated before it propagates, workers
-    ignore SIGINT (a terminal's Ctrl+C reaches the whole process group: this process
-    stops them), and a worker whose parent has died (SIGKILL) exits within
-    PARENT_POLL_S.
+    ``csv_path`` gets each row as its trial finishes (vfm_drake.io.RowLog: without
+    ``resume`` a previous file is replaced only once the first row is ready), and is
+    rewritten sorted by trial at the end. With ``resume`` the trials that have a row there
+    are not run again (experiments.trial_log.resumed_rows). ``progress`` gets the fraction
+    of ``jobs`` done.
     """
-    poses = campaign_poses(scenario, trials, seed)
-    jobs = [(scenario, k, seed * 100_003 + k, poses[k], poses[k + 1]) for k in range(trials)]
-    rows = []
+    rows = (resumed_rows(csv_path, fields, types, settings=jobs[0].settings,
+                         trials=len(jobs)) if resume else [])
+    done = {row["trial"] for row in rows}
+    todo = [job for job in jobs if job.trial not in done]
+    if progress and rows:
+        progress(len(rows) / len(jobs))
     with contextlib.ExitStack() as stack:
-        log = stack.enter_context(RowLog(csv_path, CSV_FIELDS)) if csv_path else None
-        processes = min(workers, trials)
-        if processes > 1:
-            pool = stack.enter_context(multiprocessing.get_context("spawn").Pool(
-                processes, initializer=_start_worker, initargs=(os.getpid(),)))
-            results = pool.imap_unordered(_campaign_trial, jobs)
-        else:
-            results = map(_campaign_trial, jobs)
-        for row in results:
+        log = (stack.enter_context(RowLog(csv_path, fields, append=resume))
+               if csv_path else None)
+        for row in stack.enter_context(run_unordered(engine, trial or _campaign_trial, todo)):
             rows.append(row)
             if log is not None:
                 log.write(row)
             if progress:
-                progress(len(rows) / trials)
+                progress(len(rows) / len(jobs))
     rows.sort(key=lambda row: row["trial"])
     if csv_path:
-        write_csv(csv_path, CSV_FIELDS, rows)
+        write_csv(csv_path, fields, rows)
+        rows = read_rows(csv_path, fields, types)
+    return rows
+
+
+def run_campaign(*, scenario: Scenario, trials: int, seed: int = 0, workers: int = 1,
+                 engine: Engine | None = None, csv_path: str | None = None,
+                 resume: bool = False, progress=None) -> tuple[dict, list]:
+    """Table I's ``trials`` on ``engine`` (default: the local pool of ``workers``
+    processes, at most one per trial); returns (summary, rows sorted by trial). The CSV
+    and ``resume``: run_trials."""
+    rows = run_trials(jobs=campaign_jobs(scenario, trials, seed),
+                      engine=engine or Engine(workers=workers), csv_path=csv_path,
+                      resume=resume, progress=progress)
     return summarize(scenario, rows), rows
-
-
-def _start_worker(parent_pid: int) -> None:
-    """A worker's start: SIGINT ignored (the parent stops the pool) and a thread that ends
-    the process once ``parent_pid`` is no longer its parent (the parent died)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-    def watch():
-        while os.getppid() == parent_pid:
-            time.sleep(PARENT_POLL_S)
-        os._exit(1)
-
-    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
 def summarize(scenario: Scenario, rows: list) -> dict:

@@ -20,6 +20,7 @@ import numpy as np
 
 from vfm_drake.config import InitialState, Scenario
 from vfm_drake.control.phases import Phase
+from vfm_drake.experiments.engine import Engine, run_ordered
 from vfm_drake.trial import run_trial
 
 CSV_FIELDS = ("trial", "seed", "sustained", "turns", "r_min_mm", "r_max_mm",
@@ -59,18 +60,22 @@ def cyclic_trial(*, scenario: Scenario, seed: int, seconds: float) -> tuple[dict
     return row, result
 
 
+def _cyclic_job(job) -> tuple:
+    """Trial k of (scenario, k, seed, seconds): (its row, its result if k is 0 else None:
+    only the figure's trial sends its logs back)."""
+    scenario, k, seed, seconds = job
+    row, result = cyclic_trial(scenario=scenario, seed=seed, seconds=seconds)
+    return {**row, "trial": k}, result if k == 0 else None
+
+
 def run_cyclic(*, scenario: Scenario, trials: int, seed: int, seconds: float,
-               progress=None) -> tuple[dict, list, object]:
-    """``trials`` trials with seeds seed*1000 + k; returns (summary, rows, the first
-    trial's ManipulationResult for the figure)."""
-    rows, first = [], None
-    for k in range(trials):
-        row, result = cyclic_trial(scenario=scenario, seed=seed * 1000 + k, seconds=seconds)
-        row["trial"] = k
-        rows.append(row)
-        first = first or result
-        if progress:
-            progress((k + 1) / trials)
+               engine: Engine = Engine(), progress=None) -> tuple[dict, list, object]:
+    """``trials`` trials with seeds seed*1000 + k on ``engine``; returns (summary, rows,
+    the first trial's ManipulationResult for the figure)."""
+    done = run_ordered(engine, _cyclic_job,
+                       [(scenario, k, seed * 1000 + k, seconds) for k in range(trials)],
+                       progress=progress)
+    rows, first = [row for row, _ in done], done[0][1]
     summary = {"object": scenario.object.name, "fidelity": scenario.simulation.fidelity,
                "trials": trials, "cyclic_radius_mm": 1e3 * scenario.controller.cyclic_radius_m,
                "sustained": sum(row["sustained"] for row in rows),

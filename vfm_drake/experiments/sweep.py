@@ -22,6 +22,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Tr
 from pydrake.trajectories import PiecewisePolynomial
 
 from vfm_drake.config import InitialState, Scenario
+from vfm_drake.experiments.engine import Engine, run_ordered
 from vfm_drake.experiments.open_loop import (
     connect_true_relative_steering,
     drift_velocity_m_s,
@@ -58,28 +59,32 @@ def rotation_speed(*, scenario: Scenario, frequency_hz: float, seconds: float) -
     return (psi[-1] - psi[0]) / (t[after][-1] - t[after][0]), float(states[after, 0].mean())
 
 
+def _frequency_row(job) -> dict:
+    """The sweep's row at one frequency: (scenario, frequency [Hz], duty cycle, pulse
+    period [s], drift and rotation run lengths [s])."""
+    scenario, frequency, duty_cycle, pulse_period_s, drift_seconds, rotation_seconds = job
+    drift = {}
+    for duty in (1.0, duty_cycle):
+        at_rest = dc.replace(scenario, initial_state=InitialState())
+        result = simulate_open_loop(scenario=at_rest, frequency_hz=frequency, duty_cycle=duty,
+                                    pulse_period_s=pulse_period_s, seconds=drift_seconds,
+                                    alpha_rad=0.0)
+        drift[duty] = 1e3 * drift_velocity_m_s(result)
+    psidot, mean_r = rotation_speed(scenario=scenario, frequency_hz=frequency,
+                                    seconds=rotation_seconds)
+    return {"frequency_hz": float(frequency), "drift_mm_s": drift[1.0],
+            "drift_duty_mm_s": drift[duty_cycle], "rotation_deg_s": math.degrees(psidot),
+            "mean_r_mm": 1e3 * mean_r}
+
+
 def sweep_frequency(*, scenario: Scenario, frequencies_hz, duty_cycle: float,
                     pulse_period_s: float, drift_seconds: float, rotation_seconds: float,
-                    progress=None) -> list:
-    """One row (CSV_FIELDS, mm, mm/s, deg/s) per frequency."""
-    rows = []
-    for i, frequency in enumerate(frequencies_hz):
-        drift = {}
-        for duty in (1.0, duty_cycle):
-            at_rest = dc.replace(scenario, initial_state=InitialState())
-            result = simulate_open_loop(scenario=at_rest, frequency_hz=frequency,
-                                        duty_cycle=duty,
-                                        pulse_period_s=pulse_period_s, seconds=drift_seconds,
-                                        alpha_rad=0.0)
-            drift[duty] = 1e3 * drift_velocity_m_s(result)
-        psidot, mean_r = rotation_speed(scenario=scenario, frequency_hz=frequency,
-                                        seconds=rotation_seconds)
-        rows.append({"frequency_hz": float(frequency), "drift_mm_s": drift[1.0],
-                     "drift_duty_mm_s": drift[duty_cycle],
-                     "rotation_deg_s": math.degrees(psidot), "mean_r_mm": 1e3 * mean_r})
-        if progress:
-            progress((i + 1) / len(frequencies_hz))
-    return rows
+                    engine: Engine = Engine(), progress=None) -> list:
+    """One row (CSV_FIELDS, mm, mm/s, deg/s) per frequency, the frequencies on
+    ``engine``."""
+    return run_ordered(engine, _frequency_row, [
+        (scenario, frequency, duty_cycle, pulse_period_s, drift_seconds, rotation_seconds)
+        for frequency in frequencies_hz], progress=progress)
 
 
 def plot_sweep(rows: list, *, title: str):

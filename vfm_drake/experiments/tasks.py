@@ -27,6 +27,7 @@ import numpy as np
 
 from vfm_drake.config import InitialState, ObjectParams, Scenario
 from vfm_drake.config.objects import get_object
+from vfm_drake.experiments.engine import Engine, run_ordered
 from vfm_drake.physics.angles import wrap_to_pi
 from vfm_drake.physics.workspace import workspace_radius_m
 from vfm_drake.trial import run_trial
@@ -64,36 +65,35 @@ TASKS = {
 }
 
 
+def _task_trial(job) -> dict:
+    """One trial of a task: (scenario, task name, trial k, seed) -> its row."""
+    task_scenario, name, k, trial_seed = job
+    goal, succeeded = TASKS[name]
+    radius = workspace_radius_m(task_scenario, get_object(name))
+    rng = np.random.default_rng(trial_seed)
+    start = InitialState(r_m=radius * math.sqrt(rng.uniform()),
+                         phi_rad=rng.uniform(-math.pi, math.pi),
+                         psi_rad=rng.uniform(-math.pi, math.pi))
+    trial = dc.replace(task_scenario, initial_state=start,
+                       camera=dc.replace(task_scenario.camera, seed=trial_seed))
+    result = run_trial(scenario=trial, goal=goal)
+    ok, error = succeeded(result.final_state, goal)
+    return {"task": name, "trial": k, "seed": trial_seed, "success": ok and not result.dropped,
+            "task_error": error, "position_error_mm": 1e3 * result.position_error_m,
+            "orientation_error_deg": math.degrees(result.orientation_error_rad),
+            "reason": result.reason, "sim_seconds": result.sim_seconds}
+
+
 def run_tasks(*, scenario: Scenario, trials: int = 10, seed: int = 0,
-              progress=None) -> tuple[dict, list]:
-    """Runs every task ``trials`` times from random starts in the object's workspace;
-    returns ({task: {"success_rate", "trials", "max_r_c_mm"}}, rows)."""
-    summary, rows = {}, []
-    done, total = 0, trials * len(TASKS)
-    for name, (goal, succeeded) in TASKS.items():
-        task_scenario = dc.replace(scenario, object=ObjectParams(name=name))
-        thin_object = get_object(name)
-        radius = workspace_radius_m(task_scenario, thin_object)
-        wins = 0
-        for k in range(trials):
-            trial_seed = seed * 1000 + k
-            rng = np.random.default_rng(trial_seed)
-            start = InitialState(r_m=radius * math.sqrt(rng.uniform()),
-                                 phi_rad=rng.uniform(-math.pi, math.pi),
-                                 psi_rad=rng.uniform(-math.pi, math.pi))
-            trial = dc.replace(task_scenario, initial_state=start,
-                               camera=dc.replace(scenario.camera, seed=trial_seed))
-            result = run_trial(scenario=trial, goal=goal)
-            ok, error = succeeded(result.final_state, goal)
-            ok = ok and not result.dropped
-            wins += ok
-            rows.append({"task": name, "trial": k, "seed": trial_seed, "success": ok,
-                         "task_error": error, "position_error_mm": 1e3 * result.position_error_m,
-                         "orientation_error_deg": math.degrees(result.orientation_error_rad),
-                         "reason": result.reason, "sim_seconds": result.sim_seconds})
-            done += 1
-            if progress:
-                progress(done / total)
-        summary[name] = {"success_rate": wins / trials, "trials": trials,
-                         "max_r_c_mm": 1e3 * thin_object.inradius_m}
+              engine: Engine = Engine(), progress=None) -> tuple[dict, list]:
+    """Runs every task ``trials`` times (trial k's start and camera from the seed
+    seed * 1000 + k) on ``engine``; returns ({task: {"success_rate", "trials",
+    "max_r_c_mm"}}, rows)."""
+    jobs = [(dc.replace(scenario, object=ObjectParams(name=name)), name, k, seed * 1000 + k)
+            for name in TASKS for k in range(trials)]
+    rows = run_ordered(engine, _task_trial, jobs, progress=progress)
+    summary = {name: {"success_rate": sum(row["success"] for row in rows
+                                          if row["task"] == name) / trials,
+                      "trials": trials, "max_r_c_mm": 1e3 * get_object(name).inradius_m}
+               for name in TASKS}
     return summary, rows
