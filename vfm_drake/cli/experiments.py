@@ -103,7 +103,7 @@ def cmd_robustness(args) -> int:
     drawn from the scenario's uncertainty ranges (contact patch, mu_s, mu_k, grip force,
     eccentric moment, camera noise, latency, dropout; docs/robustness.md): the success rate
     and the errors overall and by each parameter, and the parameters they depend on most."""
-    from vfm_drake.experiments.robustness import CSV_FIELDS, run_robustness
+    from vfm_drake.experiments.robustness import run_robustness
     from vfm_drake.experiments.robustness_plot import plot_robustness
 
     out.check_outputs(args)

@@ -142,12 +142,16 @@ def _ray_session(engine: Engine):
         _check_reachable(address)
     options = ({"num_cpus": engine.workers, "include_dashboard": False}
                if address is None else {"address": address})
+    # Ray's core logs its retries as warnings on stderr: the error below says it once.
+    os.environ.setdefault("RAY_BACKEND_LOG_LEVEL", "error")
     try:
         ray.init(**options, log_to_driver=False, logging_level="ERROR",
                  configure_logging=True)
     except ConnectionError as e:
-        raise InputError(f"--ray-address {address} cannot be reached: "
-                         f"{' '.join(str(e).split())[:200]}") from None
+        reason = ("no Ray cluster runs on this machine" if address == "auto"
+                  else " ".join(str(e).split())[:200])
+        raise InputError(f"--ray-address {address} cannot be reached: {reason} (start one "
+                         "with `ray start --head`, docs/cluster.md)") from None
     try:
         yield ray
     finally:
@@ -164,8 +168,8 @@ def _check_reachable(address: str) -> None:
             pass
     except (OSError, ValueError) as e:
         reason = getattr(e, "strerror", None) or str(e) or type(e).__name__
-        raise InputError(f"--ray-address {address} cannot be reached: {reason} (start a "
-                         "head there with `ray start --head`, docs/cluster.md)") from None
+        raise InputError(f"--ray-address {address} cannot be reached: {reason} (start one "
+                         "there with `ray start --head`, docs/cluster.md)") from None
 
 
 def _ray_results(ray, function, jobs):

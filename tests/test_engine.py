@@ -1,0 +1,57 @@
+"""The engines' contract without Ray running: results in the jobs' order whatever order
+they finish in, and one clear line (exit status 2) when Ray is asked for and missing, its
+address is malformed or cannot be reached, or --ray-address comes without --engine ray."""
+
+import os
+import sys
+import time
+
+import pytest
+
+from vfm_drake.cli import main
+from vfm_drake.experiments.engine import Engine, pool_context, run_ordered
+
+
+def _slow_square(x):
+    time.sleep(0.05 * (3 - x))  # the first job finishes last
+    return x * x, os.getpid()
+
+
+def test_results_come_in_the_jobs_order_from_several_workers():
+    fractions = []
+    results = run_ordered(Engine(workers=2), _slow_square, range(4),
+                          progress=fractions.append)
+    assert [value for value, _ in results] == [0, 1, 4, 9]
+    assert len({pid for _, pid in results} - {os.getpid()}) == 2  # two worker processes
+    assert fractions == [0.25, 0.5, 0.75, 1.0]
+
+
+def test_the_local_pool_forks_on_linux():
+    """A forked worker starts in a tenth of a second, a spawned one in two (it imports
+    numpy, numba and Drake again); a job's Drake objects are built in the worker."""
+    expected = "fork" if sys.platform == "linux" else "spawn"
+    assert pool_context().get_start_method() == expected
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["campaign", "--ray-address", "auto"],
+     "--ray-address auto is not allowed with --engine local: must come with --engine ray"),
+    (["tasks", "--engine", "ray", "--ray-address", "head"],
+     "--ray-address head is not allowed: must be auto or HOST:PORT"),
+    (["cyclic", "--engine", "ray", "--ray-address", "head:99999"],
+     "--ray-address head:99999 is not allowed: must be auto or HOST:PORT"),
+    (["robustness", "--engine", "ray", "--ray-address", "127.0.0.1:1"],
+     "--ray-address 127.0.0.1:1 cannot be reached: Connection refused"),
+])
+def test_a_bad_engine_request_is_one_line(capsys, argv, message):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and message in err
+
+
+def test_ray_asked_for_and_not_installed_is_one_line(monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray raises ImportError
+    assert main(["sweep-frequency", "--engine", "ray"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == ('vfm-drake sweep-frequency: error: --engine ray needs Ray, which is not '
+                   'installed: pip install -e ".[cluster]" (or pip install "ray>=2.60")')
