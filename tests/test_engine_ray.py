@@ -4,6 +4,7 @@ times differ), and the progress as the trials finish."""
 
 import pytest
 
+from vfm_drake.config import load_scenario
 from vfm_drake.experiments.campaign import run_campaign
 from vfm_drake.experiments.engine import Engine
 from vfm_drake.experiments.robustness import run_robustness
@@ -22,11 +23,8 @@ def local_ray():
     ray.shutdown()
 
 
-@pytest.fixture
-def short(scenario):
-    scenario.simulation.fidelity = "averaged"
-    scenario.controller.timeout_s = 1.5
-    return scenario
+# Trials of 1.5 s (they time out): what is compared is the record, not the controller.
+SHORT = "{simulation: {fidelity: averaged}, controller: {timeout_s: 1.5}}"
 
 
 def _without_wall_time(rows):
@@ -34,7 +32,8 @@ def _without_wall_time(rows):
 
 
 @pytest.mark.parametrize("run", [run_campaign, run_robustness])
-def test_trials_on_ray_are_the_local_pool_s(short, run):
+def test_trials_on_ray_are_the_local_pool_s(run):
+    short = load_scenario(overrides=[SHORT])
     fractions = []
     on_ray, ray_rows = run(scenario=short, trials=3, seed=7, engine=RAY,
                            progress=fractions.append)

@@ -62,9 +62,6 @@ ANGLE_DEG = Range(-360.0, 360.0, "deg")
 R_MM = SCENARIO_RANGES["initial_state.r_m"].scaled(1e3, "mm")
 RATE_DEG_S = SCENARIO_RANGES["initial_state.psidot_rad_s"].scaled(180 / math.pi, "deg/s")
 PORT = Range(0, 65535, integer=True)
-# The --csv of a run that can resume from it.
-TRIAL_LOG_HELP = ("one row per trial, each written whole as its trial finishes (a previous "
-                  "file is kept until the first), sorted by trial at the end")
 
 
 class Parser(argparse.ArgumentParser):
@@ -311,7 +308,20 @@ def engine_from_args(args):
     return Engine(kind=args.engine, workers=args.workers, ray_address=args.ray_address)
 
 
-def add_resume(p) -> None:
+def add_table_one(p, *, seeds: str, csv: str, plot: str) -> None:
+    """The options of a study of Table I's trials (campaign, robustness): the object, 100
+    trials and their seed (``seeds``: what it draws), the engine, the averaged model, the
+    controller, the scenario, the outputs (``csv``: what a row holds besides the trial's
+    result; ``plot``: the figure) and --resume."""
+    add_object(p)
+    add_trials(p, 100, seeds=seeds)
+    add_engine(p)
+    add_fidelity(p, default="averaged")
+    add_controller(p)
+    add_scenario(p)
+    add_outputs(p, csv=f"one row per trial{csv}, each written whole as its trial finishes (a "
+                "previous file is kept until the first), sorted by trial at the end",
+                plot=plot)
     p.add_argument("--resume", action="store_true",
                    help="continue the run whose rows are in --csv: only the trials without a "
                         "row run (a CSV from other settings is refused)")

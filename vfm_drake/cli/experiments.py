@@ -176,12 +176,6 @@ def register(sub) -> None:
 
     p = a.command(sub, "robustness", cmd_robustness,
                   help="Table I with the physics drawn per trial from uncertainty ranges")
-    a.add_object(p)
-    a.add_trials(p, 100, seeds="the goals, each trial's camera and its physics")
-    a.add_engine(p)
-    a.add_fidelity(p, default="averaged")
-    a.add_controller(p)
-    a.add_scenario(p)
-    a.add_outputs(p, csv=a.TRIAL_LOG_HELP + ", with the drawn parameters",
-                  plot="success and errors against each parameter")
-    a.add_resume(p)
+    a.add_table_one(p, seeds="the goals, each trial's camera and its physics",
+                    csv=" with its drawn physics", plot="success and errors against each "
+                    "uncertain parameter")

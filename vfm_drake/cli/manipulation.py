@@ -124,11 +124,5 @@ def register(sub) -> None:
 
     p = a.command(sub, "campaign", cmd_campaign,
                   help="Table I: Algorithm 1 over random goals")
-    a.add_object(p)
-    a.add_trials(p, 100, seeds="the goals and each trial's camera")
-    a.add_engine(p)
-    a.add_fidelity(p, default="averaged")
-    a.add_controller(p)
-    a.add_scenario(p)
-    a.add_outputs(p, csv=a.TRIAL_LOG_HELP, plot="the position and orientation error histograms")
-    a.add_resume(p)
+    a.add_table_one(p, seeds="the goals and each trial's camera", csv="",
+                    plot="the position and orientation error histograms")

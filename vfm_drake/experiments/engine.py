@@ -142,11 +142,10 @@ def _ray_session(engine: Engine):
         _check_reachable(address)
     options = ({"num_cpus": engine.workers, "include_dashboard": False}
                if address is None else {"address": address})
-    # Ray's core logs its retries as warnings on stderr: the error below says it once.
-    os.environ.setdefault("RAY_BACKEND_LOG_LEVEL", "error")
     try:
-        ray.init(**options, log_to_driver=False, logging_level="ERROR",
-                 configure_logging=True)
+        with _stderr_silenced() if address is not None else contextlib.nullcontext():
+            ray.init(**options, log_to_driver=False, logging_level="ERROR",
+                     configure_logging=True)
     except ConnectionError as e:
         reason = ("no Ray cluster runs on this machine" if address == "auto"
                   else " ".join(str(e).split())[:200])
@@ -156,6 +155,22 @@ def _ray_session(engine: Engine):
         yield ray
     finally:
         ray.shutdown()
+
+
+@contextlib.contextmanager
+def _stderr_silenced():
+    """File descriptor 2 to /dev/null: Ray's core logs each retry to reach a cluster there
+    (once a second for a minute); the InputError says it once."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
 
 
 def _check_reachable(address: str) -> None:
