@@ -140,7 +140,8 @@ def _ray_session(engine: Engine):
     address = engine.ray_address
     if address not in (None, "auto"):
         _check_reachable(address)
-    options = ({"num_cpus": engine.workers, "include_dashboard": False}
+    # "local": a new instance, even where `ray start` runs one.
+    options = ({"address": "local", "num_cpus": engine.workers, "include_dashboard": False}
                if address is None else {"address": address})
     try:
         with _stderr_silenced() if address is not None else contextlib.nullcontext():
