@@ -121,3 +121,8 @@ def test_the_command_writes_its_rows_summary_and_figure(tmp_path):
     assert set(summary["parameters"]) == set(PARAMETERS)
     assert summary["trials"] == 2 and set(summary["uncertainty"]) == set(UNCERTAIN)
     assert files["figure.png"].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # Resumed with every trial done: nothing runs again, the record stays as it was.
+    before = files["rows.csv"].read_text()
+    assert main(["robustness", "--trials", "2", "--timeout-s", "0.5", "--csv",
+                 str(files["rows.csv"]), "--resume", "--quiet"]) == 0
+    assert files["rows.csv"].read_text() == before

@@ -49,7 +49,8 @@ PARAMETERS = {
     "latency_frames": ("camera latency [frames]", "latency_frames", 1.0),
     "dropout_probability": ("frame dropout probability", "dropout_probability", 1.0),
 }
-CSV_FIELDS = (*CAMPAIGN_FIELDS[:-1], *PARAMETERS, "workspace_mm", SETTINGS_FIELD)
+CSV_FIELDS = (*(f for f in CAMPAIGN_FIELDS if f != SETTINGS_FIELD), *PARAMETERS,
+              "workspace_mm", SETTINGS_FIELD)
 CSV_TYPES = {**CAMPAIGN_TYPES, "latency_frames": int}
 # The generator stream of a trial's physics, beside its camera's seed ("rob" in ASCII).
 DRAW_STREAM = 0x726F62
