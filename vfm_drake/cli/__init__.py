@@ -7,8 +7,8 @@ flags (vfm_drake.cli.arguments). Bad input exits with status 2 and one line on s
 naming the field and what is allowed.
 
 The commands live by family: manipulation (manipulate, campaign), experiments (tasks,
-cyclic, sweep-frequency), open_loop (drift, simulate, calibrate-averaged), perception
-(perception-check), hardware (driver, sil, camera) and bench.
+cyclic, sweep-frequency, robustness), open_loop (drift, simulate, calibrate-averaged),
+perception (perception-check), hardware (driver, sil, camera) and bench.
 """
 
 from __future__ import annotations
