@@ -99,14 +99,14 @@ def test_the_analysis_names_what_the_success_depends_on_and_nothing_else(scenari
                                                       or rng.uniform() < 0.3))
     summary = summarize_robustness(scenario, rows)
     assert summary["success_depends_most_on"] == ["grip_force_n"]
-    assert summary["errors_correlate_with"] == ["grip_force_n"]
+    assert summary["errors_depend_most_on"] == ["grip_force_n"]
     bins = summary["parameters"]["grip_force_n"]["bins"]
     assert [b["success_rate"] for b in bins[:3]] == [1.0, 1.0, 1.0]
     assert bins[-1]["success_rate"] == pytest.approx(0.3, abs=0.12)
     assert sum(b["trials"] for b in bins) == 600
     chance = summarize_robustness(scenario, _rows(scenario, 600,
                                                   lambda row, rng: bool(rng.uniform() < 0.8)))
-    assert chance["success_depends_most_on"] == []
+    assert chance["success_depends_most_on"] == chance["errors_depend_most_on"] == []
 
 
 def test_the_command_writes_its_rows_summary_and_figure(tmp_path):

@@ -112,6 +112,15 @@ def cmd_robustness(args) -> int:
                                    seed=args.seed or 0, engine=a.engine_from_args(args),
                                    csv_path=args.csv, resume=args.resume,
                                    progress=out.progress_printer(args))
+    lines = _robustness_lines(summary)
+    return out.report(args, "\n".join(lines), data=summary, scenario=scenario,
+                      figure=lambda: plot_robustness(
+                          summary, title=f"robustness: {summary['object']}"))
+
+
+def _robustness_lines(summary) -> list:
+    """The robustness summary: overall, one line per parameter (its bins' ranges of
+    success and mean errors, with the p-values), and what they depend on most."""
     n = out.number
     position, orientation = summary["position_error_mm"], summary["orientation_error_deg"]
     lines = [f"{summary['object']}, {summary['trials']} trials with uncertain physics: "
@@ -119,20 +128,23 @@ def cmd_robustness(args) -> int:
              f"{n(position['mean'])} +- {n(position['std'])} mm, orientation error "
              f"{n(orientation['mean'])} +- {n(orientation['std'])} deg, dropped "
              f"{summary['dropped']}"]
-    for column, d in summary["parameters"].items():
-        rates = [b["success_rate"] for b in d["bins"] if b["trials"]]
-        lines.append(f"  {d['label']:28s} success {n(100 * min(rates), '5.1f')}-"
-                     f"{n(100 * max(rates), '5.1f')} % by bin (p {d['success_p']:.2g}), "
-                     f"error rho {n(d['position_rho'], '+.2f')} mm, "
-                     f"{n(d['orientation_rho'], '+.2f')} deg")
-    names = {c: summary["parameters"][c]["label"] for c in summary["parameters"]}
-    lines.append("success depends most on: " + (", ".join(
-        names[c] for c in summary["success_depends_most_on"]) or "none beyond chance"))
-    lines.append("errors correlate most with: " + (", ".join(
-        names[c] for c in summary["errors_correlate_with"]) or "none beyond chance"))
-    return out.report(args, "\n".join(lines), data=summary, scenario=scenario,
-                      figure=lambda: plot_robustness(
-                          summary, title=f"robustness: {summary['object']}"))
+    for d in summary["parameters"].values():
+        bins = [b for b in d["bins"] if b["trials"]]
+
+        def span(key, spec, scale=1.0):
+            values = [scale * b[key] for b in bins]
+            return f"{n(min(values), spec)}-{n(max(values), spec)}"
+
+        lines.append(f"  {d['label']:28s} by bin: success {span('success_rate', '.0f', 100)} % "
+                     f"(p {d['success_p']:.1g}), position {span('position_error_mm', '.2f')} "
+                     f"mm (p {d['position_p']:.1g}), orientation "
+                     f"{span('orientation_error_deg', '.2f')} deg (p {d['orientation_p']:.1g})")
+    names = {c: d["label"] for c, d in summary["parameters"].items()}
+    for what, key in (("the success depends", "success_depends_most_on"),
+                      ("the errors depend", "errors_depend_most_on")):
+        lines.append(f"{what} most on: "
+                     + (", ".join(names[c] for c in summary[key]) or "none beyond chance"))
+    return lines
 
 
 def register(sub) -> None:

@@ -9,7 +9,9 @@ statistics over all trials and, for each parameter, the success rate and the err
 BINS equal bins of its range (latency: one bin per whole frame); the parameters the
 controller depends on most are those whose bins' success rates differ beyond chance
 (chi-square test of independence, p < SIGNIFICANCE), in the order of the spread of their
-bins' success rates, and those the errors correlate with (Spearman, p < SIGNIFICANCE).
+bins' success rates, and those whose bins' mean errors differ beyond chance (one-way
+analysis of variance, p < SIGNIFICANCE), in the order of that spread relative to the mean
+error.
 """
 
 from __future__ import annotations
@@ -154,6 +156,11 @@ def parameter_edges(scenario: Scenario, column: str) -> np.ndarray:
     return np.linspace(factor * low, factor * high, BINS + 1)
 
 
+def _bin_index(values, edges) -> np.ndarray:
+    """The bin of each value (the ends included in the first and last bins)."""
+    return np.clip(np.searchsorted(edges, values, side="right") - 1, 0, len(edges) - 2)
+
+
 def _error_stats(rows: list) -> dict:
     kept = [row for row in rows if not row["dropped"]]
 
@@ -171,36 +178,39 @@ def parameter_bins(scenario: Scenario, rows: list, column: str) -> list:
     """Per bin of ``column``: its range, trials, success rate and mean errors (over the
     trials that did not drop)."""
     edges = parameter_edges(scenario, column)
-    values = np.array([row[column] for row in rows])
-    index = np.clip(np.searchsorted(edges, values, side="right") - 1, 0, len(edges) - 2)
+    index = _bin_index([row[column] for row in rows], edges)
     return [{"low": float(edges[i]), "high": float(edges[i + 1]),
              **_error_stats([row for row, j in zip(rows, index) if j == i])}
             for i in range(len(edges) - 1)]
 
 
 def dependence(rows: list, column: str, bins: list) -> dict:
-    """How the outcome depends on ``column``: the spread of its bins' success rates, the
-    chi-square test's p-value for success against the bin, and the Spearman correlation of
-    the errors with the value (over the trials that did not drop)."""
+    """How the outcome depends on ``column``: the spread (largest less smallest) of its
+    bins' success rates and mean errors, with the p-values that they differ by chance alone:
+    a chi-square test of independence of success and bin, and a one-way analysis of
+    variance of each error across the bins (over the trials that did not drop; the bins
+    hold about as many trials each, where the F test stands unequal variances)."""
     from scipy import stats
 
     filled = [b for b in bins if b["trials"]]
     wins = np.array([round(b["success_rate"] * b["trials"]) for b in filled])
     table = np.array([wins, [b["trials"] for b in filled] - wins])
     uniform = table.sum(axis=1).min() == 0 or len(filled) < 2
-    kept = [row for row in rows if not row["dropped"]]
     result = {"success_spread": float(np.ptp([b["success_rate"] for b in filled]))
               if filled else math.nan,
               "success_p": 1.0 if uniform else float(stats.chi2_contingency(table)[1])}
+    kept = [row for row in rows if not row["dropped"]]
+    index = _bin_index([row[column] for row in kept], [b["low"] for b in bins] + [
+        bins[-1]["high"]])
     for name, key in (("position", "position_error_mm"),
                       ("orientation", "orientation_error_deg")):
-        values = [row[column] for row in kept]
-        errors = [row[key] for row in kept]
-        if len(kept) < 3 or np.ptp(values) == 0 or np.ptp(errors) == 0:
-            rho, p = math.nan, 1.0
-        else:
-            rho, p = stats.spearmanr(values, errors)
-        result[f"{name}_rho"], result[f"{name}_p"] = float(rho), float(p)
+        groups = [[row[key] for row, j in zip(kept, index) if j == i] for i in range(len(bins))]
+        groups = [g for g in groups if g]
+        means = [np.mean(g) for g in groups]
+        p = (stats.f_oneway(*groups).pvalue if len(groups) > 1
+             and sum(len(g) for g in groups) > len(groups) else math.nan)
+        result[f"{name}_spread"] = float(np.ptp(means)) if means else math.nan
+        result[f"{name}_p"] = float(p) if math.isfinite(p) else 1.0
     return result
 
 
@@ -213,15 +223,17 @@ def summarize_robustness(scenario: Scenario, rows: list) -> dict:
         per_parameter[column] = {"label": PARAMETERS[column][0], "bins": bins,
                                  **dependence(rows, column, bins)}
     by_spread = sorted(per_parameter, key=lambda c: -per_parameter[c]["success_spread"])
+    means = {name: _error_stats(rows)[f"{name}_error_{unit}"]
+             for name, unit in (("position", "mm"), ("orientation", "deg"))}
     return {
         **summarize(scenario, rows),
         "uncertainty": dc.asdict(scenario.uncertainty),
         "parameters": per_parameter,
         "success_depends_most_on": [c for c in by_spread
                                     if per_parameter[c]["success_p"] < SIGNIFICANCE],
-        "errors_correlate_with": sorted(
+        "errors_depend_most_on": sorted(
             (c for c, d in per_parameter.items()
              if min(d["position_p"], d["orientation_p"]) < SIGNIFICANCE),
-            key=lambda c: -max(abs(per_parameter[c]["position_rho"]),
-                               abs(per_parameter[c]["orientation_rho"]))),
+            key=lambda c: -max(per_parameter[c][f"{name}_spread"] / error
+                               for name, error in means.items())),
     }

@@ -14,7 +14,7 @@ COLUMNS = 4
 def plot_robustness(summary: dict, *, title: str):
     """A matplotlib Figure of ``summary`` (experiments.robustness.summarize_robustness):
     success [%] and errors [mm, deg] against each parameter, the parameters the success
-    depends on most marked in their panel's title."""
+    or the errors depend on most marked with their rank in their panel's title."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -23,7 +23,8 @@ def plot_robustness(summary: dict, *, title: str):
     fig = Figure(figsize=(4.2 * COLUMNS, 5.2 * rows), constrained_layout=True)
     FigureCanvasAgg(fig)
     axes = fig.subplots(2 * rows, COLUMNS, squeeze=False)
-    depends = summary["success_depends_most_on"]
+    ranks = (("success", summary["success_depends_most_on"]),
+             ("errors", summary["errors_depend_most_on"]))
     for i, (column, data) in enumerate(parameters.items()):
         success, errors = axes[2 * (i // COLUMNS), i % COLUMNS], axes[
             2 * (i // COLUMNS) + 1, i % COLUMNS]
@@ -34,8 +35,10 @@ def plot_robustness(summary: dict, *, title: str):
         success.errorbar(x, 100 * rate, yerr=100 * spread, fmt="o-", capsize=3)
         success.set_ylim(0, 105)
         success.set_ylabel("success [%]")
-        mark = f" (#{depends.index(column) + 1})" if column in depends else ""
-        success.set_title(f"{data['label']}{mark}", fontsize=9)
+        marks = [f"{what} #{ranked.index(column) + 1}" for what, ranked in ranks
+                 if column in ranked]
+        success.set_title(data["label"] + (f" ({', '.join(marks)})" if marks else ""),
+                          fontsize=9)
         errors.plot(x, [b["position_error_mm"] for b in bins], "s-", color="tab:blue",
                     label="position [mm]")
         errors.plot(x, [b["orientation_error_deg"] for b in bins], "^--", color="tab:red",
@@ -50,5 +53,6 @@ def plot_robustness(summary: dict, *, title: str):
             if bins:
                 axis.set_xlim(bins[0]["low"], bins[-1]["high"])
     fig.suptitle(f"{title}: success {100 * summary['success_rate']:.0f} % of "
-                 f"{summary['trials']} trials; (#n): the success depends on it, n-th most")
+                 f"{summary['trials']} trials; (success #n, errors #n): what depends on the "
+                 "parameter beyond chance, n-th most")
     return fig
