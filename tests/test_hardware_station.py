@@ -28,7 +28,8 @@ def test_generated_lcm_types_match_lcm_gen(tmp_path):
                    capture_output=True)
     generated = tmp_path / "vfm_lcmtypes"
     names = sorted(os.listdir(generated))
-    assert names == ["__init__.py", "lcmt_vfm_command.py", "lcmt_vfm_status.py"]
+    assert names == ["__init__.py", "lcmt_vfm_command.py", "lcmt_vfm_pose.py",
+                     "lcmt_vfm_probe_segment.py", "lcmt_vfm_status.py"]
     match, mismatch, errors = filecmp.cmpfiles(
         generated, LCMTYPES, names, shallow=False)
     assert (mismatch, errors) == ([], [])

@@ -10,7 +10,7 @@ as ``physics``), with the levels of the layering, lowest first:
 
     errors, io -> physics -> perception -> config -> lcmtypes -> systems, plants ->
     station -> estimation -> control -> visualization -> trial -> experiments, hardware
-    -> cli
+    -> calibration -> cli
 
 (a) A module may import modules of its own unit and of any unit on a lower level, never
     of a unit on a higher level. Units that share a level (errors and io; systems and
@@ -57,6 +57,7 @@ LEVELS = [
     ("visualization",),
     ("trial",),
     ("experiments", "hardware"),
+    ("calibration",),
     ("cli",),
 ]
 LEVEL = {unit: level for level, units in enumerate(LEVELS) for unit in units}

@@ -6,7 +6,8 @@ It listens with its own ``lcm.LCM`` on the URL in a background thread, so it rec
 every process's messages on the channels, this one's included (udpm loops multicast back
 to the host), with a deep queue: DrakeLcm's subscriptions keep only the latest message,
 which would lose bursts. A memq:// URL is private to one LCM instance, so it cannot be
-recorded this way.
+recorded this way: DrakeLcmLogRecorder records a DrakeLcm's own traffic instead (a
+simulation's, stamped with its clock), into the same format.
 """
 
 from __future__ import annotations
@@ -24,17 +25,18 @@ _SELF_TEST = "LCM_SELF_TEST"
 
 
 class LcmLogRecorder:
-    """Writes every message on ``lcm_url`` to ``path``, stamped with the wall clock [us],
-    until ``close()``."""
+    """Writes every message on ``lcm_url`` whose channel matches the regular expression
+    ``channels`` (LCM's subscription syntax; all by default) to ``path``, stamped with the
+    wall clock [us], until ``close()``."""
 
-    def __init__(self, lcm_url: str, path: str):
+    def __init__(self, lcm_url: str, path: str, channels: str = ".*"):
         if not lcm_url.startswith("udpm://"):
             raise InputError(f"--log with --lcm-url {lcm_url} is not allowed: recording "
                              "needs a udpm:// URL")
         self._lcm = lcm_python.LCM(lcm_url)
         self._log = lcm_python.EventLog(path, "w", overwrite=True)
         self.count = 0
-        subscription = self._lcm.subscribe(".*", self._write)
+        subscription = self._lcm.subscribe(channels, self._write)
         subscription.set_queue_capacity(_QUEUE_CAPACITY)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="lcm-log-recorder",
@@ -59,5 +61,32 @@ class LcmLogRecorder:
         self._thread.join(timeout=10.0)
         while self._lcm.handle_timeout(20) > 0:
             pass
+        self._log.close()
+        self._log = None
+
+
+class DrakeLcmLogRecorder:
+    """Writes every message published on ``lcm`` (a DrakeLcm, e.g. memq://) to ``path``
+    as it is handled (an LcmInterfaceSystem in the diagram handles them every step),
+    stamped with ``clock()`` [s] (e.g. the simulation's time), until ``close()``."""
+
+    def __init__(self, lcm, path: str, clock):
+        self._lcm = lcm
+        self._clock = clock
+        self._log = lcm_python.EventLog(path, "w", overwrite=True)
+        self.count = 0
+        lcm.SubscribeAllChannels(self._write)
+
+    def _write(self, channel: str, data: bytes) -> None:
+        if self._log is None:
+            return
+        self._log.write_event(int(round(1e6 * self._clock())), channel, data)
+        self.count += 1
+
+    def close(self) -> None:
+        """Records what is still pending, then closes the file."""
+        if self._log is None:
+            return
+        self._lcm.HandleSubscriptions(0)
         self._log.close()
         self._log = None

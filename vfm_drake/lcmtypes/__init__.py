@@ -5,4 +5,6 @@ lcm-gen 1.5.3
 """
 
 from .lcmt_vfm_command import lcmt_vfm_command as lcmt_vfm_command
+from .lcmt_vfm_pose import lcmt_vfm_pose as lcmt_vfm_pose
+from .lcmt_vfm_probe_segment import lcmt_vfm_probe_segment as lcmt_vfm_probe_segment
 from .lcmt_vfm_status import lcmt_vfm_status as lcmt_vfm_status
