@@ -81,12 +81,15 @@ def check_fields(fields, scenario: Scenario) -> list[str]:
     checked = []
     for field in fields:
         value = _field_value(scenario, field)
-        if field not in SCENARIO_RANGES:
-            raise InputError(f"--params {field} is not allowed: it has no range to fit in "
-                             "(vfm_drake/config/ranges.py)")
+        if dc.is_dataclass(value):
+            raise InputError(f"--params {field} is a section, not a field: name one of "
+                             + ", ".join(f"{field}.{f.name}" for f in dc.fields(value)))
         if not isinstance(value, float) or value <= 0.0:
             raise InputError(f"--params {field} = {value!r} is not allowed: a fitted field "
                              "must be a positive number")
+        if field not in SCENARIO_RANGES:
+            raise InputError(f"--params {field} is not allowed: it has no range to fit in "
+                             "(vfm_drake/config/ranges.py)")
         if field in checked:
             raise InputError(f"--params {field} is given twice")
         checked.append(field)
@@ -131,8 +134,18 @@ def _start_worker(scenario, fields, segments) -> None:
 def _segment_residuals(job) -> np.ndarray:
     values, k = job
     w = _WORKER
-    scenario = with_fields(w["scenario"], dict(zip(w["fields"], values)))
-    return residuals(scenario, w["segments"][k])
+    return residuals(feasible(with_fields(w["scenario"], dict(zip(w["fields"], values)))),
+                     w["segments"][k])
+
+
+def feasible(scenario: Scenario) -> Scenario:
+    """``scenario`` with the kinetic friction coefficient at most the static one (the
+    contact law's premise; a trial point of the fit beyond it is projected back)."""
+    contact = scenario.contact
+    if contact.kinetic_friction <= contact.static_friction:
+        return scenario
+    return dc.replace(scenario, contact=dc.replace(
+        contact, kinetic_friction=contact.static_friction))
 
 
 def residuals(scenario: Scenario, segment) -> np.ndarray:
@@ -198,7 +211,7 @@ def identify(*, log: ProbeLog, scenario: Scenario, fields, workers: int = 1,
                             max_nfev=max_evaluations, method="trf")
         jacobian = jac(fit.x)
         final = fun(fit.x)
-        fitted_scenario = with_fields(scenario, dict(zip(fields, start * fit.x)))
+        fitted_scenario = feasible(with_fields(scenario, dict(zip(fields, start * fit.x))))
         predictions = [(s, replay_segment(scenario, s), replay_segment(fitted_scenario, s))
                        for s in segments]
     estimates, flat = _uncertainty(fields, start, fit.x, jacobian, final)

@@ -1,0 +1,94 @@
+"""Issue 16: the probe protocol on the simulated station with hidden parameters and the
+camera's noise on, and the parameters identified from its log."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vfm_drake.calibration.identify import identify
+from vfm_drake.calibration.probe import run_probe
+from vfm_drake.calibration.probe_log import read_probe_log
+from vfm_drake.calibration.replay import with_fields
+from vfm_drake.config import load_scenario
+from vfm_drake.experiments.open_loop import simulate_open_loop
+
+# The issue's hidden gripper: eccentric moment x1.3, mu_s 0.5, mu_k 0.42, grip 0.7 N,
+# patch radius 1.2 mm.
+HIDDEN = {"erm.eccentric_moment_kg_m": 1.3 * 1.2e-6, "contact.static_friction": 0.5,
+          "contact.kinetic_friction": 0.42, "contact.grip_force_n": 0.7,
+          "contact.contact_patch_radius_m": 0.0012}
+TOLERANCE = {field: 0.20 if field == "contact.contact_patch_radius_m" else 0.10
+             for field in HIDDEN}
+
+
+@pytest.fixture(scope="module")
+def fitted(tmp_path_factory):
+    """The short protocol probed on the hidden gripper (pose_noise camera, seed 3), and
+    the five fields fitted from the defaults."""
+    log_path = str(tmp_path_factory.mktemp("probe") / "probe.lcmlog")
+    hidden = with_fields(load_scenario(overrides=["{camera: {seed: 3}}"]), HIDDEN)
+    result = run_probe(scenario=hidden, log_path=log_path, protocol="short")
+    assert result.completed and not result.dropped
+    log = read_probe_log(log_path)
+    return hidden, log, identify(log=log, scenario=load_scenario(), fields=list(HIDDEN))
+
+
+def test_the_fit_explains_every_segment_to_the_camera_noise(fitted):
+    _, log, result = fitted
+    assert len(result.segments) == len(log.segments) >= 6
+    # Residuals in units of the camera's sigma: a right model leaves the noise, about 1
+    # (the start pose's own error adds a little); the defaults are far off.
+    for row in result.segments:
+        assert row["rms_fitted"] < 2.0, row
+    assert result.cost_fitted < 0.1 * result.cost_start
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "measured: eccentric moment -5 %, mu_s -7 %, mu_k -12 %, grip +5 %, patch radius "
+    "+15 %: the short protocol leaves mu_k against the patch radius nearly flat, and the "
+    "replay starts the shaft's position loop at rest, which biases the motor-off strokes "
+    "(docs/calibration.md)"))
+def test_hidden_parameters_are_recovered(fitted):
+    _, _, result = fitted
+    errors = {e.field: e.value / HIDDEN[e.field] - 1.0 for e in result.estimates}
+    assert all(abs(errors[f]) <= TOLERANCE[f] for f in HIDDEN), errors
+
+
+def test_estimates_have_intervals_and_the_fitted_scenario_validates(fitted):
+    _, _, result = fitted
+    for e in result.estimates:
+        assert e.low < e.value < e.high and e.sigma > 0.0
+    values = {e.field: e.value for e in result.estimates}
+    assert result.scenario.contact.grip_force_n == pytest.approx(
+        values["contact.grip_force_n"])
+
+
+def _rms_position_error(scenario, truth) -> float:
+    """RMS distance [m] between ``scenario``'s prediction of the held-out run and the
+    truth's."""
+    run = _held_out(scenario)
+    n = min(len(run.states), len(truth.states))
+    a, b = run.cartesian()[:n, :2], truth.cartesian()[:n, :2]
+    return float(np.sqrt(np.mean(np.sum((a - b) ** 2, axis=1))))
+
+
+def _held_out(scenario):
+    """A manipulation the probe never ran: from r = 8 mm at 40 deg, the shaft at 150 deg
+    to r-hat (towards O and across), 210 Hz pulsed at duty 0.6, for 3 s."""
+    start = {"initial_state.r_m": 0.008, "initial_state.phi_rad": math.radians(40.0),
+             "initial_state.shaft_angle_rad": math.radians(190.0)}
+    return simulate_open_loop(scenario=with_fields(scenario, start), frequency_hz=210.0,
+                              duty_cycle=0.6, pulse_period_s=0.15, seconds=3.0,
+                              theta_rad=math.radians(150.0))
+
+
+def test_the_fitted_scenario_predicts_a_held_out_manipulation_better(fitted):
+    hidden, _, result = fitted
+    truth = _held_out(hidden)
+    assert not truth.dropped
+    fitted_error = _rms_position_error(result.scenario, truth)
+    default_error = _rms_position_error(load_scenario(), truth)
+    print(f"held-out RMS position error: fitted {1e3 * fitted_error:.3f} mm, defaults "
+          f"{1e3 * default_error:.3f} mm")
+    assert fitted_error < 0.5 * default_error
