@@ -1,0 +1,72 @@
+"""Issue 16: the probe through the SIL over LCM in two processes (udpm ttl=0), the log in
+the simulated station's format, and identification from it."""
+
+import os
+import signal
+import subprocess
+import sys
+
+import lcm
+import pytest
+from hardware_rig import end_process, read_line
+
+from vfm_drake.calibration.identify import identify
+from vfm_drake.calibration.probe_log import read_probe_log
+from vfm_drake.config import load_scenario
+
+# The hidden gripper of test_probe_identify, behind a 320x240 camera at 30 Hz (rendering
+# that stays real time on two cores, as tests/test_hardware_sil.py's).
+SIL_SCENARIO = """\
+erm: {eccentric_moment_kg_m: 1.56e-6}
+contact: {static_friction: 0.5, kinetic_friction: 0.42, grip_force_n: 0.7,
+          contact_patch_radius_m: 0.0012}
+camera:
+  mode: rendered
+  frame_rate_hz: 30.0
+  width_px: 320
+  height_px: 240
+  degradation: {resolution_scale: 1.0, blur_sigma_px: 0.5}
+"""
+FIELDS = ["erm.eccentric_moment_kg_m", "contact.grip_force_n"]
+
+
+def _cli(*args):
+    return [sys.executable, "-m", "vfm_drake.cli", *args]
+
+
+@pytest.fixture
+def processes():
+    started = []
+    yield started
+    for process in started:
+        end_process(process)
+
+
+def test_probe_through_the_sil_is_identified(tmp_path, processes):
+    scenario = tmp_path / "sil.yaml"
+    scenario.write_text(SIL_SCENARIO)
+    url = f"udpm://239.255.76.67:{22000 + os.getpid() % 20000}?ttl=0"
+    sil = subprocess.Popen(_cli("sil", "--scenario", str(scenario), "--start", "0", "0",
+                                "0", "--lcm-url", url), stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True)
+    processes.append(sil)
+    assert "running" in read_line(sil), sil.stderr.read() if sil.poll() else ""
+    log = tmp_path / "probe.lcmlog"
+    probe = subprocess.run(_cli("probe", "--hardware", "--protocol", "short", "--scenario",
+                                str(scenario), "--lcm-url", url, "--log", str(log)),
+                           capture_output=True, text=True, timeout=180)
+    assert probe.returncode == 0, probe.stderr
+    sil.send_signal(signal.SIGTERM)
+    sil.wait(timeout=60)
+    channels = {event.channel for event in lcm.EventLog(str(log), "r")}
+    assert {"VFM_COMMAND", "VFM_STATUS", "VFM_POSE", "VFM_PROBE_SEGMENT"} == channels
+    probe_log = read_probe_log(str(log))
+    # The SIL's camera is rendered and 30 Hz: the fit's weights are its own sigmas.
+    start = load_scenario(str(scenario), overrides=[
+        "{erm: {eccentric_moment_kg_m: 1.2e-6}, contact: {grip_force_n: 0.5}, camera: "
+        "{mode: pose_noise}}"])
+    result = identify(log=probe_log, scenario=start, fields=FIELDS)
+    truth = {"erm.eccentric_moment_kg_m": 1.56e-6, "contact.grip_force_n": 0.7}
+    errors = {e.field: e.value / truth[e.field] - 1.0 for e in result.estimates}
+    print("SIL recovery errors:", errors, [r["rms_fitted"] for r in result.segments])
+    assert all(abs(v) <= 0.10 for v in errors.values()), errors
