@@ -37,21 +37,17 @@ def fitted(tmp_path_factory):
 def test_the_fit_explains_every_segment_to_the_camera_noise(fitted):
     _, log, result = fitted
     assert len(result.segments) == len(log.segments) >= 6
-    # Residuals in units of the camera's sigma: a right model leaves the noise, about 1
-    # (the start pose's own error adds a little); the defaults are far off.
+    # Residuals in units of the camera's sigma: a right model leaves the noise, 1 (the
+    # start pose's own error adds a little); the defaults are far off.
     for row in result.segments:
-        assert row["rms_fitted"] < 2.0, row
+        assert 0.8 < row["rms_fitted"] < 1.2, row
     assert result.cost_fitted < 0.1 * result.cost_start
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "measured: eccentric moment -5 %, mu_s -7 %, mu_k -12 %, grip +5 %, patch radius "
-    "+15 %: the short protocol leaves mu_k against the patch radius nearly flat, and the "
-    "replay starts the shaft's position loop at rest, which biases the motor-off strokes "
-    "(docs/calibration.md)"))
 def test_hidden_parameters_are_recovered(fitted):
     _, _, result = fitted
     errors = {e.field: e.value / HIDDEN[e.field] - 1.0 for e in result.estimates}
+    print("recovery errors:", {f: f"{100 * v:+.1f} %" for f, v in errors.items()})
     assert all(abs(errors[f]) <= TOLERANCE[f] for f in HIDDEN), errors
 
 
@@ -92,3 +88,17 @@ def test_the_fitted_scenario_predicts_a_held_out_manipulation_better(fitted):
     print(f"held-out RMS position error: fitted {1e3 * fitted_error:.3f} mm, defaults "
           f"{1e3 * default_error:.3f} mm")
     assert fitted_error < 0.5 * default_error
+
+
+def test_the_recorded_start_replays_the_truth_exactly(tmp_path):
+    """Without camera noise, the hidden parameters replay the log to within the 10 ms
+    block: the replay's commands, clock and shaft history are the run's."""
+    from vfm_drake.calibration.identify import residuals
+
+    quiet = with_fields(load_scenario(overrides=[
+        "{camera: {pose_noise: {position_sigma_m: 1.0e-7, orientation_sigma_deg: 1.0e-4}}}"]),
+        HIDDEN)
+    path = str(tmp_path / "quiet.lcmlog")
+    run_probe(scenario=quiet, log_path=path, protocol="short")
+    for part in residuals(with_fields(load_scenario(), HIDDEN), read_probe_log(path)):
+        assert np.sqrt(np.mean(part ** 2)) < 0.05  # camera sigmas of the defaults

@@ -70,3 +70,32 @@ def test_probe_through_the_sil_is_identified(tmp_path, processes):
     errors = {e.field: e.value / truth[e.field] - 1.0 for e in result.estimates}
     print("SIL recovery errors:", errors, [r["rms_fitted"] for r in result.segments])
     assert all(abs(v) <= 0.10 for v in errors.values()), errors
+
+
+def test_a_hardware_probe_stopped_midway_turns_the_vibration_off(tmp_path):
+    from vfm_drake.calibration.probe import run_probe
+    from vfm_drake.lcmtypes import lcmt_vfm_command
+    from vfm_drake.station import HardwareConfig
+
+    url = f"udpm://239.255.76.67:{23000 + os.getpid() % 20000}?ttl=0"
+    listener = lcm.LCM(url)
+    commands = []
+    listener.subscribe("VFM_COMMAND", lambda _, data: commands.append(
+        lcmt_vfm_command.decode(data)))
+
+    def interrupt(fraction):  # in the first drift (1.5 s to 3.5 s), the ERM at 150 Hz
+        while listener.handle_timeout(0) > 0:
+            pass
+        if any(c.motor_frequency_hz > 0.0 for c in commands):
+            raise KeyboardInterrupt
+
+    scenario = load_scenario(overrides=["{camera: {mode: rendered}}"])
+    log = tmp_path / "stopped.lcmlog"
+    with pytest.raises(KeyboardInterrupt):
+        run_probe(scenario=scenario, log_path=str(log), protocol="short", hardware=True,
+                  hardware_config=HardwareConfig(lcm_url=url), progress=interrupt)
+    while listener.handle_timeout(200) > 0:
+        pass
+    assert any(c.motor_frequency_hz == 150.0 for c in commands)
+    assert commands[-1].motor_frequency_hz == 0.0
+    assert not log.exists()  # an interrupted probe leaves no log that looks whole

@@ -1,14 +1,14 @@
 """identify: the least-squares fit of named scenario fields to a probe log
 (``vfm-drake identify``).
 
-Each fitted segment of the log is re-simulated (replay_segment) from its recorded start
-pose with its recorded commands; the residuals are the differences between the
+The log is re-simulated (replay_log) with its recorded commands, each fitted segment
+from its recorded start pose; the residuals are the differences between the
 simulated and the measured poses at the frames' capture times, x and y in units of the
 scenario's camera.pose_noise.position_sigma_m and psi in units of its
 orientation_sigma_deg. scipy.optimize.least_squares (trust region reflective, the
 fields' ranges as bounds) fits the fields, each scaled by its starting value; the
-Jacobian is forward differences, every perturbed parameter set times every segment
-simulated in one batch on the worker processes.
+Jacobian is forward differences, the perturbed parameter sets simulated in parallel on
+the worker processes.
 
 At the optimum, with J the Jacobian in the scaled parameters and s^2 = sum(r^2) / (m - n)
 the residuals' variance, the covariance is s^2 (J^T J)^-1 and each field's 95 %
@@ -27,7 +27,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from vfm_drake.calibration.probe_log import ProbeLog
-from vfm_drake.calibration.replay import replay_segment, with_fields, wrap
+from vfm_drake.calibration.replay import replay_log, with_fields, wrap
 from vfm_drake.config import Scenario
 from vfm_drake.config.ranges import SCENARIO_RANGES
 from vfm_drake.errors import InputError
@@ -36,6 +36,9 @@ from vfm_drake.errors import InputError
 # below the parameters' meaningful changes.
 DIFF_STEP = 0.01
 FLAT_EIGENVALUE = 1e-4
+# least_squares' ftol and xtol: the cost's noise floor is its own chi-square spread (of
+# the order of the square root of the frames), far above 1e-4 of it.
+TOLERANCE = 1e-4
 Z_95 = 1.959964
 
 
@@ -127,15 +130,15 @@ def check_fidelity(fields, scenario: Scenario) -> None:
 _WORKER: dict = {}
 
 
-def _start_worker(scenario, fields, segments) -> None:
-    _WORKER.update(scenario=scenario, fields=fields, segments=segments)
+def _start_worker(scenario, fields, log) -> None:
+    _WORKER.update(scenario=scenario, fields=fields, log=log)
 
 
-def _segment_residuals(job) -> np.ndarray:
-    values, k = job
+def _log_residuals(values) -> list:
+    """The residuals of every segment for the fields at ``values`` (in a worker)."""
     w = _WORKER
-    return residuals(feasible(with_fields(w["scenario"], dict(zip(w["fields"], values)))),
-                     w["segments"][k])
+    scenario = feasible(with_fields(w["scenario"], dict(zip(w["fields"], values))))
+    return residuals(scenario, w["log"])
 
 
 def feasible(scenario: Scenario) -> Scenario:
@@ -148,14 +151,17 @@ def feasible(scenario: Scenario) -> Scenario:
         contact, kinetic_friction=contact.static_friction))
 
 
-def residuals(scenario: Scenario, segment) -> np.ndarray:
-    """The segment's weighted residuals (x, y, psi per frame; see the module)."""
-    predicted = replay_segment(scenario, segment)
+def residuals(scenario: Scenario, log: ProbeLog) -> list:
+    """Each fitted segment's weighted residuals (x, y, psi per frame; see the module)."""
     noise = scenario.camera.pose_noise
-    position = (predicted[:, :2] - segment.poses[:, :2]) / noise.position_sigma_m
-    angle = wrap(predicted[:, 2] - segment.poses[:, 2]) / np.radians(
-        noise.orientation_sigma_deg)
-    return np.column_stack([position, angle]).ravel()
+    weights = np.array([1.0 / noise.position_sigma_m, 1.0 / noise.position_sigma_m,
+                        1.0 / np.radians(noise.orientation_sigma_deg)])
+    rows = []
+    for segment, predicted in zip(log.segments, replay_log(scenario, log)):
+        error = predicted - segment.poses
+        error[:, 2] = wrap(error[:, 2])
+        rows.append((error * weights).ravel())
+    return rows
 
 
 def identify(*, log: ProbeLog, scenario: Scenario, fields, workers: int = 1,
@@ -167,25 +173,23 @@ def identify(*, log: ProbeLog, scenario: Scenario, fields, workers: int = 1,
     start = np.array([_field_value(scenario, f) for f in fields])
     lower = np.array([SCENARIO_RANGES[f].low for f in fields]) / start
     upper = np.array([SCENARIO_RANGES[f].high for f in fields]) / start
-    segments = log.segments
     calls = {"evaluations": 0}
     with contextlib.ExitStack() as stack:
         if workers > 1:
             pool = stack.enter_context(multiprocessing.get_context("spawn").Pool(
-                workers, initializer=_start_worker, initargs=(scenario, fields, segments)))
+                min(workers, len(fields) + 1), initializer=_start_worker,
+                initargs=(scenario, fields, log)))
             mapper = pool.map
         else:
-            _start_worker(scenario, fields, segments)
+            _start_worker(scenario, fields, log)
             mapper = map
 
         def evaluate(points) -> list:
-            """Residual vectors, one per scaled point, every segment of every point in one
-            batch."""
-            jobs = [(tuple(start * p), k) for p in points for k in range(len(segments))]
-            parts = list(mapper(_segment_residuals, jobs))
+            """The residual vector of each scaled point, the points simulated in
+            parallel."""
             calls["evaluations"] += len(points)
-            n = len(segments)
-            return [np.concatenate(parts[i * n:(i + 1) * n]) for i in range(len(points))]
+            return [np.concatenate(parts) for parts in mapper(
+                _log_residuals, [tuple(start * p) for p in points])]
 
         cache = {}
 
@@ -208,19 +212,19 @@ def identify(*, log: ProbeLog, scenario: Scenario, fields, workers: int = 1,
         ones = np.ones(len(fields))
         initial = fun(ones)
         fit = least_squares(fun, ones, jac=jac, bounds=(lower, upper), x_scale="jac",
-                            max_nfev=max_evaluations, method="trf")
+                            max_nfev=max_evaluations, method="trf", ftol=TOLERANCE,
+                            xtol=TOLERANCE)
         jacobian = jac(fit.x)
         final = fun(fit.x)
-        fitted_scenario = feasible(with_fields(scenario, dict(zip(fields, start * fit.x))))
-        predictions = [(s, replay_segment(scenario, s), replay_segment(fitted_scenario, s))
-                       for s in segments]
+    fitted_scenario = feasible(with_fields(scenario, dict(zip(fields, start * fit.x))))
+    predictions = list(zip(log.segments, replay_log(scenario, log),
+                           replay_log(fitted_scenario, log)))
     estimates, flat = _uncertainty(fields, start, fit.x, jacobian, final)
-    sizes = [3 * len(s.times) for s in segments]
-    edges = np.cumsum([0] + sizes)
+    edges = np.cumsum([0] + [3 * len(s.times) for s in log.segments])
     rows = [{"index": s.index, "name": s.name, "kind": s.kind,
              "rms_start": float(np.sqrt(np.mean(initial[a:b] ** 2))),
              "rms_fitted": float(np.sqrt(np.mean(final[a:b] ** 2)))}
-            for s, a, b in zip(segments, edges, edges[1:])]
+            for s, a, b in zip(log.segments, edges, edges[1:])]
     return Identification(estimates=estimates, segments=rows, flat_directions=flat,
                           scenario=fitted_scenario, evaluations=calls["evaluations"],
                           cost_start=float(0.5 * initial @ initial),

@@ -80,7 +80,9 @@ def run_probe(*, scenario: Scenario, log_path: str, protocol: str = "full",
               hardware: bool = False, hardware_config: HardwareConfig | None = None,
               progress=None) -> ProbeResult:
     """Runs the probe protocol ``protocol`` on the station and records it to
-    ``log_path`` (written atomically once the run ends, whole or not). Simulated: from
+    ``log_path``, written atomically when the run ends by itself (whole, or cut short by
+    a drop: identify then calls it truncated); an exception (Ctrl+C) leaves no log.
+    Simulated: from
     ``scenario.initial_state``. Hardware: LCM on ``hardware_config.lcm_url`` (a udpm://
     URL, so that it can be recorded), paced to the wall clock, the motor off at the end
     whatever happens. ``progress`` gets the fraction done."""

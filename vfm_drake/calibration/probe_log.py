@@ -1,7 +1,8 @@
 """read_probe_log: a probe's LCM log (vfm_drake.calibration.probe) as its segments, each
 with its start pose, its commands and its measured poses, on the probe's clock.
 
-A log that cannot be identified from raises InputError, one line naming the file and
+The commands are the whole run's (replay simulates the shaft through all of it). A log
+that cannot be identified from raises InputError, one line naming the file and
 what is wrong: not a file, empty, not an LCM log or cut short inside an event, none of the
 probe's channels, a message that does not decode, no segment markers, or no end marker
 (the probe stopped before its protocol ended).
@@ -28,39 +29,40 @@ _TYPES = {COMMAND_CHANNEL: lcmt_vfm_command, POSE_CHANNEL: lcmt_vfm_pose,
 
 @dc.dataclass
 class SegmentData:
-    """One segment of a probe log, its times [s] relative to its action's start
-    ``action_time_s`` on the probe's clock.
+    """One fitted segment of a probe log, its times [s] relative to the start of its
+    action, ``start_time_s`` on the probe's clock (its rest is not fitted).
 
-    - ``start``: (r [m], phi [rad], psi [rad], shaft angle [rad], vx [m/s], vy [m/s],
-      psidot [rad/s]) at the action's start: the pose and its rates from a straight line
-      fitted to the estimates of the rest's last HOLD_S (the object may still coast
-      there), the last measured shaft angle;
-    - ``command_times`` and ``commands`` (steering [rad], frequency [Hz], duty, pulse
-      period [s]) from the action's start to its end;
+    - ``start``: the object's (x [m], y [m], psi [rad], vx [m/s], vy [m/s], psidot
+      [rad/s]) in O at the action's start: the mean of the estimates of the rest's last
+      HOLD_S, where the object is still;
     - ``times`` and ``poses``: the valid estimates' capture times in (0, duration] and
-      (x [m], y [m], psi [rad]) in O, psi unwrapped.
+      (x [m], y [m], psi [rad]) in O, psi unwrapped from the start's.
     """
 
     index: int
     kind: str
     name: str
-    action_time_s: float
+    start_time_s: float
     duration_s: float
     start: tuple
-    command_times: np.ndarray
-    commands: np.ndarray
     times: np.ndarray
     poses: np.ndarray
 
 
 @dc.dataclass
 class ProbeLog:
-    """A probe log: its protocol, every segment's marker and the fitted segments' data."""
+    """A probe log: its protocol, every segment's marker, the fitted segments' data, and
+    the whole run's commands: ``command_times`` [s] on the probe's clock and
+    ``commands`` rows (steering [rad], frequency [Hz], duty, pulse period [s]), and the
+    shaft angle measured first [rad]."""
 
     path: str
     protocol: str
     markers: list
     segments: list
+    command_times: np.ndarray
+    commands: np.ndarray
+    initial_shaft_rad: float
 
 
 def read_probe_log(path: str) -> ProbeLog:
@@ -85,7 +87,9 @@ def read_probe_log(path: str) -> ProbeLog:
     segments = [_segment(markers[k], commands, poses, path) for k in range(count)
                 if markers[k].fit]
     return ProbeLog(path=path, protocol=markers[0].protocol,
-                    markers=[markers[k] for k in range(count)], segments=segments)
+                    markers=[markers[k] for k in range(count)], segments=segments,
+                    command_times=1e-6 * commands[:, 0], commands=commands[:, 1:],
+                    initial_shaft_rad=float(poses[0, 6]))
 
 
 def _read_messages(path: str) -> dict:
@@ -146,32 +150,24 @@ def _segment(marker, commands, poses, path) -> SegmentData:
     frames = valid[first]
     hold = frames[(frames[:, 1] >= action - 1e6 * HOLD_S) & (frames[:, 1] < action)]
     measured = frames[(frames[:, 1] > action) & (frames[:, 1] <= end)]
-    before = poses[poses[:, 0] <= action]
-    if not in_action.any() or len(hold) == 0 or len(measured) == 0 or len(before) == 0:
+    if not in_action.any() or len(hold) == 0 or len(measured) == 0:
         raise InputError(f"{path}: segment {marker.index} ({marker.name}) has no commands "
                          "or no valid pose estimates before or during its action")
-    start = _start_state(hold, action, float(before[-1, 6]))
-    psi0 = start[2]
-    psi = np.unwrap(np.concatenate([[psi0], measured[:, 4]]))[1:]
+    state = _start_state(hold, action)
+    psi = np.unwrap(np.concatenate([[state[2]], measured[:, 4]]))[1:]
     xy = measured[:, 2:3] * np.column_stack([np.cos(measured[:, 3]), np.sin(measured[:, 3])])
     return SegmentData(
         index=marker.index, kind=marker.kind, name=marker.name,
-        action_time_s=1e-6 * action, duration_s=1e-6 * (end - action), start=start,
-        command_times=1e-6 * (commands[in_action, 0] - action),
-        commands=commands[in_action, 1:], times=1e-6 * (measured[:, 1] - action),
-        poses=np.column_stack([xy, psi]))
+        start_time_s=1e-6 * action, duration_s=1e-6 * (end - action), start=state,
+        times=1e-6 * (measured[:, 1] - action), poses=np.column_stack([xy, psi]))
 
 
-def _start_state(hold, action_utime, shaft) -> tuple:
-    """The start of a segment from its hold window's estimates (rows of _pose_table):
-    x, y and psi fitted by straight lines in time, evaluated at the action's start."""
-    t = 1e-6 * (hold[:, 1] - action_utime)
+def _start_state(hold, start_utime) -> tuple:
+    """(x, y, psi, vx, vy, psidot) at ``start_utime`` from the estimates ``hold`` (rows
+    of _pose_table) of the rest's still end: their mean pose, at rest. (A velocity fitted
+    to the noise of a still object is noise, and it changes when a stroke catches the
+    object: the protocol's rests are long enough for the object to stop.)"""
     x = hold[:, 2] * np.cos(hold[:, 3])
     y = hold[:, 2] * np.sin(hold[:, 3])
-    psi = np.unwrap(hold[:, 4])
-    if len(t) < 3:
-        x0, y0, psi0 = float(np.mean(x)), float(np.mean(y)), float(psi[-1])
-        return (math.hypot(x0, y0), math.atan2(y0, x0), psi0, shaft, 0.0, 0.0, 0.0)
-    (vx, x0), (vy, y0), (w, psi0) = (np.polyfit(t, v, 1) for v in (x, y, psi))
-    return (math.hypot(x0, y0), math.atan2(y0, x0), math.remainder(psi0, 2 * math.pi),
-            shaft, float(vx), float(vy), float(w))
+    psi = math.atan2(float(np.mean(np.sin(hold[:, 4]))), float(np.mean(np.cos(hold[:, 4]))))
+    return (float(np.mean(x)), float(np.mean(y)), psi, 0.0, 0.0, 0.0)
