@@ -31,7 +31,8 @@ def fitted(tmp_path_factory):
     result = run_probe(scenario=hidden, log_path=log_path, protocol="short")
     assert result.completed and not result.dropped
     log = read_probe_log(log_path)
-    return hidden, log, identify(log=log, scenario=load_scenario(), fields=list(HIDDEN))
+    return hidden, log, identify(log=log, scenario=load_scenario(), fields=list(HIDDEN),
+                                 workers=2)
 
 
 def test_the_fit_explains_every_segment_to_the_camera_noise(fitted):
@@ -55,6 +56,8 @@ def test_estimates_have_intervals_and_the_fitted_scenario_validates(fitted):
     _, _, result = fitted
     for e in result.estimates:
         assert e.low < e.value < e.high and e.sigma > 0.0
+    # The simulated station's frames are stamped with the time of the state they show.
+    assert result.delay.low < 0.0 < result.delay.high
     values = {e.field: e.value for e in result.estimates}
     assert result.scenario.contact.grip_force_n == pytest.approx(
         values["contact.grip_force_n"])
@@ -91,14 +94,19 @@ def test_the_fitted_scenario_predicts_a_held_out_manipulation_better(fitted):
 
 
 def test_the_recorded_start_replays_the_truth_exactly(tmp_path):
-    """Without camera noise, the hidden parameters replay the log to within the 10 ms
-    block: the replay's commands, clock and shaft history are the run's."""
-    from vfm_drake.calibration.identify import residuals
+    """Without camera noise, the hidden parameters replay the log exactly: the commands,
+    the clock, the shaft's history and the times of the states the frames show are the
+    run's."""
+    from vfm_drake.calibration.replay import replay_log, wrap
 
     quiet = with_fields(load_scenario(overrides=[
         "{camera: {pose_noise: {position_sigma_m: 1.0e-7, orientation_sigma_deg: 1.0e-4}}}"]),
         HIDDEN)
     path = str(tmp_path / "quiet.lcmlog")
     run_probe(scenario=quiet, log_path=path, protocol="short")
-    for part in residuals(with_fields(load_scenario(), HIDDEN), read_probe_log(path)):
-        assert np.sqrt(np.mean(part ** 2)) < 0.05  # camera sigmas of the defaults
+    log = read_probe_log(path)
+    for segment, predicted in zip(log.segments, replay_log(
+            with_fields(load_scenario(), HIDDEN), log)):
+        error = predicted - segment.poses
+        assert np.sqrt(np.mean(error[:, :2] ** 2)) < 1e-6, segment.name
+        assert np.degrees(np.sqrt(np.mean(wrap(error[:, 2]) ** 2))) < 1e-3, segment.name

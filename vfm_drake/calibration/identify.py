@@ -3,17 +3,25 @@
 
 The log is re-simulated (replay_log) with its recorded commands, each fitted segment
 from its recorded start pose; the residuals are the differences between the
-simulated and the measured poses at the frames' capture times, x and y in units of the
-scenario's camera.pose_noise.position_sigma_m and psi in units of its
+simulated and the measured poses at the frames' capture times less the pose delay, x and
+y in units of the scenario's camera.pose_noise.position_sigma_m and psi in units of its
 orientation_sigma_deg. scipy.optimize.least_squares (trust region reflective, the
-fields' ranges as bounds) fits the fields, each scaled by its starting value; the
-Jacobian is forward differences, the perturbed parameter sets simulated in parallel on
-the worker processes.
+fields' ranges as bounds) fits the fields, each scaled by its starting value, and the
+pose delay (how late the estimates are stamped against the commands: the camera's and
+the command's latencies on a real rig, about half a 10 ms block early in simulation,
+where the estimator reads a block's end state); the Jacobian is forward differences, the
+perturbed parameter sets simulated in parallel on the worker processes.
 
-At the optimum, with J the Jacobian in the scaled parameters and s^2 = sum(r^2) / (m - n)
-the residuals' variance, the covariance is s^2 (J^T J)^-1 and each field's 95 %
-interval is +- 1.96 of its standard deviation. A flat direction is an eigenvector of the
-column-normalised J^T J whose eigenvalue is below FLAT_EIGENVALUE of the largest: a
+Each segment's start pose is the mean of its rest's still last frames, whose own error
+is common to all its frames and changes its dynamics (a COM a tenth of a millimetre off
+the contact turns differently): each start's error (x, y, psi) is fitted too, the rest's
+frames (against the corrected start) counted with the action's.
+
+At the optimum, with J the Jacobian in the scaled variables and s^2 = sum(r^2) / (m - n)
+the residuals' variance, the covariance is s^2 (J^T J)^-1; its block of the fields and
+the delay (the start errors marginalised) gives each a standard deviation and a 95 %
+interval of +- 1.96 of it. A flat direction is an eigenvector of the fields' block (in
+units of their starting values) whose 95 % interval exceeds +- FLAT_RELATIVE: a
 combination of the fields the log cannot tell apart, reported with its weights.
 """
 
@@ -21,6 +29,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses as dc
+import math
 import multiprocessing
 
 import numpy as np
@@ -35,10 +44,18 @@ from vfm_drake.errors import InputError
 # Relative step of the forward-difference Jacobian: above the stick-slip events' jitter,
 # below the parameters' meaningful changes.
 DIFF_STEP = 0.01
-FLAT_EIGENVALUE = 1e-4
+# A combination of the fields is flat when its 95 % interval exceeds +- this fraction of
+# their values (the issue's accuracy).
+FLAT_RELATIVE = 0.10
 # least_squares' ftol and xtol: the cost's noise floor is its own chi-square spread (of
 # the order of the square root of the frames), far above 1e-4 of it.
 TOLERANCE = 1e-4
+# The pose estimates' delay, fitted with the fields: how late a frame's estimate is
+# stamped against the commands (the camera's exposure, transfer and detection, the
+# command's way to the motor) [s]; its range and the scale of its fitted variable.
+DELAY = "pose delay [s]"
+DELAY_RANGE_S = (-0.05, 0.5)
+DELAY_SCALE_S = 0.1
 Z_95 = 1.959964
 
 
@@ -57,13 +74,15 @@ class FieldEstimate:
 
 @dc.dataclass
 class Identification:
-    """A fit's result: the estimates, the residual RMS of every segment (in the camera's
-    sigmas) before and after, the flat directions (weights by field), the fitted scenario,
-    and the measured and predicted poses of each segment (for the figure)."""
+    """A fit's result: the estimates of the fields and of the pose delay, the residual
+    RMS of every segment (in the camera's sigmas) before and after, the flat directions
+    (weights by field), the fitted scenario, and the measured and predicted poses of each
+    segment (for the figure)."""
 
     estimates: list
+    delay: FieldEstimate
     segments: list           # dicts: index, name, kind, rms_start, rms_fitted
-    flat_directions: list    # dicts: eigenvalue_ratio, weights {field: weight}
+    flat_directions: list    # dicts: interval_95, weights {field: weight}
     scenario: Scenario
     evaluations: int
     cost_start: float
@@ -72,6 +91,7 @@ class Identification:
 
     def summary(self) -> dict:
         return {"estimates": [dc.asdict(e) for e in self.estimates],
+                "delay": dc.asdict(self.delay),
                 "segments": self.segments, "flat_directions": self.flat_directions,
                 "evaluations": self.evaluations, "cost_start": self.cost_start,
                 "cost_fitted": self.cost_fitted}
@@ -134,11 +154,13 @@ def _start_worker(scenario, fields, log) -> None:
     _WORKER.update(scenario=scenario, fields=fields, log=log)
 
 
-def _log_residuals(values) -> list:
-    """The residuals of every segment for the fields at ``values`` (in a worker)."""
+def _log_residuals(job) -> list:
+    """The residuals of every segment (in a worker) for ``job``: the fields' values, the
+    pose delay [s] and the start errors (one x [m], y [m], psi [rad] row per segment)."""
+    values, delay, start_errors = job
     w = _WORKER
     scenario = feasible(with_fields(w["scenario"], dict(zip(w["fields"], values))))
-    return residuals(scenario, w["log"])
+    return residuals(scenario, w["log"], delay_s=delay, start_errors=start_errors)
 
 
 def feasible(scenario: Scenario) -> Scenario:
@@ -151,16 +173,27 @@ def feasible(scenario: Scenario) -> Scenario:
         contact, kinetic_friction=contact.static_friction))
 
 
-def residuals(scenario: Scenario, log: ProbeLog) -> list:
-    """Each fitted segment's weighted residuals (x, y, psi per frame; see the module)."""
+def pose_weights(scenario: Scenario) -> np.ndarray:
+    """1 / sigma of x, y [1/m] and psi [1/rad]: the camera.pose_noise model's."""
     noise = scenario.camera.pose_noise
-    weights = np.array([1.0 / noise.position_sigma_m, 1.0 / noise.position_sigma_m,
-                        1.0 / np.radians(noise.orientation_sigma_deg)])
+    return np.array([1.0 / noise.position_sigma_m, 1.0 / noise.position_sigma_m,
+                     1.0 / np.radians(noise.orientation_sigma_deg)])
+
+
+def residuals(scenario: Scenario, log: ProbeLog, delay_s: float = 0.0,
+              start_errors=None) -> list:
+    """Each fitted segment's weighted residuals (x, y, psi per frame of its hold, against
+    its start, then of its action; see the module), the estimates ``delay_s`` [s] late,
+    each start corrected by its row of ``start_errors`` (None: none)."""
+    errors = np.zeros((len(log.segments), 3)) if start_errors is None else start_errors
+    weights = pose_weights(scenario)
     rows = []
-    for segment, predicted in zip(log.segments, replay_log(scenario, log)):
-        error = predicted - segment.poses
-        error[:, 2] = wrap(error[:, 2])
-        rows.append((error * weights).ravel())
+    for segment, predicted, error in zip(log.segments, replay_log(
+            scenario, log, delay_s, errors), errors):
+        start = np.asarray(segment.start[:3]) + error
+        difference = np.vstack([start - segment.hold_poses, predicted - segment.poses])
+        difference[:, 2] = wrap(difference[:, 2])
+        rows.append((difference * weights).ravel())
     return rows
 
 
@@ -170,14 +203,30 @@ def identify(*, log: ProbeLog, scenario: Scenario, fields, workers: int = 1,
     processes; ``progress`` gets a line per Jacobian. See the module for the method."""
     fields = check_fields(fields, scenario)
     check_fidelity(fields, scenario)
-    start = np.array([_field_value(scenario, f) for f in fields])
-    lower = np.array([SCENARIO_RANGES[f].low for f in fields]) / start
-    upper = np.array([SCENARIO_RANGES[f].high for f in fields]) / start
+    count = len(log.segments)
+    # The fitted variables x: the fields scaled by their starting values (x starts at 1),
+    # the delay by DELAY_SCALE_S and the start errors by the camera's sigmas (from 0).
+    k = len(fields)
+    sigmas = 1.0 / pose_weights(scenario)
+    scale = np.concatenate([[_field_value(scenario, f) for f in fields], [DELAY_SCALE_S],
+                            np.tile(sigmas, count)])
+    x0 = np.concatenate([np.ones(k), np.zeros(1 + 3 * count)])
+    lower = np.concatenate([[SCENARIO_RANGES[f].low for f in fields], [DELAY_RANGE_S[0]],
+                            np.full(3 * count, -np.inf)]) / scale
+    upper = np.concatenate([[SCENARIO_RANGES[f].high for f in fields], [DELAY_RANGE_S[1]],
+                            np.full(3 * count, np.inf)]) / scale
+    sizes = [3 * (len(s.hold_poses) + len(s.times)) for s in log.segments]
+    edges = np.cumsum([0] + sizes)
     calls = {"evaluations": 0}
+
+    def job(p):
+        v = scale * p
+        return tuple(v[:k]), float(v[k]), v[k + 1:].reshape(count, 3)
+
     with contextlib.ExitStack() as stack:
         if workers > 1:
             pool = stack.enter_context(multiprocessing.get_context("spawn").Pool(
-                min(workers, len(fields) + 1), initializer=_start_worker,
+                min(workers, k + 4), initializer=_start_worker,
                 initargs=(scenario, fields, log)))
             mapper = pool.map
         else:
@@ -185,11 +234,10 @@ def identify(*, log: ProbeLog, scenario: Scenario, fields, workers: int = 1,
             mapper = map
 
         def evaluate(points) -> list:
-            """The residual vector of each scaled point, the points simulated in
-            parallel."""
+            """The residual vector of each scaled point, simulated in parallel."""
             calls["evaluations"] += len(points)
-            return [np.concatenate(parts) for parts in mapper(
-                _log_residuals, [tuple(start * p) for p in points])]
+            return [np.concatenate(parts) for parts in mapper(_log_residuals,
+                                                              [job(p) for p in points])]
 
         cache = {}
 
@@ -201,54 +249,79 @@ def identify(*, log: ProbeLog, scenario: Scenario, fields, workers: int = 1,
             return cache[key]
 
         def jac(p):
-            steps = DIFF_STEP * np.maximum(np.abs(p), 1e-3)
-            base, *perturbed = evaluate([p] + [p + np.eye(len(p))[i] * steps[i]
-                                               for i in range(len(p))])
+            # Forward differences: one simulation per field and the delay, and three for
+            # the start errors (every segment's x, y or psi at once: a segment's start
+            # acts on that segment alone).
+            steps = DIFF_STEP * np.maximum(np.abs(p), 1.0)
+            columns = [np.eye(len(p))[i] * steps[i] for i in range(k + 1)]
+            for c in range(3):
+                column = np.zeros(len(p))
+                column[k + 1 + c::3] = steps[k + 1 + c::3]
+                columns.append(column)
+            base, *perturbed = evaluate([p] + [p + column for column in columns])
             if progress:
                 progress(f"cost {0.5 * base @ base:.6g} at " + ", ".join(
-                    f"{f} = {v:.4g}" for f, v in zip(fields, start * p)))
-            return np.column_stack([(r - base) / s for r, s in zip(perturbed, steps)])
+                    f"{f} = {v:.4g}" for f, v in zip([*fields, DELAY], scale[:k + 1] *
+                                                     p[:k + 1])))
+            jacobian = np.zeros((len(base), len(p)))
+            for i in range(k + 1):
+                jacobian[:, i] = (perturbed[i] - base) / steps[i]
+            for c in range(3):
+                change = perturbed[k + 1 + c] - base
+                for segment in range(count):
+                    rows = slice(edges[segment], edges[segment + 1])
+                    column = k + 1 + 3 * segment + c
+                    jacobian[rows, column] = change[rows] / steps[column]
+            return jacobian
 
-        ones = np.ones(len(fields))
-        initial = fun(ones)
-        fit = least_squares(fun, ones, jac=jac, bounds=(lower, upper), x_scale="jac",
+        initial = fun(x0)
+        fit = least_squares(fun, x0, jac=jac, bounds=(lower, upper), x_scale="jac",
                             max_nfev=max_evaluations, method="trf", ftol=TOLERANCE,
                             xtol=TOLERANCE)
         jacobian = jac(fit.x)
         final = fun(fit.x)
-    fitted_scenario = feasible(with_fields(scenario, dict(zip(fields, start * fit.x))))
+    values, delay, start_errors = job(fit.x)
+    fitted_scenario = feasible(with_fields(scenario, dict(zip(fields, values))))
     predictions = list(zip(log.segments, replay_log(scenario, log),
-                           replay_log(fitted_scenario, log)))
-    estimates, flat = _uncertainty(fields, start, fit.x, jacobian, final)
-    edges = np.cumsum([0] + [3 * len(s.times) for s in log.segments])
+                           replay_log(fitted_scenario, log, delay, start_errors)))
+    *estimates, delay_estimate = _estimates([*fields, DELAY], scale, x0, fit.x, jacobian,
+                                            final, k + 1)
     rows = [{"index": s.index, "name": s.name, "kind": s.kind,
              "rms_start": float(np.sqrt(np.mean(initial[a:b] ** 2))),
              "rms_fitted": float(np.sqrt(np.mean(final[a:b] ** 2)))}
             for s, a, b in zip(log.segments, edges, edges[1:])]
-    return Identification(estimates=estimates, segments=rows, flat_directions=flat,
+    return Identification(estimates=estimates, delay=delay_estimate, segments=rows,
+                          flat_directions=_flat_directions(fields, jacobian, final, k),
                           scenario=fitted_scenario, evaluations=calls["evaluations"],
                           cost_start=float(0.5 * initial @ initial),
                           cost_fitted=float(0.5 * final @ final), predictions=predictions)
 
 
-def _uncertainty(fields, start, x, jacobian, final) -> tuple[list, list]:
-    """The estimates with their intervals, and the flat directions."""
+def _marginal_covariance(jacobian, final, kept: int) -> np.ndarray:
+    """s^2 (J^T J)^-1's block of the first ``kept`` variables (the start errors
+    marginalised), s^2 the residuals' variance."""
     m, n = jacobian.shape
     variance = float(final @ final) / max(1, m - n)
-    information = jacobian.T @ jacobian
-    covariance = variance * np.linalg.pinv(information)
-    sigma = start * np.sqrt(np.clip(np.diag(covariance), 0.0, None))
-    estimates = [FieldEstimate(field=f, start=float(s0), value=float(s0 * xi),
-                               sigma=float(si), low=float(s0 * xi - Z_95 * si),
-                               high=float(s0 * xi + Z_95 * si))
-                 for f, s0, xi, si in zip(fields, start, x, sigma)]
-    norms = np.sqrt(np.diag(information))
-    norms[norms == 0.0] = 1.0
-    eigenvalues, vectors = np.linalg.eigh(information / np.outer(norms, norms))
-    largest = max(float(eigenvalues[-1]), 1e-300)
-    flat = [{"eigenvalue_ratio": float(v / largest),
-             "weights": {f: float(w) for f, w in zip(fields, vectors[:, i])
-                         if abs(w) >= 0.1}}
-            for i, v in enumerate(eigenvalues) if v / largest < FLAT_EIGENVALUE]
-    return estimates, flat
+    return (variance * np.linalg.pinv(jacobian.T @ jacobian))[:kept, :kept]
 
+
+def _estimates(names, scale, x0, x, jacobian, final, kept: int) -> list:
+    """Each fitted value of the first ``kept`` variables with its standard deviation and
+    95 % interval (see the module)."""
+    covariance = _marginal_covariance(jacobian, final, kept)
+    sigma = scale[:kept] * np.sqrt(np.clip(np.diag(covariance), 0.0, None))
+    return [FieldEstimate(field=f, start=float(c * a), value=float(c * b), sigma=float(d),
+                          low=float(c * b - Z_95 * d), high=float(c * b + Z_95 * d))
+            for f, c, a, b, d in zip(names, scale, x0, x, sigma)]
+
+
+def _flat_directions(names, jacobian, final, kept: int) -> list:
+    """The combinations of the first ``kept`` variables (the fields, in units of their
+    starting values) the log cannot pin to FLAT_RELATIVE: the eigenvectors of their
+    marginal covariance whose 95 % interval exceeds +- FLAT_RELATIVE, as weights by name
+    (those of 0.1 or more) with that interval."""
+    covariance = _marginal_covariance(jacobian, final, kept)
+    variances, vectors = np.linalg.eigh(covariance)
+    return [{"interval_95": float(Z_95 * math.sqrt(max(v, 0.0))),
+             "weights": {f: float(w) for f, w in zip(names, vectors[:, i]) if abs(w) >= 0.1}}
+            for i, v in enumerate(variances) if Z_95 * math.sqrt(max(v, 0.0)) > FLAT_RELATIVE]

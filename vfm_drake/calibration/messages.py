@@ -54,6 +54,11 @@ class PoseMessageEncoder(LeafSystem):
     lcmt_vfm_pose stamped with the context time (capture_utime -1 and not valid before
     the first frame).
 
+    ``state_period_s``, for the simulated station: its object_state holds, through each
+    fused block, the state at the block's end, so a frame captured within a block shows
+    that end's state; capture_utime is then that end (a frame on a block's start shows
+    the start's), the time of the state the estimate is of.
+
     .. pydrake_system::
 
         name: PoseMessageEncoder
@@ -66,8 +71,9 @@ class PoseMessageEncoder(LeafSystem):
         - pose
     """
 
-    def __init__(self):
+    def __init__(self, state_period_s: float | None = None):
         LeafSystem.__init__(self)
+        self._period = state_period_s
         self._estimate = self.DeclareVectorInputPort("estimated_state", 3)
         self._valid = self.DeclareVectorInputPort("measurement_valid", 1)
         self._time = self.DeclareVectorInputPort("measurement_time", 1)
@@ -79,6 +85,8 @@ class PoseMessageEncoder(LeafSystem):
         m = lcmt_vfm_pose()
         m.utime = int(round(1e6 * context.get_time()))
         capture = float(self._time.Eval(context)[0])
+        if self._period is not None and math.isfinite(capture):
+            capture = math.ceil(capture / self._period - 1e-6) * self._period
         m.r_m, m.phi_rad, m.psi_rad = (float(v) for v in self._estimate.Eval(context))
         m.valid = bool(self._valid.Eval(context)[0] > 0.5) and math.isfinite(capture)
         m.capture_utime = int(round(1e6 * capture)) if math.isfinite(capture) else -1

@@ -151,7 +151,9 @@ def _add_probe_publishers(builder, lcm, script, station, estimator, scenario, pr
                                      SegmentMarkerEncoder(script, protocol))
     _publisher(builder, "segment_publisher", markers.GetOutputPort("segment_marker"),
                lcmt_vfm_probe_segment, SEGMENT_CHANNEL, lcm, MARKER_PERIOD_S)
-    poses = builder.AddNamedSystem("pose_messages", PoseMessageEncoder())
+    simulated = station.HasOutputPort("object_state")
+    poses = builder.AddNamedSystem("pose_messages", PoseMessageEncoder(
+        scenario.simulation.fused_block_period_s if simulated else None))
     for name in ("estimated_state", "measurement_valid", "measurement_time"):
         builder.Connect(estimator.GetOutputPort(name), poses.GetInputPort(name))
     builder.Connect(station.GetOutputPort("steering_angle_measured"),

@@ -36,7 +36,8 @@ class SegmentData:
       [rad/s]) in O at the action's start: the mean of the estimates of the rest's last
       HOLD_S, where the object is still;
     - ``times`` and ``poses``: the valid estimates' capture times in (0, duration] and
-      (x [m], y [m], psi [rad]) in O, psi unwrapped from the start's.
+      (x [m], y [m], psi [rad]) in O, psi unwrapped from the start's;
+    - ``hold_poses``: the estimates ``start`` was averaged from, likewise.
     """
 
     index: int
@@ -47,6 +48,7 @@ class SegmentData:
     start: tuple
     times: np.ndarray
     poses: np.ndarray
+    hold_poses: np.ndarray
 
 
 @dc.dataclass
@@ -154,12 +156,18 @@ def _segment(marker, commands, poses, path) -> SegmentData:
         raise InputError(f"{path}: segment {marker.index} ({marker.name}) has no commands "
                          "or no valid pose estimates before or during its action")
     state = _start_state(hold, action)
-    psi = np.unwrap(np.concatenate([[state[2]], measured[:, 4]]))[1:]
-    xy = measured[:, 2:3] * np.column_stack([np.cos(measured[:, 3]), np.sin(measured[:, 3])])
     return SegmentData(
         index=marker.index, kind=marker.kind, name=marker.name,
         start_time_s=1e-6 * action, duration_s=1e-6 * (end - action), start=state,
-        times=1e-6 * (measured[:, 1] - action), poses=np.column_stack([xy, psi]))
+        times=1e-6 * (measured[:, 1] - action), poses=_cartesian(measured, state[2]),
+        hold_poses=_cartesian(hold, state[2]))
+
+
+def _cartesian(frames, psi0: float) -> np.ndarray:
+    """(x, y, psi) rows of _pose_table rows, psi unwrapped from ``psi0``."""
+    psi = np.unwrap(np.concatenate([[psi0], frames[:, 4]]))[1:]
+    xy = frames[:, 2:3] * np.column_stack([np.cos(frames[:, 3]), np.sin(frames[:, 3])])
+    return np.column_stack([xy, psi])
 
 
 def _start_state(hold, start_utime) -> tuple:

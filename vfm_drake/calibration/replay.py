@@ -17,7 +17,7 @@ from vfm_drake.calibration.probe_log import ProbeLog
 from vfm_drake.calibration.script import TICK_S
 from vfm_drake.config import InitialState, Scenario
 from vfm_drake.physics.fused_block import STATE_SIZE
-from vfm_drake.physics.planar_body import polar_state
+from vfm_drake.physics.planar_body import cartesian_state, polar_state
 from vfm_drake.station import make_simulation_station
 
 
@@ -47,9 +47,12 @@ def _replaced(params, fields: dict):
     return dc.replace(params, **flat)
 
 
-def replay_log(scenario: Scenario, log: ProbeLog) -> list[np.ndarray]:
-    """The simulated (x [m], y [m], psi [rad]) at each fitted segment's frame times, one
-    array per segment of ``log.segments``.
+def replay_log(scenario: Scenario, log: ProbeLog, delay_s: float = 0.0,
+               start_errors=None) -> list[np.ndarray]:
+    """The simulated (x [m], y [m], psi [rad]) at each fitted segment's frame times less
+    ``delay_s`` [s] (how late a frame's estimate is stamped), one array per segment of
+    ``log.segments``; ``start_errors`` (one (x [m], y [m], psi [rad]) row per segment,
+    or None) is added to each segment's recorded start.
 
     The simulation station (fused; the camera not simulated) runs the whole probe on the
     probe's clock with its recorded commands, each held from half a tick before its time
@@ -57,8 +60,8 @@ def replay_log(scenario: Scenario, log: ProbeLog) -> list[np.ndarray]:
     first measured angle. The shaft's position loop and the ERM's rotor thus go through
     the whole history, as they did (both are independent of the object); the object is
     placed at each segment's recorded start (SegmentData.start) when the segment begins.
-    The station's object_state is read at each capture time as the pose estimator reads
-    it (the state of the last block begun before that time)."""
+    The object's state at each fused block's end is interpolated linearly in time (held
+    at the segment's start before it)."""
     scenario = dc.replace(
         scenario, initial_state=InitialState(shaft_angle_rad=log.initial_shaft_rad),
         camera=dc.replace(scenario.camera, mode="pose_noise"),
@@ -79,19 +82,26 @@ def replay_log(scenario: Scenario, log: ProbeLog) -> list[np.ndarray]:
     state_port = station.GetOutputPort("object_state")
     station_context = station.GetMyContextFromRoot(root)
     simulator.Initialize()
+    block = scenario.simulation.fused_block_period_s
+    early = 1e-3 * block  # stops short of a block's event, whatever the rounding
     predictions = []
-    for segment in log.segments:
-        simulator.AdvanceTo(max(segment.start_time_s, root.get_time()))
-        _place_object(context, segment.start)
+    errors = np.zeros((len(log.segments), 3)) if start_errors is None else start_errors
+    for segment, error in zip(log.segments, errors):
+        t0 = segment.start_time_s
+        start = np.asarray(segment.start, dtype=float)
+        start[:3] += error
+        simulator.AdvanceTo(max(t0 - early, root.get_time()))
+        _place_object(context, start)
+        ends = np.arange(0.0, segment.duration_s + block, block)
         rows = []
-        for t in segment.start_time_s + segment.times:
-            simulator.AdvanceTo(t)
-            r, phi, psi = state_port.Eval(station_context)[:3]
-            rows.append((r * math.cos(phi), r * math.sin(phi), psi))
-        predicted = np.array(rows)
-        predicted[:, 2] = np.unwrap(np.concatenate([[segment.start[2]],
-                                                    predicted[:, 2]]))[1:]
-        predictions.append(predicted)
+        for t in ends:  # short of the block at t0 + t: the state is the one at t0 + t
+            simulator.AdvanceTo(t0 + t - early)
+            rows.append(cartesian_state(*state_port.Eval(station_context))[:3])
+        states = np.array(rows)
+        states[:, 2] = np.unwrap(np.concatenate([[start[2]], states[:, 2]]))[1:]
+        at = np.clip(segment.times - delay_s, 0.0, ends[-1])
+        predictions.append(np.column_stack([np.interp(at, ends, states[:, k])
+                                            for k in range(3)]))
     return predictions
 
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from matplotlib.figure import Figure
 from pydrake.common.yaml import yaml_dump_typed
 
@@ -19,9 +18,12 @@ def write_fitted_scenario(path: str, result, log_path: str) -> None:
     for e in result.estimates:
         lines.append(f"#   {e.field} = {e.value:.6g} (95 % {e.low:.4g} .. {e.high:.4g}; "
                      f"started at {e.start:.4g})")
+    lines.append(f"#   (the pose estimates' delay: {1e3 * result.delay.value:.1f} ms, not a "
+                 "scenario field)")
     for flat in result.flat_directions:
         lines.append("#   flat direction (the log cannot tell apart): " + ", ".join(
-            f"{w:+.2f} {f}" for f, w in flat["weights"].items()))
+            f"{w:+.2f} {f}" for f, w in flat["weights"].items())
+            + f" (95 % +- {100 * flat['interval_95']:.0f} %)")
     write_text(path, "\n".join(lines) + "\n" + yaml_dump_typed(result.scenario))
 
 
@@ -62,11 +64,11 @@ def estimates_text(result) -> str:
     """One line per estimate, then the flat directions."""
     lines = [f"{e.field} = {e.value:.4g} +- {1.96 * e.sigma:.2g} (95 %; started at "
              f"{e.start:.4g})" for e in result.estimates]
+    d = result.delay
+    lines.append(f"pose delay = {1e3 * d.value:.1f} +- {1.96e3 * d.sigma:.1f} ms (95 %)")
     lines += ["flat direction: " + ", ".join(f"{w:+.2f} {f}" for f, w in
                                              flat["weights"].items())
+              + f" (95 % +- {100 * flat['interval_95']:.0f} %)"
               for flat in result.flat_directions]
     return "\n".join(lines)
 
-
-def rms(values) -> float:
-    return float(np.sqrt(np.mean(np.square(values))))
