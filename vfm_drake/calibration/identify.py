@@ -56,6 +56,8 @@ TOLERANCE = 1e-4
 DELAY = "pose delay [s]"
 DELAY_RANGE_S = (-0.05, 0.5)
 DELAY_SCALE_S = 0.1
+# The kinetic friction's ratio to the static one, when both are fitted.
+RATIO_RANGE = (0.01, 1.0)
 Z_95 = 1.959964
 
 
@@ -204,24 +206,38 @@ def identify(*, log: ProbeLog, scenario: Scenario, fields, workers: int = 1,
     fields = check_fields(fields, scenario)
     check_fidelity(fields, scenario)
     count = len(log.segments)
-    # The fitted variables x: the fields scaled by their starting values (x starts at 1),
-    # the delay by DELAY_SCALE_S and the start errors by the camera's sigmas (from 0).
+    # The fitted variables x: the fields scaled by their starting values (x starts at 1;
+    # with both friction coefficients, the kinetic one's variable is its ratio to the
+    # static one, at most 1), the delay by DELAY_SCALE_S and the start errors by the
+    # camera's sigmas (from 0).
     k = len(fields)
+    starts = np.array([_field_value(scenario, f) for f in fields])
+    ratio = _friction_ratio(fields)
     sigmas = 1.0 / pose_weights(scenario)
-    scale = np.concatenate([[_field_value(scenario, f) for f in fields], [DELAY_SCALE_S],
-                            np.tile(sigmas, count)])
+    scale = np.concatenate([starts, [DELAY_SCALE_S], np.tile(sigmas, count)])
+    low, high = _field_bounds(fields, scenario)
+    if ratio is not None:
+        kinetic, static = ratio
+        scale[kinetic] = starts[kinetic] / starts[static]
+        low[kinetic], high[kinetic] = RATIO_RANGE
     x0 = np.concatenate([np.ones(k), np.zeros(1 + 3 * count)])
-    lower = np.concatenate([[SCENARIO_RANGES[f].low for f in fields], [DELAY_RANGE_S[0]],
-                            np.full(3 * count, -np.inf)]) / scale
-    upper = np.concatenate([[SCENARIO_RANGES[f].high for f in fields], [DELAY_RANGE_S[1]],
-                            np.full(3 * count, np.inf)]) / scale
+    lower = np.concatenate([low, [DELAY_RANGE_S[0]], np.full(3 * count, -np.inf)]) / scale
+    upper = np.concatenate([high, [DELAY_RANGE_S[1]], np.full(3 * count, np.inf)]) / scale
+
+    def physical(p) -> np.ndarray:
+        """The fields' values and the delay at the scaled point ``p``."""
+        v = scale[:k + 1] * p[:k + 1]
+        if ratio is not None:
+            v[ratio[0]] *= v[ratio[1]]
+        return v
+
     sizes = [3 * (len(s.hold_poses) + len(s.times)) for s in log.segments]
     edges = np.cumsum([0] + sizes)
     calls = {"evaluations": 0}
 
     def job(p):
-        v = scale * p
-        return tuple(v[:k]), float(v[k]), v[k + 1:].reshape(count, 3)
+        v = physical(p)
+        return tuple(v[:k]), float(v[k]), (scale[k + 1:] * p[k + 1:]).reshape(count, 3)
 
     with contextlib.ExitStack() as stack:
         if workers > 1:
@@ -261,8 +277,7 @@ def identify(*, log: ProbeLog, scenario: Scenario, fields, workers: int = 1,
             base, *perturbed = evaluate([p] + [p + column for column in columns])
             if progress:
                 progress(f"cost {0.5 * base @ base:.6g} at " + ", ".join(
-                    f"{f} = {v:.4g}" for f, v in zip([*fields, DELAY], scale[:k + 1] *
-                                                     p[:k + 1])))
+                    f"{f} = {v:.4g}" for f, v in zip([*fields, DELAY], physical(p))))
             jacobian = np.zeros((len(base), len(p)))
             for i in range(k + 1):
                 jacobian[:, i] = (perturbed[i] - base) / steps[i]
@@ -284,17 +299,35 @@ def identify(*, log: ProbeLog, scenario: Scenario, fields, workers: int = 1,
     fitted_scenario = feasible(with_fields(scenario, dict(zip(fields, values))))
     predictions = list(zip(log.segments, replay_log(scenario, log),
                            replay_log(fitted_scenario, log, delay, start_errors)))
-    *estimates, delay_estimate = _estimates([*fields, DELAY], scale, x0, fit.x, jacobian,
-                                            final, k + 1)
+    # The covariance of the fields and the delay in their own units (the start errors
+    # marginalised), through the derivative of physical() at the optimum.
+    covariance = _marginal_covariance(jacobian, final, k + 1)
+    transform = np.diag(scale[:k + 1])
+    if ratio is not None:
+        kinetic, static = ratio
+        transform[kinetic, kinetic] = scale[kinetic] * values[static]
+        transform[kinetic, static] = scale[kinetic] * fit.x[kinetic] * scale[static]
+    covariance = transform @ covariance @ transform.T
+    *estimates, delay_estimate = _estimates(
+        [*fields, DELAY], physical(x0), np.array([*values, delay]), covariance)
+    # As applied: a kinetic friction fitted beyond the static one is the static one.
+    estimates = [_as_applied(e, _field_value(fitted_scenario, e.field)) for e in estimates]
+    relative = covariance[:k, :k] / np.outer(starts, starts)
     rows = [{"index": s.index, "name": s.name, "kind": s.kind,
              "rms_start": float(np.sqrt(np.mean(initial[a:b] ** 2))),
              "rms_fitted": float(np.sqrt(np.mean(final[a:b] ** 2)))}
             for s, a, b in zip(log.segments, edges, edges[1:])]
     return Identification(estimates=estimates, delay=delay_estimate, segments=rows,
-                          flat_directions=_flat_directions(fields, jacobian, final, k),
+                          flat_directions=_flat_directions(fields, relative),
                           scenario=fitted_scenario, evaluations=calls["evaluations"],
                           cost_start=float(0.5 * initial @ initial),
                           cost_fitted=float(0.5 * final @ final), predictions=predictions)
+
+
+def _as_applied(estimate: FieldEstimate, value: float) -> FieldEstimate:
+    shift = value - estimate.value
+    return dc.replace(estimate, value=value, low=estimate.low + shift,
+                      high=estimate.high + shift)
 
 
 def _marginal_covariance(jacobian, final, kept: int) -> np.ndarray:
@@ -305,23 +338,43 @@ def _marginal_covariance(jacobian, final, kept: int) -> np.ndarray:
     return (variance * np.linalg.pinv(jacobian.T @ jacobian))[:kept, :kept]
 
 
-def _estimates(names, scale, x0, x, jacobian, final, kept: int) -> list:
-    """Each fitted value of the first ``kept`` variables with its standard deviation and
-    95 % interval (see the module)."""
-    covariance = _marginal_covariance(jacobian, final, kept)
-    sigma = scale[:kept] * np.sqrt(np.clip(np.diag(covariance), 0.0, None))
-    return [FieldEstimate(field=f, start=float(c * a), value=float(c * b), sigma=float(d),
-                          low=float(c * b - Z_95 * d), high=float(c * b + Z_95 * d))
-            for f, c, a, b, d in zip(names, scale, x0, x, sigma)]
+def _estimates(names, starts, values, covariance) -> list:
+    """Each fitted value with its standard deviation and 95 % interval from
+    ``covariance`` (in the values' units)."""
+    sigma = np.sqrt(np.clip(np.diag(covariance), 0.0, None))
+    return [FieldEstimate(field=f, start=float(a), value=float(b), sigma=float(d),
+                          low=float(b - Z_95 * d), high=float(b + Z_95 * d))
+            for f, a, b, d in zip(names, starts, values, sigma)]
 
 
-def _flat_directions(names, jacobian, final, kept: int) -> list:
-    """The combinations of the first ``kept`` variables (the fields, in units of their
-    starting values) the log cannot pin to FLAT_RELATIVE: the eigenvectors of their
-    marginal covariance whose 95 % interval exceeds +- FLAT_RELATIVE, as weights by name
-    (those of 0.1 or more) with that interval."""
-    covariance = _marginal_covariance(jacobian, final, kept)
-    variances, vectors = np.linalg.eigh(covariance)
+def _flat_directions(names, relative) -> list:
+    """The combinations of the fields the log cannot pin to FLAT_RELATIVE: the
+    eigenvectors of their covariance ``relative`` (in units of their starting values)
+    whose 95 % interval exceeds +- FLAT_RELATIVE, as weights by name (those of 0.1 or
+    more) with that interval."""
+    variances, vectors = np.linalg.eigh(relative)
     return [{"interval_95": float(Z_95 * math.sqrt(max(v, 0.0))),
              "weights": {f: float(w) for f, w in zip(names, vectors[:, i]) if abs(w) >= 0.1}}
             for i, v in enumerate(variances) if Z_95 * math.sqrt(max(v, 0.0)) > FLAT_RELATIVE]
+
+
+def _friction_ratio(fields):
+    """(index of the kinetic friction, of the static) when both are fitted, else None."""
+    names = ("contact.kinetic_friction", "contact.static_friction")
+    if all(n in fields for n in names):
+        return tuple(fields.index(n) for n in names)
+    return None
+
+
+def _field_bounds(fields, scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
+    """Each field's range; a friction coefficient fitted without the other is bounded by
+    it (kinetic at most static)."""
+    low = np.array([SCENARIO_RANGES[f].low for f in fields])
+    high = np.array([SCENARIO_RANGES[f].high for f in fields])
+    contact = scenario.contact
+    for i, f in enumerate(fields):
+        if f == "contact.kinetic_friction" and "contact.static_friction" not in fields:
+            high[i] = min(high[i], contact.static_friction)
+        if f == "contact.static_friction" and "contact.kinetic_friction" not in fields:
+            low[i] = max(low[i], contact.kinetic_friction)
+    return low, high

@@ -74,8 +74,9 @@ def cmd_identify(args) -> int:
     lines += [f"  segment {row['index']:2d} {row['name']}: RMS {row['rms_start']:.2f} -> "
               f"{row['rms_fitted']:.2f} sigma" for row in result.segments]
     lines.append(f"wrote {args.output}")
-    title = (f"{args.log_file}: " + ", ".join(f"{e.field} = {e.value:.4g}"
-                                                for e in result.estimates))
+    shown = [f"{e.field} = {e.value:.4g}" for e in result.estimates]
+    title = f"{args.log_file}\n" + "\n".join(", ".join(shown[i:i + 3])
+                                              for i in range(0, len(shown), 3))
     return out.report(args, "\n".join(lines), data={**result.summary(),
                                                      "log": args.log_file},
                       scenario=result.scenario,
