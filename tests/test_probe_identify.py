@@ -45,11 +45,6 @@ def test_the_fit_explains_every_segment_to_the_camera_noise(fitted):
     assert result.cost_fitted < 0.1 * result.cost_start
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "the short protocol leaves a shallow valley along (eccentric moment, mu_s, mu_k, grip "
-    "down; patch radius up): with seed 3 the fit ends -8 %, -5 %, -13 %, -11 %, +21 % "
-    "at the truth's cost (within 1 of it: the log cannot tell them apart); the full "
-    "protocol's study is in docs/calibration.md"))
 def test_hidden_parameters_are_recovered(fitted):
     _, _, result = fitted
     errors = {e.field: e.value / HIDDEN[e.field] - 1.0 for e in result.estimates}

@@ -134,11 +134,12 @@ def probe_protocol(name: str = "full") -> list[Segment]:
     opposite direction; the next segment starts there or a quarter turn away, so that
     the rests' shaft moves stay short."""
     if name == "short":
-        body = [drift(150.0, 0.0, 2.0), drift(200.0, 180.0, 2.0),
-                drift(260.0, 90.0, 1.5), drift(240.0, 270.0, 2.0, duty=0.5, period_s=0.2),
-                stroke(90.0, 60.0, start_deg=90.0),
-                stroke(-120.0, 10000.0, start_deg=90.0),
-                stroke(90.0, 90.0, start_deg=90.0, hold_s=0.3, frequency_hz=200.0)]
+        body = [drift(140.0, 0.0, 2.0), drift(280.0, 180.0, 1.2), drift(200.0, 90.0, 1.5),
+                drift(220.0, 270.0, 1.5, duty=0.5, period_s=0.1),
+                stroke(90.0, 30.0, start_deg=90.0),
+                stroke(90.0, 90.0, start_deg=90.0, hold_s=0.3, frequency_hz=200.0),
+                stroke(-90.0, 45.0, start_deg=90.0, hold_s=0.3, frequency_hz=160.0),
+                stroke(-150.0, 10000.0, start_deg=90.0)]
     elif name == "full":
         body = [drift(frequency, direction, 2.0)
                 for frequency, direction in ((140.0, 0.0), (140.0, 180.0), (170.0, 90.0),
