@@ -17,7 +17,8 @@ URL's traffic on those channels (not the camera's images, megabytes a second) st
 with the wall clock, and a motor-off command is published when the run ends, however it
 ends (trial's fail-safe). In simulation the messages go through a private memq:// LCM
 into DrakeLcmLogRecorder, stamped with the simulated time. Every time inside the messages
-is the probe's clock (its context time), which is what identification reads.
+is the probe's clock (its context time); identification maps it to the station's
+(through the statuses' last_command_utime on hardware).
 """
 
 from __future__ import annotations

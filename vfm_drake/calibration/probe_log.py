@@ -1,7 +1,11 @@
 """read_probe_log: a probe's LCM log (vfm_drake.calibration.probe) as its segments, each
-with its start pose, its commands and its measured poses, on the probe's clock.
+with its start pose, its commands and its measured poses, on the station's clock.
 
-The commands are the whole run's (replay simulates the shaft through all of it). A log
+Every time is mapped to the station's clock: the probe's own on the simulated station;
+through the driver's (or the SIL's) statuses, which say when each command was applied,
+on hardware (the SIL runs slower than real time when its machine is loaded, and catches
+up). The commands are the whole run's (replay simulates the shaft through all of it). A
+log
 that cannot be identified from raises InputError, one line naming the file and
 what is wrong: not a file, empty, not an LCM log or cut short inside an event, none of the
 probe's channels, a message that does not decode, no segment markers, or no end marker
@@ -20,17 +24,30 @@ import numpy as np
 
 from vfm_drake.calibration.protocol import HOLD_S
 from vfm_drake.errors import InputError
-from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_pose, lcmt_vfm_probe_segment
-from vfm_drake.lcmtypes.channels import COMMAND_CHANNEL, POSE_CHANNEL, SEGMENT_CHANNEL
+from vfm_drake.lcmtypes import (
+    lcmt_vfm_command,
+    lcmt_vfm_pose,
+    lcmt_vfm_probe_segment,
+    lcmt_vfm_status,
+)
+from vfm_drake.lcmtypes.channels import (
+    COMMAND_CHANNEL,
+    POSE_CHANNEL,
+    SEGMENT_CHANNEL,
+    STATUS_CHANNEL,
+)
 
 _TYPES = {COMMAND_CHANNEL: lcmt_vfm_command, POSE_CHANNEL: lcmt_vfm_pose,
           SEGMENT_CHANNEL: lcmt_vfm_probe_segment}
+# Read as well when present: the driver's (or the SIL's) first shaft reading is the
+# shaft's start (the probe's own reading is 0 until a status arrives).
+_OPTIONAL_TYPES = {STATUS_CHANNEL: lcmt_vfm_status}
 
 
 @dc.dataclass
 class SegmentData:
     """One fitted segment of a probe log, its times [s] relative to the start of its
-    action, ``start_time_s`` on the probe's clock (its rest is not fitted).
+    action, ``start_time_s`` on the station's clock (its rest is not fitted).
 
     - ``start``: the object's (x [m], y [m], psi [rad], vx [m/s], vy [m/s], psidot
       [rad/s]) in O at the action's start: the mean of the estimates of the rest's last
@@ -54,7 +71,7 @@ class SegmentData:
 @dc.dataclass
 class ProbeLog:
     """A probe log: its protocol, every segment's marker, the fitted segments' data, and
-    the whole run's commands: ``command_times`` [s] on the probe's clock and
+    the whole run's commands: ``command_times`` [s] on the station's clock and
     ``commands`` rows (steering [rad], frequency [Hz], duty, pulse period [s]), and the
     shaft angle measured first [rad]."""
 
@@ -84,14 +101,16 @@ def read_probe_log(path: str) -> ProbeLog:
         raise InputError(f"{path}: truncated: {len(missing)} of the protocol's {count} "
                          f"segments and its end marker are missing (from {last}); the "
                          "probe did not finish")
+    clock = _station_clock(messages[STATUS_CHANNEL])
     commands = _command_table(messages[COMMAND_CHANNEL])
     poses = _pose_table(messages[POSE_CHANNEL])
-    segments = [_segment(markers[k], commands, poses, path) for k in range(count)
+    commands[:, 0], poses[:, 1] = clock(commands[:, 0]), clock(poses[:, 1])
+    segments = [_segment(markers[k], commands, poses, path, clock) for k in range(count)
                 if markers[k].fit]
     return ProbeLog(path=path, protocol=markers[0].protocol,
                     markers=[markers[k] for k in range(count)], segments=segments,
                     command_times=1e-6 * commands[:, 0], commands=commands[:, 1:],
-                    initial_shaft_rad=float(poses[0, 6]))
+                    initial_shaft_rad=_initial_shaft(messages, poses))
 
 
 def _read_messages(path: str) -> dict:
@@ -100,12 +119,12 @@ def _read_messages(path: str) -> dict:
         raise InputError(f"{path}: no such file")
     if os.path.getsize(path) == 0:
         raise InputError(f"{path}: the log is empty")
-    messages = {channel: [] for channel in _TYPES}
+    messages = {channel: [] for channel in {**_TYPES, **_OPTIONAL_TYPES}}
     seen = set()
     try:
         for event in lcm_python.EventLog(path, "r"):
             seen.add(event.channel)
-            kind = _TYPES.get(event.channel)
+            kind = _TYPES.get(event.channel) or _OPTIONAL_TYPES.get(event.channel)
             if kind is None:
                 continue
             try:
@@ -129,6 +148,31 @@ def _read_messages(path: str) -> dict:
     return messages
 
 
+def _station_clock(statuses):
+    """The map from the probe's clock to the station's [us -> us]: each command's utime
+    to the time of the first status that reports it applied (lcmt_vfm_status.
+    last_command_utime), interpolated, its offset held beyond the ends. The identity
+    without such statuses (the simulated station: one clock)."""
+    pairs = {}
+    for m in sorted(statuses, key=lambda m: m.utime):
+        if m.last_command_utime > 0:
+            pairs.setdefault(m.last_command_utime, m.utime)
+    if len(pairs) < 2:
+        return lambda t: np.asarray(t, dtype=float)
+    probe = np.array(sorted(pairs), dtype=float)
+    offset = np.array([pairs[k] for k in sorted(pairs)], dtype=float) - probe
+    return lambda t: np.asarray(t, dtype=float) + np.interp(t, probe, offset)
+
+
+def _initial_shaft(messages, poses) -> float:
+    """The shaft's first measured angle [rad]: the first status's, else the first pose
+    message's."""
+    statuses = messages[STATUS_CHANNEL]
+    if statuses:
+        return float(min(statuses, key=lambda m: m.utime).steering_angle_measured_rad)
+    return float(poses[0, 6])
+
+
 def _command_table(commands) -> np.ndarray:
     """(utime [us], steering, frequency, duty, period) rows, one per utime, in order."""
     rows = {c.utime: (c.utime, c.steering_angle_rad, c.motor_frequency_hz, c.duty_cycle,
@@ -143,8 +187,9 @@ def _pose_table(poses) -> np.ndarray:
     return np.array(rows, dtype=float)
 
 
-def _segment(marker, commands, poses, path) -> SegmentData:
-    action, end = marker.action_utime, marker.end_utime
+def _segment(marker, commands, poses, path, clock) -> SegmentData:
+    action, end = (float(t) for t in clock(np.array([marker.action_utime,
+                                                      marker.end_utime], dtype=float)))
     in_action = (commands[:, 0] >= action) & (commands[:, 0] < end)
     # The estimates, one per frame (capture time), valid only.
     valid = poses[poses[:, 5] > 0.5]

@@ -55,7 +55,7 @@ def replay_log(scenario: Scenario, log: ProbeLog, delay_s: float = 0.0,
     or None) is added to each segment's recorded start.
 
     The simulation station (fused; the camera not simulated) runs the whole probe on the
-    probe's clock with its recorded commands, each held from half a tick before its time
+    station's clock with its recorded commands, each held from half a tick before its time
     (so that the fused block starting on it samples it); the shaft starts still at its
     first measured angle. The shaft's position loop and the ERM's rotor thus go through
     the whole history, as they did (both are independent of the object); the object is
