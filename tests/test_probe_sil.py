@@ -85,7 +85,9 @@ def test_a_hardware_probe_stopped_midway_turns_the_vibration_off(tmp_path):
     listener.subscribe("VFM_COMMAND", lambda _, data: commands.append(
         lcmt_vfm_command.decode(data)))
 
-    def interrupt(fraction):  # in the first drift (1.5 s to 3.5 s), the ERM at 150 Hz
+    first_drift_hz = probe_protocol("short")[0].motor[0][1]
+
+    def interrupt(fraction):  # in the first drift (from 1.5 s), the ERM on
         while listener.handle_timeout(0) > 0:
             pass
         if any(c.motor_frequency_hz > 0.0 for c in commands):
@@ -98,6 +100,6 @@ def test_a_hardware_probe_stopped_midway_turns_the_vibration_off(tmp_path):
                   hardware_config=HardwareConfig(lcm_url=url), progress=interrupt)
     while listener.handle_timeout(200) > 0:
         pass
-    assert any(c.motor_frequency_hz == 150.0 for c in commands)
+    assert any(c.motor_frequency_hz == first_drift_hz for c in commands)
     assert commands[-1].motor_frequency_hz == 0.0
     assert not log.exists()  # an interrupted probe leaves no log that looks whole
