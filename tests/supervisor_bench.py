@@ -1,5 +1,5 @@
 """A bench for Algorithm1Supervisor alone, with fixed inputs: the test plays the pose
-estimator and the pose window."""
+filter."""
 
 import math
 
@@ -11,6 +11,13 @@ from vfm_drake.control.supervisor import Algorithm1Supervisor
 from vfm_drake.physics.angles import wrap_to_pi
 
 GOAL = (0.02, 0.5, 1.0)
+# r_c as "auto" gives it for the disk at 168 Hz (the bench has no object to resolve it by).
+DISK_CYCLIC_RADIUS_M = 0.01141
+
+
+def params(**changes) -> ControllerParams:
+    """ControllerParams with ``changes`` and r_c a number (the disk's)."""
+    return ControllerParams(**{"cyclic_radius_m": DISK_CYCLIC_RADIUS_M, **changes})
 
 
 def xy(r, phi):
@@ -29,7 +36,7 @@ def same_direction(a, b):
 
 
 class Bench:
-    def __init__(self, params=ControllerParams(), goal=GOAL):
+    def __init__(self, params=params(), goal=GOAL):
         self.params = params
         self.system = Algorithm1Supervisor(params)
         self.simulator = Simulator(self.system)
@@ -38,12 +45,10 @@ class Bench:
         self.set(r=0.02, phi=0.0, psi=0.0)
         self.simulator.Initialize()
 
-    def set(self, r, phi, psi, valid=1.0, psidot=0.0, com=None, smoothed=None):
-        """The estimate (r [m], phi, psi [rad]) and what the pose window makes of it: by
-        default a still object whose COM, now and smoothed, is the estimate's."""
-        fix = {"estimated_state": [r, phi, psi], "measurement_valid": [valid],
-               "com_position": com or xy(r, phi), "com_position_smoothed": smoothed or xy(
-                   r, phi), "psi_unwrapped": [psi], "psi_smoothed": [psi], "psidot": [psidot]}
+    def set(self, r, phi, psi, valid=1.0, psidot=0.0):
+        """The pose filter's estimate: the COM at (r [m], phi [rad]), psi [rad], psidot
+        [rad/s] (nan: unknown); by default a still object."""
+        fix = {"pose": xy(r, phi) + [psi], "rates": [0.0, 0.0, psidot], "valid": [valid]}
         for name, value in fix.items():
             self.system.GetInputPort(name).FixValue(self.context, value)
 

@@ -8,6 +8,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from vfm_drake.config import InitialState
+from vfm_drake.config.cyclic_radius import resolve_cyclic_radius
 from vfm_drake.control.controller import make_controller
 from vfm_drake.control.phases import Failure, Phase
 from vfm_drake.estimation import add_pose_estimator
@@ -27,7 +28,8 @@ def test_the_controller_aims_the_shaft_from_the_com_at_o_first(scenario):
     station = builder.AddSystem(make_simulation_station(scenario))
     estimator = add_pose_estimator(builder, station, scenario)
     controller = make_controller(builder, station=station, estimator=estimator,
-                                 params=scenario.controller, goal=(0.015, 1.0, 0.5))
+                                 params=resolve_cyclic_radius(scenario).controller,
+                                 goal=(0.015, 1.0, 0.5), camera=scenario.camera)
     diagram = builder.Build()
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()

@@ -12,7 +12,8 @@ from vfm_drake.errors import InputError
 
 BAD = {"kick_angle_rad": math.pi, "kick_spin_sign": 0.5, "translation": "pulsed",
        "duty_cycle": 1.5, "kick_short_way": 1, "fine_alignment": "yes",
-       "max_rotations": 2.5, "max_alignment_strokes": 0, "max_aims_per_pause": True}
+       "max_rotations": 2.5, "max_alignment_strokes": 0, "max_aims_per_pause": True,
+       "cyclic_radius_m": "automatic"}
 
 
 @pytest.mark.parametrize("field", [f.name for f in dc.fields(ControllerParams)])

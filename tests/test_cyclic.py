@@ -13,7 +13,7 @@ def test_trials_rotate_after_reaching_r_c_and_are_judged_by_the_criterion(scenar
     scenario.simulation.fidelity = "averaged"
     summary, rows, first = run_cyclic(scenario=scenario, trials=2, seed=3, seconds=20.0)
     assert summary["trials"] == 2 and len(rows) == 2
-    r_c_mm = 1e3 * scenario.controller.cyclic_radius_m
+    r_c_mm = summary["cyclic_radius_mm"]
     for row in rows:
         # ROTATE starts after the circle was initiated and kicked.
         assert row["rotate_start_s"] > scenario.controller.kick_duration_s

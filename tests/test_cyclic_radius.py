@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 
 from vfm_drake.config import InitialState
+from vfm_drake.config.cyclic_radius import AUTO, resolve_cyclic_radius
 from vfm_drake.config.objects import get_object
+from vfm_drake.errors import InputError
 from vfm_drake.experiments.open_loop import simulate_open_loop
 from vfm_drake.physics import cyclic_radius
 from vfm_drake.physics.averaged import load_calibration
@@ -113,3 +115,22 @@ def test_no_slip_at_o_is_an_error(scenario):
     kw["frequency_hz"] = 100.0
     with pytest.raises(ValueError, match="does not slip"):
         cyclic_radius.r_star(calibration=CALIBRATION, **kw)
+
+
+def test_auto_resolves_for_the_scenarios_object_and_a_number_is_kept(scenario):
+    """controller.cyclic_radius_m: auto (the default) is the kernel's r_c for the object
+    at omega_o; a number is used as given; where the vibration does not slip the contact
+    at O, auto is refused naming the field."""
+    assert scenario.controller.cyclic_radius_m == AUTO
+    for name in ("disk", "ruler"):
+        scenario.object.name = name
+        expected = cyclic_radius.cyclic_radius_m(calibration=CALIBRATION, kick_duration_s=0.1,
+                                                 **kernel_args(scenario, name))
+        assert resolve_cyclic_radius(scenario).controller.cyclic_radius_m == expected
+    scenario.controller.cyclic_radius_m = 0.009
+    assert resolve_cyclic_radius(scenario).controller.cyclic_radius_m == 0.009
+    scenario.controller.cyclic_radius_m = AUTO
+    scenario.object.name = "disk"
+    scenario.controller.rotation_frequency_hz = 100.0
+    with pytest.raises(InputError, match="controller.cyclic_radius_m = 'auto'"):
+        resolve_cyclic_radius(scenario)

@@ -3,12 +3,14 @@ its failures, and the Quick start."""
 
 import math
 
+import numpy as np
 import pytest
 
 from vfm_drake.config import InitialState
 from vfm_drake.config.objects import OBJECT_CATALOGUE
 from vfm_drake.control.phases import Phase
 from vfm_drake.errors import InputError
+from vfm_drake.estimation.pose_filter import pose_filter_params, process_noise, transition
 from vfm_drake.physics.angles import wrap_to_pi
 from vfm_drake.physics.contact import slip_threshold_frequency_hz
 from vfm_drake.physics.workspace import workspace_radius_m
@@ -41,21 +43,33 @@ def test_with_perfect_sensing_algorithm_1_stops_at_the_goal_position(averaged):
 @pytest.mark.parametrize("object_name", ["disk", "rectangle"])
 def test_the_fine_alignment_leaves_the_object_at_psi_g_before_the_way_out(averaged,
                                                                           object_name):
-    """ALIGN ends once the settled estimate (the mean of the rate window's frames) is within
-    eps_psi of psi_g: the true orientation at the start of MOVE_TO_GOAL is within eps_psi
-    plus three standard deviations of that mean."""
+    """ALIGN ends once the pose filter's psi of the still object is within eps_psi of
+    psi_g: the true orientation at the start of MOVE_TO_GOAL is within eps_psi plus three
+    of the filter's steady-state standard deviations of psi."""
     averaged.object.name = object_name
     averaged.initial_state = InitialState(r_m=0.010, phi_rad=-0.5, psi_rad=0.0)
     goal = (0.015, 1.0, 0.8)
     result = run_trial(scenario=averaged, goal=goal)
     assert result.success
     assert result.phase_durations_s["align"] > 0.0
-    c = averaged.controller
-    frames = round(c.rate_window_s / c.period_s) + 1
-    bound = c.orientation_tolerance_rad + 3.0 * math.radians(
-        averaged.camera.pose_noise.orientation_sigma_deg) / math.sqrt(frames)
+    bound = averaged.controller.orientation_tolerance_rad + 3.0 * steady_psi_sigma(averaged)
     out = list(result.phases).index(Phase.MOVE_TO_GOAL)
     assert abs(wrap_to_pi(result.states[out, 2] - goal[2])) <= bound
+
+
+def steady_psi_sigma(scenario) -> float:
+    """The pose filter's steady-state standard deviation of psi [rad] at the scenario's
+    camera rate and noise: its Riccati recursion on the psi axis iterated to convergence."""
+    params = pose_filter_params(scenario.camera)
+    period = 1.0 / scenario.camera.frame_rate_hz
+    f = transition(period)[2::3, 2::3]
+    q = process_noise(period, np.full(3, params.angular_acceleration_density_rad2_s3))[2::3, 2::3]
+    p = np.diag([params.orientation_sigma_rad ** 2, params.initial_spin_sigma_rad_s ** 2])
+    for _ in range(1000):
+        p = f @ p @ f.T + q
+        gain = p[:, 0] / (p[0, 0] + params.orientation_sigma_rad ** 2)
+        p = p - np.outer(gain, p[0, :])
+    return math.sqrt(p[0, 0])
 
 
 def test_a_trial_that_cannot_finish_fails_with_the_reason(averaged):

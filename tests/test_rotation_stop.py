@@ -117,7 +117,7 @@ def test_no_rotation_again_once_settled_within_tolerance_or_max_rotations_used()
 
 def test_the_circle_collapses_within_the_hold_radius_and_the_way_out_stalls():
     assert rotation_stop.collapsed(0.5 * P.steering_hold_radius_m, P)
-    assert not rotation_stop.collapsed(P.cyclic_radius_m, P)
+    assert not rotation_stop.collapsed(0.01141, P)  # the disk's r_c
     assert not rotation_stop.circle_initiation_stalled(P.max_circle_initiation_s - 0.1, P)
     assert rotation_stop.circle_initiation_stalled(P.max_circle_initiation_s, P)
     state = RotationState(BETA, coasting=True)

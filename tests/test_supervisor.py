@@ -4,14 +4,13 @@ translations' aim and deadband, the failures."""
 import math
 
 import pytest
-from supervisor_bench import GOAL, Bench, same_direction, towards, xy
+from supervisor_bench import GOAL, Bench, params, same_direction, towards
 
-from vfm_drake.config import ControllerParams
 from vfm_drake.control.phases import Failure, Phase
 
 
 def test_algorithm_1_runs_its_phases_in_order():
-    p = ControllerParams(fine_alignment=False)
+    p = params(fine_alignment=False)
     bench = Bench(p)
     bench.through_pause()
     # Lines 2-5: towards O by eq. 14 with the pulsed drive: the shaft along -r-hat.
@@ -19,19 +18,23 @@ def test_algorithm_1_runs_its_phases_in_order():
     assert same_direction(bench.aim, 0.0 + math.pi)
     assert list(bench.out("motor_command")) == pytest.approx(
         [p.translation_frequency_hz, p.duty_cycle, p.pulse_period_s])
-    # At O (r <= eps_r): motor off while the shaft turns to theta = 0, then out at omega_o.
+    # At O (r <= eps_r): motor off while the shaft turns to theta = 0, then out to r_c
+    # with the translation drive (at omega_o the drift under theta = 0 stops at r*).
     bench.set(r=0.0005, phi=0.2, psi=0.0)
     bench.advance(0.05)
     assert bench.phase == Phase.INITIATE_CIRCLE and bench.motor == 0.0
     assert same_direction(bench.aim, 0.2)
     bench.through_pause()
-    assert bench.motor == p.rotation_frequency_hz
-    # At r_c: the kick, the short way to psi_g = 1 rad from psi = 0 (positive).
+    assert list(bench.out("motor_command")) == pytest.approx(
+        [p.translation_frequency_hz, p.duty_cycle, p.pulse_period_s])
+    # At r_c: a rest with the shaft held along r-hat, then the kick at omega_o, the short
+    # way to psi_g = 1 rad from psi = 0 (positive).
     bench.set(r=p.cyclic_radius_m, phi=0.2, psi=0.0)
     bench.advance(0.05)
-    bench.through_pause()
-    assert bench.phase == Phase.KICK
+    assert bench.phase == Phase.KICK and bench.out("steering_deadband")[0] == math.inf
+    bench.until(lambda: bench.motor > 0.0)
     assert same_direction(bench.aim, 0.2 + p.kick_angle_rad)
+    assert bench.out("steering_deadband")[0] == 0.0
     assert bench.motor == p.rotation_frequency_hz
     bench.advance(p.kick_duration_s + 0.05)
     # Rotation at theta = pi until |psi - psi_g| < eps_psi.
@@ -56,34 +59,23 @@ def test_algorithm_1_runs_its_phases_in_order():
     assert bench.out("failure")[0] == Failure.NONE
 
 
-def test_the_translations_steer_from_the_smoothed_com():
-    """Eq. 14's direction is taken from com_position_smoothed, not from the current
-    estimate, whose direction to a target a few mm away is mostly noise."""
-    bench = Bench()
-    bench.set(r=0.004, phi=0.0, psi=0.0, smoothed=[0.0, 0.004])
-    bench.through_pause()
-    assert same_direction(bench.aim, -math.pi / 2)
-
-
 @pytest.mark.parametrize("psi, short_way, sign", [(0.0, True, 1.0), (2.0, True, -1.0),
                                                   (2.0, False, 1.0)])
 def test_kick_sign(psi, short_way, sign):
     """With short_way the kick turns the object towards psi_g = 1 rad the short way."""
-    p = ControllerParams(kick_short_way=short_way)
+    p = params(kick_short_way=short_way)
     bench = Bench(p)
     bench.set(r=0.0005, phi=0.0, psi=psi)
     bench.until(lambda: bench.phase == Phase.INITIATE_CIRCLE and bench.motor > 0.0)
     bench.set(r=p.cyclic_radius_m, phi=0.0, psi=psi)
-    bench.advance(0.05)
-    bench.through_pause()
-    assert bench.phase == Phase.KICK
+    bench.until(lambda: bench.phase == Phase.KICK and bench.motor > 0.0)
     assert same_direction(bench.aim, sign * p.kick_angle_rad)
 
 
 @pytest.mark.parametrize("fine_alignment, next_phase", [(False, Phase.MOVE_TO_GOAL),
                                                         (True, Phase.ALIGN)])
 def test_already_oriented_skips_the_rotation(fine_alignment, next_phase):
-    p = ControllerParams(fine_alignment=fine_alignment)
+    p = params(fine_alignment=fine_alignment)
     bench = Bench(p)
     bench.set(r=0.0005, phi=0.0, psi=1.0 + 0.5 * p.orientation_tolerance_rad)
     bench.until(lambda: bench.phase != Phase.MOVE_TO_COM)
@@ -93,7 +85,7 @@ def test_already_oriented_skips_the_rotation(fine_alignment, next_phase):
 @pytest.mark.parametrize("fraction, next_phase", [(0.9, Phase.ALIGN),
                                                   (1.1, Phase.INITIATE_CIRCLE)])
 def test_with_fine_alignment_the_rotation_is_skipped_within_its_range(fraction, next_phase):
-    p = ControllerParams()
+    p = params()
     bench = Bench(p)
     bench.set(r=0.0005, phi=0.0, psi=1.0 - fraction * p.alignment_range_rad)
     bench.until(lambda: bench.phase != Phase.MOVE_TO_COM)
@@ -101,11 +93,11 @@ def test_with_fine_alignment_the_rotation_is_skipped_within_its_range(fraction, 
 
 
 def test_timeout_and_lost_marker_fail_with_the_motor_off():
-    bench = Bench(ControllerParams(timeout_s=1.0))
+    bench = Bench(params(timeout_s=1.0))
     bench.advance(1.1)
     assert bench.phase == Phase.FAILED and bench.out("failure")[0] == Failure.TIMEOUT
     assert bench.motor == 0.0
-    bench = Bench(ControllerParams(max_estimate_loss_s=0.3))
+    bench = Bench(params(max_estimate_loss_s=0.3))
     bench.advance(0.5)
     bench.set(r=0.02, phi=0.0, psi=0.0, valid=0.0)
     bench.advance(0.2)
@@ -120,7 +112,7 @@ def test_the_shaft_is_held_where_the_steering_direction_is_noise():
     r-hat, and whenever the motor is off except for one period once the object is still
     in a pause (the aim); otherwise, in the translations, the angle at which the shaft's
     line from the COM misses the target by eps_r, and none while rotating."""
-    p = ControllerParams()
+    p = params()
     bench = Bench(p)
     deadbands = []
     bench.until(lambda: deadbands.append(bench.out("steering_deadband")[0])
@@ -142,7 +134,7 @@ def test_the_shaft_is_held_where_the_steering_direction_is_noise():
     assert bench.phase == Phase.INITIATE_CIRCLE and bench.out("steering_deadband")[0] == math.inf
     bench.set(r=0.004, phi=0.0, psi=0.0)
     bench.through_pause()
-    assert bench.motor == p.rotation_frequency_hz
+    assert bench.motor == p.translation_frequency_hz
     assert bench.out("steering_deadband")[0] == 0.0
 
 
@@ -150,7 +142,7 @@ def test_a_translation_is_aimed_again_if_its_aim_dragged_the_object_round_o():
     """The pause's aim slews the shaft; if that slew has turned the object about O so
     that the shaft's line from the COM misses O by more than eps_r, the shaft is aimed
     again before the motor starts; once it points within the deadband, it is not."""
-    p = ControllerParams()
+    p = params()
     bench = Bench(p)
     bench.shaft(0.0)  # not yet aimed at O (pi from phi = 0)
     deadbands = []
@@ -178,7 +170,7 @@ def test_a_translation_whose_direction_swings_from_the_shaft_starts_again():
     """Running towards O with the shaft along it; the object passes O's direction by more
     than max_running_slew_rad (the shaft would have to slew with the motor on): the
     motor stops and the translation starts again through a pause."""
-    p = ControllerParams()
+    p = params()
     bench = Bench(p)
     bench.shaft(math.pi)
     bench.through_pause()
@@ -190,29 +182,10 @@ def test_a_translation_whose_direction_swings_from_the_shaft_starts_again():
     assert bench.phase == Phase.MOVE_TO_COM
 
 
-def test_move_to_goal_decides_by_the_com_position_now():
-    """One frame's estimate within eps_r of the goal does not end MOVE_TO_GOAL while
-    com_position (the window's line fit) is still 3 mm short; the fit's does."""
-    p = ControllerParams()
-    bench = Bench(p)
-
-    def at(r, fit_r):
-        bench.set(r=r, phi=GOAL[1], psi=GOAL[2], com=xy(fit_r, GOAL[1]))
-
-    at(0.0005, 0.0005)  # at O and at psi_g: on to ALIGN, which has nothing to do
-    bench.until(lambda: bench.phase == Phase.MOVE_TO_GOAL and bench.motor > 0.0)
-    at(GOAL[0], GOAL[0] - 0.003)  # a frame at the goal, the fit 3 mm short of it
-    bench.advance(0.1)
-    assert bench.phase == Phase.MOVE_TO_GOAL and bench.motor > 0.0
-    at(GOAL[0], GOAL[0] - 0.0005)
-    bench.advance(p.period_s)
-    assert bench.phase == Phase.DONE and bench.motor == 0.0
-
-
 def test_the_way_out_ends_once_the_object_has_passed_the_goal_within_the_hold_radius():
     """With the shaft held (within 2 mm of the goal) along +x, the object 1.5 mm beyond
     the goal along x ends MOVE_TO_GOAL; 1.5 mm short of it does not."""
-    p = ControllerParams(fine_alignment=False)
+    p = params(fine_alignment=False)
     goal = (0.02, 0.0, 0.0)
     for x, done in ((goal[0] + 0.0015, True), (goal[0] - 0.0015, False)):
         bench = Bench(p, goal=goal)
@@ -227,7 +200,7 @@ def test_the_way_out_ends_once_the_object_has_passed_the_goal_within_the_hold_ra
 def test_a_way_out_to_r_c_that_stalls_ends_the_rotations():
     """INITIATE_CIRCLE still short of r_c after max_circle_initiation_s: back to O, and on
     to the fine alignment rather than another rotation."""
-    p = ControllerParams()
+    p = params()
     bench = Bench(p)
     bench.set(r=0.0005, phi=0.0, psi=0.0)
     bench.until(lambda: bench.phase == Phase.INITIATE_CIRCLE and bench.motor > 0.0)

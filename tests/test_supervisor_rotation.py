@@ -2,9 +2,8 @@
 the object by feeding psi_hat and psidot_hat one camera period at a time."""
 
 import pytest
-from supervisor_bench import GOAL, Bench, towards
+from supervisor_bench import GOAL, Bench, params, towards
 
-from vfm_drake.config import ControllerParams
 from vfm_drake.control.phases import Phase
 
 
@@ -41,7 +40,7 @@ def _to_rotate(bench):
 def test_the_rotation_stops_where_the_coast_will_reach_psi_g():
     """Turning towards psi_g = 1 rad at 1 rad/s with beta = 3 rad/s^2, the rotation stops
     with 1 / 6 rad (the coast) to go, not at eps_psi."""
-    p = ControllerParams(fine_alignment=False)
+    p = params(fine_alignment=False)
     bench = Bench(p)
     _to_rotate(bench)
     psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.5)
@@ -53,7 +52,7 @@ def test_the_rotation_stops_where_the_coast_will_reach_psi_g():
 
 
 def test_the_pause_lasts_until_the_object_has_stopped_turning():
-    p = ControllerParams()
+    p = params()
     bench = Bench(p)
     _to_rotate(bench)
     psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.9)
@@ -71,7 +70,7 @@ def test_settled_outside_eps_psi_it_rotates_again_with_the_learnt_coast():
     """Stopped at 1 rad/s, 1/6 rad short of psi_g, and coasting only 0.1 rad, the object
     settles 4 deg short: beta = 1 / (2 0.1) = 5 rad/s^2 is learnt, and Algorithm 1's
     do-while rotates again."""
-    p = ControllerParams(fine_alignment=False)
+    p = params(fine_alignment=False)
     bench = Bench(p)
     _to_rotate(bench)
     psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.5)
@@ -84,7 +83,7 @@ def test_settled_outside_eps_psi_it_rotates_again_with_the_learnt_coast():
 def test_with_fine_alignment_the_rotation_stops_once_its_coast_ends_within_range():
     """Turning towards psi_g = 1 rad at 1 rad/s: the coast (1/6 rad at beta = 3 rad/s^2)
     would end within alignment_range_rad, so the rotation stops there."""
-    p = ControllerParams()
+    p = params()
     bench = Bench(p)
     _to_rotate(bench)
     psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.3)
@@ -94,7 +93,7 @@ def test_with_fine_alignment_the_rotation_stops_once_its_coast_ends_within_range
 
 
 def test_a_rotation_whose_circle_collapses_into_o_is_stopped():
-    p = ControllerParams()
+    p = params()
     bench = Bench(p, goal=(0.02, 0.5, 3.0))
     _to_rotate(bench)
     bench.set(r=0.5 * p.steering_hold_radius_m, phi=0.0, psi=0.0)
@@ -103,7 +102,7 @@ def test_a_rotation_whose_circle_collapses_into_o_is_stopped():
 
 
 def test_no_rotation_is_started_once_max_rotations_are_used():
-    p = ControllerParams(max_rotations=1, fine_alignment=False)
+    p = params(max_rotations=1, fine_alignment=False)
     bench = Bench(p)
     _to_rotate(bench)
     psi = _turn(bench, p.cyclic_radius_m, 0.0, 1.0, 0.5)
@@ -118,7 +117,7 @@ def test_alignment_strokes_the_shaft_slowly_out_and_quickly_back():
     """ALIGN at O, motor off: the shaft pointing from the COM to the goal (eq. 14), then
     turned towards the error at alignment_rate_rad_s, held, and put back at once;
     MOVE_TO_GOAL, with the shaft still aimed, once the settled psi_hat is within eps_psi."""
-    p = ControllerParams()
+    p = params()
     bench = Bench(p)
     r_hat, phi_hat = 0.0005, 0.3
     aim = towards(r_hat, phi_hat, *GOAL[:2])  # the goal's direction from the COM

@@ -24,6 +24,7 @@ from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import LogVectorOutput
 
 from vfm_drake.config import InitialState, Scenario
+from vfm_drake.config.cyclic_radius import resolve_cyclic_radius
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.control.controller import make_controller
 from vfm_drake.control.phases import Failure, Phase
@@ -184,6 +185,7 @@ def run_trial(*, scenario: Scenario, goal, hardware: bool = False,
     with hardware.lcm_log around the call. ``progress`` gets the fraction of the timeout
     done; ``meshcat`` draws and records the run (on hardware, the estimate).
     """
+    scenario = resolve_cyclic_radius(scenario)
     thin_object = thin_object_from_params(scenario.object)
     check_pose(tuple(goal), "--goal", scenario, thin_object)
     config = hardware_config or HardwareConfig()
@@ -199,7 +201,8 @@ def run_trial(*, scenario: Scenario, goal, hardware: bool = False,
         scenario, hardware=hardware, lcm=lcm, hardware_config=config))
     estimator = add_pose_estimator(builder, station, scenario)
     supervisor = make_controller(builder, station=station, estimator=estimator,
-                                 params=scenario.controller, goal=goal).supervisor
+                                 params=scenario.controller, goal=goal,
+                                 camera=scenario.camera).supervisor
     truth = station.HasOutputPort("object_state")
     pose_port = station.GetOutputPort("object_state") if truth else estimator.GetOutputPort(
         "estimated_state")

@@ -33,8 +33,8 @@ def cmd_tasks(args) -> int:
 
 def cmd_cyclic(args) -> int:
     """Algorithm 1's rotation from O, trial by trial, with psi_g out of reach so the
-    supervisor keeps rotating; a trial sustains the cyclic motion when the COM turns
-    three times about O within 15 % of r_c."""
+    supervisor keeps rotating; a trial sustains the cyclic motion when the object turns
+    a full turn with its COM within 15 % of r_c."""
     from vfm_drake.experiments.cyclic import CSV_FIELDS, run_cyclic
 
     out.check_outputs(args)
@@ -44,8 +44,9 @@ def cmd_cyclic(args) -> int:
                                       progress=out.progress_printer(args))
     return out.report(args, f"{summary['object']}: the cyclic motion at r_c = "
                             f"{summary['cyclic_radius_mm']:.2f} mm sustained in "
-                            f"{summary['sustained']} of {summary['trials']} trials (three "
-                            "turns within 15 % of r_c)",
+                            f"{summary['sustained']} of {summary['trials']} trials (a full "
+                            "turn within 15 % of r_c); turns "
+                            + " ".join(f"{row['turns']:.2f}" for row in rows),
                       data={**summary, "rows": rows}, scenario=scenario, rows=rows,
                       fields=CSV_FIELDS, figure=lambda: _first_trial(scenario, first))
 

@@ -4,8 +4,10 @@ our additions, with every default and its source (docs/design.md, "Scenario para
 # No "from __future__ import annotations" here: yaml_load_typed reads the real types.
 import dataclasses as dc
 import math
+import typing
 
-from vfm_drake.config.checks import positive, require
+from vfm_drake.config.checks import check_range, positive, require
+from vfm_drake.config.ranges import CYCLIC_RADIUS_M
 
 TRANSLATION_MODES = ("duty", "constant")
 
@@ -24,13 +26,20 @@ class ControllerParams:
     position_tolerance_m: float = 0.001
     orientation_tolerance_rad: float = math.radians(1.0)
     # Rotation (lines 6-11): omega_o [Hz] (paper: 168 Hz), the cyclic radius r_c [m]
-    # reached before the kick (the paper's example circle: 7.75 mm), the kick angle
-    # theta_dt [rad] (paper: pi/6 to pi/4; the middle, 5 pi/24) and its duration Delta_t
-    # [s] (paper: 0.1 s).
+    # reached before the kick, the kick angle theta_dt [rad] (paper: pi/6 to pi/4; the
+    # middle, 5 pi/24) and its duration Delta_t [s] (paper: 0.1 s). r_c "auto" is the
+    # middle of the band where the drift under theta = pi is outward, for the object at
+    # omega_o (config/cyclic_radius.py; the disk at 168 Hz: 11.41 mm); a number [m] is
+    # used as given (the paper's example circle is 7.75 mm, inside the disk's inward
+    # band: the circle falls into O).
     rotation_frequency_hz: float = 168.0
-    cyclic_radius_m: float = 0.00775
+    cyclic_radius_m: typing.Union[str, float] = "auto"
     kick_angle_rad: float = 5.0 * math.pi / 24.0
     kick_duration_s: float = 0.1
+    # From the kick on the shaft is aimed by psi_hat plus the COM's bearing in the body,
+    # averaged over this long [s] (control/circle.py): 60 frames cut the bearing's noise
+    # (2.9 deg a frame at 11 mm) below half a degree.
+    body_bearing_window_s: float = 1.0
     # The paper always kicks the same way. With kick_short_way the kick's sign is chosen
     # so that the object turns the short way to psi_g; kick_spin_sign is the sign of the
     # spin a positive kick gives (+1 in this model: the shaft's slew to +theta_dt and on to
@@ -44,13 +53,14 @@ class ControllerParams:
     translation_frequency_hz: float = 240.0
     duty_cycle: float = 0.5
     pulse_period_s: float = 0.1
-    # -- Steering (aiming.py, steering_frame.py, estimation/pose_window.py) -------------
+    # -- Steering (aiming.py, steering_frame.py; the pose from estimation/pose_filter.py) -
     # Within this distance [m] of the target the shaft is held: four standard deviations
     # of the default pose noise (0.5 mm).
     steering_hold_radius_m: float = 0.002
-    # Eq. 14 steers from the mean COM position over this long [s] of estimates (12
-    # frames: the pose noise's 0.56 mm per axis falls to 0.16 mm).
-    position_filter_window_s: float = 0.2
+    # The shaft's command is sampled this often [s]: the firmware's command period (the
+    # hardware station's command_period_s), so that an aim from the pose filter's
+    # prediction (the rotation's psi) moves the shaft between camera frames.
+    steering_period_s: float = 0.01
     # The shaft command leads the measured shaft by at most this [rad]: the firmware's PI
     # saturates at 9.3 deg of error, and at full speed (15.7 rad/s) the shaft turns 9 deg
     # in one 10 ms command period.
@@ -59,12 +69,11 @@ class ControllerParams:
     # measured shaft starts again through a pause.
     max_running_slew_rad: float = math.radians(90.0)
     # -- Pauses between phases (pause.py) ----------------------------------------------
-    # Each rest lasts at least phase_pause_s [s] and until psidot_hat, the slope of psi_hat
-    # over rate_window_s [s], is below settle_rate_rad_s (5 deg/s; the slope's noise is
-    # about 2.4 deg/s with the default pose noise), at most max_settle_s [s]; at most
-    # max_aims_per_pause aims of the shaft per pause.
+    # Each rest lasts at least phase_pause_s [s] and until psidot_hat, the pose filter's,
+    # is below settle_rate_rad_s (5 deg/s; the filter's psidot noise is 1.2 deg/s with the
+    # default pose noise, and it is unknown while above half the settle rate), at most
+    # max_settle_s [s]; at most max_aims_per_pause aims of the shaft per pause.
     phase_pause_s: float = 0.2
-    rate_window_s: float = 0.2
     settle_rate_rad_s: float = math.radians(5.0)
     max_settle_s: float = 2.0
     max_aims_per_pause: int = 4
@@ -77,6 +86,9 @@ class ControllerParams:
     coast_deceleration_rad_s2: float = 3.0
     max_rotations: int = 4
     max_circle_initiation_s: float = 10.0
+    # ROTATE stops as stalled once psidot_hat is within settle_rate_rad_s this long [s]
+    # after it began: the kick's slew to theta = pi takes 0.16 s at the shaft's full speed.
+    rotation_stall_s: float = 0.5
     # -- Fine alignment (fine_alignment.py; False = Algorithm 1 as printed) -------------
     # The rotation need only bring psi within alignment_range_rad of psi_g; then strokes of
     # the shaft (each at most alignment_stroke_rad, turned at alignment_rate_rad_s: the
@@ -94,12 +106,14 @@ class ControllerParams:
 
 
 _POSITIVE = ("period_s", "position_tolerance_m", "orientation_tolerance_rad",
-             "rotation_frequency_hz", "cyclic_radius_m", "kick_duration_s",
+             "rotation_frequency_hz", "kick_duration_s",
              "translation_frequency_hz", "pulse_period_s", "timeout_s", "phase_pause_s",
-             "steering_hold_radius_m", "steering_max_lead_rad", "position_filter_window_s",
-             "max_running_slew_rad", "rate_window_s", "settle_rate_rad_s", "max_settle_s",
+             "steering_hold_radius_m", "steering_max_lead_rad",
+             "body_bearing_window_s", "steering_period_s",
+             "max_running_slew_rad", "settle_rate_rad_s", "max_settle_s",
              "coast_deceleration_rad_s2", "alignment_range_rad", "alignment_stroke_rad",
-             "alignment_rate_rad_s", "max_estimate_loss_s", "max_circle_initiation_s")
+             "alignment_rate_rad_s", "max_estimate_loss_s", "max_circle_initiation_s",
+             "rotation_stall_s")
 _COUNTS = ("max_rotations", "max_alignment_strokes", "max_aims_per_pause")
 _FLAGS = ("kick_short_way", "fine_alignment")
 
@@ -115,6 +129,11 @@ def validate_controller(ctrl: ControllerParams) -> None:
     for name in _FLAGS:
         require(isinstance(getattr(ctrl, name), bool), f"controller.{name}", "true or false",
                 getattr(ctrl, name))
+    if isinstance(ctrl.cyclic_radius_m, str):
+        require(ctrl.cyclic_radius_m == "auto", "controller.cyclic_radius_m",
+                "auto or a radius in m", ctrl.cyclic_radius_m)
+    else:
+        check_range(ctrl.cyclic_radius_m, "controller.cyclic_radius_m", CYCLIC_RADIUS_M)
     require(math.isfinite(ctrl.kick_angle_rad) and 0 < abs(ctrl.kick_angle_rad) < math.pi,
              "controller.kick_angle_rad", "in (0, pi) in magnitude", ctrl.kick_angle_rad)
     require(ctrl.kick_spin_sign in (1.0, -1.0), "controller.kick_spin_sign", "+1 or -1",

@@ -85,13 +85,16 @@ def check_fields(data: dict, schema, prefix: str, where: str) -> None:
 
 
 _TYPE_NAMES = {float: "a number", int: "an integer", bool: "true or false",
-               str: "a string", list[float]: "a list of numbers",
+               str: "a string", typing.Union[str, float]: "a number or a word",
+               list[float]: "a list of numbers",
                list[list[float]]: "a list of [x, y] lists of numbers"}
 
 
 def _has_type(value, kind) -> bool:
     """Whether yaml_load_typed turns ``value`` into ``kind`` without loss (its rules:
     int to float, integral float to int, numeric strings to numbers)."""
+    if typing.get_origin(kind) is typing.Union:
+        return any(_has_type(value, option) for option in typing.get_args(kind))
     if typing.get_origin(kind) is list:
         (item,) = typing.get_args(kind)
         return isinstance(value, list) and all(_has_type(v, item) for v in value)

@@ -132,6 +132,10 @@ SCENARIO_RANGES: dict[str, Range] = {
     "camera.pose_noise.orientation_sigma_deg": Range(0.0, 90.0, "deg"),
 }
 
+# The controller's cyclic radius [m] when given as a number (config/controller.py checks
+# it: it may also be "auto").
+CYCLIC_RADIUS_M = _positive_up_to(MAX_OUTLINE_RADIUS_M, "m")
+
 # The controller's fields, beyond config/controller.py's validate_controller (which checks
 # their signs): what they can physically be. Ours unless said; the paper's values in
 # config/controller.py. To move into validate_controller with the controller's rewrite.
@@ -140,22 +144,22 @@ CONTROLLER_RANGES: dict[str, Range] = {
     "controller.position_tolerance_m": _positive_up_to(0.05, "m"),       # paper: 1 mm
     "controller.orientation_tolerance_rad": _positive_up_to(math.pi, "rad"),  # 1 degree
     "controller.rotation_frequency_hz": _positive_up_to(MAX_FREQUENCY_HZ, "Hz"),
-    "controller.cyclic_radius_m": _positive_up_to(MAX_OUTLINE_RADIUS_M, "m"),
     "controller.kick_duration_s": _positive_up_to(10.0, "s"),           # paper: 0.1 s
     "controller.translation_frequency_hz": _positive_up_to(MAX_FREQUENCY_HZ, "Hz"),
     "controller.pulse_period_s": PULSE_PERIOD_S,
     "controller.steering_hold_radius_m": _positive_up_to(0.05, "m"),
-    "controller.position_filter_window_s": _positive_up_to(10.0, "s"),
+    "controller.steering_period_s": Range(1e-3, 0.1, "s"),  # the firmware's 10 ms
+    "controller.body_bearing_window_s": _positive_up_to(60.0, "s"),
     "controller.steering_max_lead_rad": _positive_up_to(math.pi, "rad"),
     "controller.max_running_slew_rad": _positive_up_to(math.pi, "rad"),
     "controller.phase_pause_s": _positive_up_to(60.0, "s"),
-    "controller.rate_window_s": _positive_up_to(10.0, "s"),
     "controller.settle_rate_rad_s": _positive_up_to(100.0, "rad/s"),
     "controller.max_settle_s": _positive_up_to(600.0, "s"),
     "controller.max_aims_per_pause": Range(1, 100, integer=True),
     "controller.coast_deceleration_rad_s2": _positive_up_to(1e4, "rad/s^2"),
     "controller.max_rotations": Range(1, 100, integer=True),
     "controller.max_circle_initiation_s": _positive_up_to(MAX_SIMULATED_S, "s"),
+    "controller.rotation_stall_s": _positive_up_to(MAX_SIMULATED_S, "s"),
     "controller.alignment_range_rad": _positive_up_to(math.pi, "rad"),
     "controller.alignment_stroke_rad": _positive_up_to(math.pi, "rad"),
     "controller.alignment_rate_rad_s": _positive_up_to(100.0, "rad/s"),

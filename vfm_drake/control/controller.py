@@ -12,11 +12,11 @@ from pydrake.systems.primitives import ConstantVectorSource
 from vfm_drake.config import ControllerParams
 from vfm_drake.control.steering_frame import SteeringFrame
 from vfm_drake.control.supervisor import Algorithm1Supervisor
-from vfm_drake.estimation.pose_window import PoseWindow
+from vfm_drake.estimation.pose_filter import PoseFilter, PoseFilterParams, pose_filter_params
 
-# The PoseWindow outputs the supervisor reads, by the same names.
-_FILTERED = ("com_position", "com_position_smoothed", "psi_unwrapped", "psi_smoothed",
-             "psidot")
+# The estimator's outputs PoseFilter reads, and PoseFilter's the supervisor reads.
+_MEASURED = ("estimated_state", "measurement_valid", "measurement_time")
+_FILTERED = ("pose", "rates", "valid")
 
 
 @dc.dataclass
@@ -24,39 +24,45 @@ class Controller:
     """The controller's systems, for logging their ports."""
 
     supervisor: Algorithm1Supervisor
-    pose_window: PoseWindow
+    pose_filter: PoseFilter
     steering_frame: SteeringFrame
     goal: ConstantVectorSource
 
 
 def make_controller(builder: DiagramBuilder, *, station, estimator, params: ControllerParams,
-                    goal) -> Controller:
-    """Adds a PoseWindow, the Algorithm1Supervisor and a SteeringFrame to ``builder`` and
+                    goal, camera=None) -> Controller:
+    """Adds a PoseFilter, the Algorithm1Supervisor and a SteeringFrame to ``builder`` and
     connects them:
 
-    - from ``estimator``: ``estimated_state`` (r, phi, psi) to the PoseWindow and the
-      supervisor, and ``measurement_valid``;
+    - from ``estimator``: ``estimated_state``, ``measurement_valid`` and
+      ``measurement_time`` to the PoseFilter, whose ``pose``, ``rates`` and ``valid`` the
+      supervisor decides and steers by;
     - from ``station``: ``steering_angle_measured`` (to SteeringFrame and the
       supervisor); to ``station``: ``steering_angle_command`` (SteeringFrame's, from the
       supervisor's aim and deadband) and ``motor_command`` (the supervisor's).
 
-    ``goal`` is (r_g [m], phi_g [rad], psi_g [rad]).
+    ``goal`` is (r_g [m], phi_g [rad], psi_g [rad]). ``camera`` (a scenario's
+    CameraParams) gives the filter its frame rate and measurement noise (``pose_noise``);
+    without it the filter runs at the supervisor's period with PoseFilterParams' noise.
+    The filter reports psidot unknown while its sigma exceeds half the settle rate.
     """
+    spin_bound = 0.5 * params.settle_rate_rad_s
+    if camera is None:
+        filter_params = PoseFilterParams(spin_sigma_bound_rad_s=spin_bound)
+        rate_hz = 1.0 / params.period_s
+    else:
+        filter_params = pose_filter_params(camera, spin_sigma_bound_rad_s=spin_bound)
+        rate_hz = camera.frame_rate_hz
+    pose_filter = builder.AddNamedSystem("pose_filter", PoseFilter(filter_params, rate_hz))
     supervisor = builder.AddNamedSystem("algorithm1_supervisor", Algorithm1Supervisor(params))
-    window = builder.AddNamedSystem("pose_window", PoseWindow(
-        period_s=params.period_s, position_window_s=params.position_filter_window_s,
-        rate_window_s=params.rate_window_s))
     frame = builder.AddNamedSystem("steering_frame", SteeringFrame(
-        params.period_s, params.steering_max_lead_rad))
+        params.steering_period_s, params.steering_max_lead_rad))
     goal_source = builder.AddNamedSystem("goal", ConstantVectorSource(list(goal)))
-    estimate = estimator.GetOutputPort("estimated_state")
-    builder.Connect(estimate, supervisor.GetInputPort("estimated_state"))
-    builder.Connect(estimate, window.GetInputPort("estimated_state"))
-    builder.Connect(estimator.GetOutputPort("measurement_valid"),
-                    supervisor.GetInputPort("measurement_valid"))
-    builder.Connect(goal_source.get_output_port(), supervisor.GetInputPort("goal"))
+    for name in _MEASURED:
+        builder.Connect(estimator.GetOutputPort(name), pose_filter.GetInputPort(name))
     for name in _FILTERED:
-        builder.Connect(window.GetOutputPort(name), supervisor.GetInputPort(name))
+        builder.Connect(pose_filter.GetOutputPort(name), supervisor.GetInputPort(name))
+    builder.Connect(goal_source.get_output_port(), supervisor.GetInputPort("goal"))
     builder.Connect(supervisor.GetOutputPort("steering_aim"),
                     frame.GetInputPort("steering_aim"))
     builder.Connect(supervisor.GetOutputPort("steering_deadband"),
@@ -68,4 +74,4 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
                     station.GetInputPort("steering_angle_command"))
     builder.Connect(supervisor.GetOutputPort("motor_command"),
                     station.GetInputPort("motor_command"))
-    return Controller(supervisor, window, frame, goal_source)
+    return Controller(supervisor, pose_filter, frame, goal_source)

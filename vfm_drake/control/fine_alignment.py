@@ -47,6 +47,15 @@ def start(state: AlignmentState) -> None:
     state.stage, state.offset_rad, state.strokes = Stroke.MEASURE, 0.0, 0
 
 
+def forward_offset(stroke: float, elapsed_s: float, params) -> float:
+    """The shaft's turn [rad] from its aim ``elapsed_s`` into a FORWARD stage of ``stroke``
+    [rad]: at alignment_rate_rad_s, up to the stroke. The steering samples it between the
+    supervisor's periods too, so the shaft turns smoothly (the object sticks to the patch
+    only while the shaft turns slowly and evenly)."""
+    turned = min(abs(stroke), params.alignment_rate_rad_s * max(elapsed_s, 0.0))
+    return math.copysign(turned, stroke)
+
+
 def step(state: AlignmentState, t: float, psi_settled: float, psi_rate: float,
          psi_goal: float, params) -> bool:
     """One period of ALIGN at time ``t``, given the settled orientation estimate (the
@@ -64,9 +73,8 @@ def step(state: AlignmentState, t: float, psi_settled: float, psi_rate: float,
         state.strokes += 1
         stage, elapsed, state.stage_start_s = Stroke.FORWARD, 0.0, t
     if stage == Stroke.FORWARD:
-        turned = min(abs(state.stroke_rad), params.alignment_rate_rad_s * elapsed)
-        state.offset_rad = math.copysign(turned, state.stroke_rad)
-        if turned >= abs(state.stroke_rad):
+        state.offset_rad = forward_offset(state.stroke_rad, elapsed, params)
+        if state.offset_rad == state.stroke_rad:
             stage, state.stage_start_s = Stroke.HOLD, t
     elif stage == Stroke.HOLD and elapsed >= params.phase_pause_s and settled:
         stage, state.stage_start_s, state.offset_rad = Stroke.BACK, t, 0.0

@@ -1,6 +1,6 @@
 """When Algorithm 1's rotation ends: the coast prediction and its learning, the circle
-that collapses into O, and the way out to r_c that stalls (docs/design.md, "Controller
-additions").
+that collapses into O or loses its spin, and the way out to r_c that stalls
+(docs/design.md, "Controller additions").
 
 With the motor off a spinning object coasts on, braked only by the patch's torsional
 friction at some deceleration beta [rad/s^2]. So the rotation phases stop early, where the
@@ -69,6 +69,15 @@ def collapsed(r: float, params) -> bool:
     """Whether the rotation's circle has collapsed into O: r_hat [m] within the hold
     radius, where phi_hat, and so the rotation's aim phi_hat + pi, is mostly noise."""
     return r < params.steering_hold_radius_m
+
+
+def spin_stalled(elapsed_s: float, psi_rate: float, params) -> bool:
+    """Whether ROTATE, ``elapsed_s`` [s] in, has lost its spin: psidot_hat [rad/s] known and
+    within settle_rate_rad_s after rotation_stall_s (the kick's slew to theta = pi is over
+    by then). The circle may hold at rest (the averaged model's spin decays in about a
+    second at the disk's r_c), and psi_g is then never reached: the rotation stops, to be
+    repeated from a new kick."""
+    return elapsed_s >= params.rotation_stall_s and abs(psi_rate) <= params.settle_rate_rad_s
 
 
 def circle_initiation_stalled(elapsed_s: float, params) -> bool:

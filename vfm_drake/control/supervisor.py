@@ -10,8 +10,8 @@ import typing
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from vfm_drake.config import ControllerParams
-from vfm_drake.control import aiming, fine_alignment, pause, rotation_stop
-from vfm_drake.control.fine_alignment import AlignmentState
+from vfm_drake.control import aiming, circle, fine_alignment, pause, rotation_stop
+from vfm_drake.control.fine_alignment import AlignmentState, Stroke
 from vfm_drake.control.named_state import StateLayout
 from vfm_drake.control.pause import PauseState
 from vfm_drake.control.phases import Failure, Phase
@@ -46,23 +46,23 @@ class SupervisorState:
     motor: MotorCommand = dc.field(default_factory=MotorCommand)
     steering_deadband_rad: float = math.inf  # held until the first valid estimate
     kick_sign: float = 1.0
+    bearing_rad: float = 0.0     # c_bar: the COM's bearing in the body (circle.py)
     pause: PauseState = dc.field(default_factory=PauseState)
     alignment: AlignmentState = dc.field(default_factory=AlignmentState)
 
 
 class _Readings(typing.NamedTuple):
-    """What one update reads: time [s]; whether the estimate is fresh; r_hat [m] and phi_hat
-    [rad]; psi_hat unwrapped, settled (the window's) [rad] and psidot_hat [rad/s] (nan
-    until known); the goal's position (x, y) [m] in O and psi_g [rad]; the COM position
-    now (x, y) [m] in O; the translation's aim [rad] by eq. 14 from the smoothed COM to
-    the current phase's target; the measured shaft angle [rad] (nan if not connected)."""
+    """What one update reads: time [s]; whether the estimate is valid; r_hat [m] and
+    phi_hat [rad]; psi_hat unwrapped [rad] and psidot_hat [rad/s] (nan until known); the
+    goal's position (x, y) [m] in O and psi_g [rad]; the COM position (x, y) [m] in O; the
+    translation's aim [rad] by eq. 14 from the COM to the current phase's target; the
+    measured shaft angle [rad] (nan if not connected)."""
 
     t: float
     valid: bool
     r: float
     phi: float
     psi: float
-    psi_smoothed: float
     psi_rate: float
     goal_x: float
     goal_y: float
@@ -82,14 +82,10 @@ class Algorithm1Supervisor(LeafSystem):
 
         name: Algorithm1Supervisor
         input_ports:
-        - estimated_state
-        - measurement_valid
+        - pose
+        - rates
+        - valid
         - goal
-        - com_position
-        - com_position_smoothed
-        - psi_unwrapped
-        - psi_smoothed
-        - psidot
         - steering_angle_measured (optional)
         output_ports:
         - steering_aim
@@ -98,18 +94,14 @@ class Algorithm1Supervisor(LeafSystem):
         - phase
         - failure
 
-    Inputs (frame O, polar or Cartesian as named):
+    Inputs (frame O), from PoseFilter (estimation/pose_filter.py), predicted to the
+    evaluation's time:
 
-    - ``estimated_state`` (3): (r [m], phi [rad], psi [rad]) from the pose estimator; the
-      phases at O and the rotation decide by its r and steer by its phi.
-    - ``measurement_valid`` (1): 1 while the estimate is fresh.
+    - ``pose`` (3): (x [m], y [m], psi [rad]) of the COM, psi unwrapped: every decision
+      and every aim is taken from it.
+    - ``rates`` (3): (vx [m/s], vy [m/s], psidot [rad/s]), psidot nan until known.
+    - ``valid`` (1): 1 while the estimate is valid (its covariance within bound).
     - ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]).
-    - ``com_position`` (2): the COM (x, y) [m] now, filtered (PoseWindow): where
-      MOVE_TO_GOAL decides the object is relative to the goal.
-    - ``com_position_smoothed`` (2): the COM (x, y) [m], smoothed: what eq. 14 steers from.
-    - ``psi_unwrapped`` (1), ``psi_smoothed`` (1) [rad]: psi_hat continuous across +-pi,
-      now and settled (the latter for ALIGN's measurement); ``psidot`` (1) [rad/s]:
-      psidot_hat, nan until known.
     - ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad].
 
     Outputs:
@@ -117,8 +109,8 @@ class Algorithm1Supervisor(LeafSystem):
     - ``steering_aim`` (1): the shaft's absolute direction alpha [rad] the phase wants, for
       SteeringFrame: phi_hat + theta in the rotation phases (theta = 0 out to r_c, the
       kick's +-theta_dt, pi while rotating); in the translations eq. 14's direction from
-      the smoothed COM to the target (O, then the goal); in ALIGN the direction from the
-      COM to the goal plus the stroke.
+      the COM to the target (O, then the goal); in ALIGN the direction from the COM to
+      the goal plus the stroke.
     - ``steering_deadband`` (1) [rad]: how far the aim may move before the shaft follows:
       infinite (held) while the motor is off and within steering_hold_radius_m of the
       target; 0 for the pause's aim, in the rotation phases and in ALIGN; in a running
@@ -138,28 +130,27 @@ class Algorithm1Supervisor(LeafSystem):
 
     def __init__(self, params: ControllerParams):
         LeafSystem.__init__(self)
+        if isinstance(params.cyclic_radius_m, str):
+            raise ValueError(f"cyclic_radius_m = {params.cyclic_radius_m!r}: resolve it for "
+                             "the object first (config.cyclic_radius.resolve_cyclic_radius)")
         self._params = params
         self._layout = StateLayout(SupervisorState)
         vector_input = self.DeclareVectorInputPort
-        self._state_port = vector_input("estimated_state", 3)
-        self._valid_port = vector_input("measurement_valid", 1)
+        self._pose_port = vector_input("pose", 3)
+        self._rates_port = vector_input("rates", 3)
+        self._valid_port = vector_input("valid", 1)
         self._goal_port = vector_input("goal", 3)
-        self._com_port = vector_input("com_position", 2)
-        self._smoothed_port = vector_input("com_position_smoothed", 2)
-        self._psi_port = vector_input("psi_unwrapped", 1)
-        self._psi_smoothed_port = vector_input("psi_smoothed", 1)
-        self._psidot_port = vector_input("psidot", 1)
         self._shaft_port = vector_input("steering_angle_measured", 1)
         initial = SupervisorState(RotationState(params.coast_deceleration_rad_s2))
         self._state_index = self.DeclareDiscreteState(BasicVector(self._layout.pack(initial)))
         self.DeclarePeriodicDiscreteUpdateEvent(params.period_s, 0.0, self._update)
         ticket = {self.discrete_state_ticket(self._state_index)}
         self._aim_slots = {name: self._layout.index(name) for name in (
-            "phase", "kick_sign", "alignment.aim_rad", "alignment.offset_rad")}
+            "phase", "kick_sign", "bearing_rad", "alignment.aim_rad", "alignment.offset_rad",
+            "alignment.stage", "alignment.stage_start_s", "alignment.stroke_rad")}
         self._aim_port = self.DeclareVectorOutputPort(
             "steering_aim", 1, self._calc_aim,
-            prerequisites_of_calc=ticket | {self._state_port.ticket(), self._goal_port.ticket(),
-                                            self._smoothed_port.ticket()})
+            prerequisites_of_calc=ticket | {self._pose_port.ticket(), self._goal_port.ticket()})
         for name, field, size in (("steering_deadband", "steering_deadband_rad", 1),
                                   ("motor_command", "motor.frequency_hz", 3),
                                   ("phase", "phase", 1), ("failure", "failure", 1)):
@@ -181,10 +172,10 @@ class Algorithm1Supervisor(LeafSystem):
             output.SetFromVector(vector[start:start + size])
         return calc
 
-    def _translation_aim(self, context, phase: Phase, goal) -> float:
-        """Eq. 14's shaft direction [rad] from the smoothed COM to ``phase``'s target, the
-        goal being (r_g [m], phi_g [rad], psi_g [rad])."""
-        x, y = self._smoothed_port.Eval(context).tolist()
+    @staticmethod
+    def _translation_aim(x: float, y: float, phase: Phase, goal) -> float:
+        """Eq. 14's shaft direction [rad] from the COM at (x, y) [m] to ``phase``'s target,
+        the goal being (r_g [m], phi_g [rad], psi_g [rad])."""
         target = (0.0, 0.0)
         if phase in _TO_GOAL:
             target = (goal[0] * math.cos(goal[1]), goal[0] * math.sin(goal[1]))
@@ -194,34 +185,36 @@ class Algorithm1Supervisor(LeafSystem):
         # A few fields read from their slots: this output is evaluated at every tick.
         vector = context.get_discrete_state(self._state_index).value()
         phase = Phase(int(vector[self._aim_slots["phase"]]))
-        phi = self._state_port.Eval(context)[1]
+        x, y, psi = self._pose_port.Eval(context)
         if phase == Phase.INITIATE_CIRCLE:
-            aim = phi
-        elif phase == Phase.KICK:
-            aim = phi + vector[self._aim_slots["kick_sign"]] * self._params.kick_angle_rad
-        elif phase == Phase.ROTATE:
-            aim = phi + math.pi
-        elif phase == Phase.ALIGN:
-            aim = (vector[self._aim_slots["alignment.aim_rad"]]  # the stroke about the aim
-                   + vector[self._aim_slots["alignment.offset_rad"]])
+            aim = math.atan2(y, x)
+        elif phase in (Phase.KICK, Phase.ROTATE):
+            theta = math.pi if phase == Phase.ROTATE else (
+                vector[self._aim_slots["kick_sign"]] * self._params.kick_angle_rad)
+            aim = circle.rotation_aim(psi, vector[self._aim_slots["bearing_rad"]], theta)
+        elif phase == Phase.ALIGN:  # the stroke about the aim
+            offset = vector[self._aim_slots["alignment.offset_rad"]]
+            if vector[self._aim_slots["alignment.stage"]] == Stroke.FORWARD:
+                offset = fine_alignment.forward_offset(
+                    vector[self._aim_slots["alignment.stroke_rad"]],
+                    context.get_time() - vector[self._aim_slots["alignment.stage_start_s"]],
+                    self._params)
+            aim = vector[self._aim_slots["alignment.aim_rad"]] + offset
         else:
-            aim = self._translation_aim(context, phase, self._goal_port.Eval(context))
+            aim = self._translation_aim(x, y, phase, self._goal_port.Eval(context))
         output.SetAtIndex(0, aim)
 
     def _read(self, context, s: SupervisorState) -> _Readings:
-        r, phi, _ = self._state_port.Eval(context).tolist()
+        x, y, psi = self._pose_port.Eval(context).tolist()
         goal = self._goal_port.Eval(context).tolist()
         shaft = math.nan
         if self._shaft_port.HasValue(context):
             shaft = float(self._shaft_port.Eval(context)[0])
-        x, y = self._com_port.Eval(context).tolist()
         return _Readings(
-            context.get_time(), self._valid_port.Eval(context)[0] > 0.5, r, phi,
-            float(self._psi_port.Eval(context)[0]),
-            float(self._psi_smoothed_port.Eval(context)[0]),
-            float(self._psidot_port.Eval(context)[0]),
+            context.get_time(), self._valid_port.Eval(context)[0] > 0.5, math.hypot(x, y),
+            math.atan2(y, x), psi, float(self._rates_port.Eval(context)[2]),
             goal[0] * math.cos(goal[1]), goal[0] * math.sin(goal[1]), goal[2], x, y,
-            self._translation_aim(context, s.phase, goal), shaft)
+            self._translation_aim(x, y, s.phase, goal), shaft)
 
     def _update(self, context, discrete_state):
         p = self._params
@@ -229,6 +222,8 @@ class Algorithm1Supervisor(LeafSystem):
         now = self._read(context, s)
         if now.valid:
             s.last_valid_s = now.t
+        if s.phase in (Phase.KICK, Phase.ROTATE):
+            s.bearing_rad = circle.bearing_update(s.bearing_rad, now.phi, now.psi, p)
         if s.phase not in _STOPPED:
             if now.t >= p.timeout_s:
                 s.failure = Failure.TIMEOUT
@@ -302,7 +297,12 @@ class Algorithm1Supervisor(LeafSystem):
                                                 self._params.position_tolerance_m)
         elif phase == Phase.KICK:
             s.kick_sign = self._kick_sign(now)
-        pause.start(s.pause, aimed=phase in _STOPPED, aim_deadband_rad=aim_deadband)
+            s.bearing_rad = circle.bearing_start(now.phi, now.psi)
+        # The kick's slew is made with the motor on (its drag through the patch starts the
+        # spin), so the pause before it keeps the shaft along r-hat, as DONE and FAILED
+        # hold theirs.
+        pause.start(s.pause, aimed=phase in _STOPPED or phase == Phase.KICK,
+                    aim_deadband_rad=aim_deadband)
 
     def _kick_sign(self, now: _Readings) -> float:
         """+1 as the paper; with kick_short_way the sign that turns the object the short
@@ -317,8 +317,10 @@ class Algorithm1Supervisor(LeafSystem):
         """One period of the current phase: its exit test, else its steering and drive."""
         p = self._params
         phase = s.phase
+        rotating = phase == Phase.ROTATE
         if phase in _ROTATION_PHASES and (
-                (phase == Phase.ROTATE and rotation_stop.collapsed(now.r, p))
+                (rotating and (rotation_stop.collapsed(now.r, p) or rotation_stop.spin_stalled(
+                    now.t - s.phase_start_s, now.psi_rate, p)))
                 or rotation_stop.should_stop(now.psi, now.psi_rate, now.psi_goal,
                                              s.rotation, p)):
             rotation_stop.record_stop(s.rotation, now.psi, now.psi_rate)
@@ -331,7 +333,7 @@ class Algorithm1Supervisor(LeafSystem):
             return
         if phase == Phase.ALIGN:
             s.motor.frequency_hz, s.steering_deadband_rad = 0.0, 0.0
-            if fine_alignment.step(s.alignment, now.t, now.psi_smoothed, now.psi_rate,
+            if fine_alignment.step(s.alignment, now.t, now.psi, now.psi_rate,
                                    now.psi_goal, p):
                 self._enter(s, Phase.MOVE_TO_GOAL, now)
             return
@@ -349,7 +351,9 @@ class Algorithm1Supervisor(LeafSystem):
             s.steering_deadband_rad = aiming.miss_deadband(near, p.position_tolerance_m)
         else:
             s.steering_deadband_rad = 0.0
-        if phase in _TRANSLATIONS:
+        if phase in _TRANSLATIONS or phase == Phase.INITIATE_CIRCLE:
+            # The way out to r_c too: at omega_o the drift under theta = 0 stops at r*
+            # (stable there), short of r_c (physics/cyclic_radius.py).
             duty = p.duty_cycle if p.translation == "duty" else 1.0
             s.motor = MotorCommand(p.translation_frequency_hz, duty, p.pulse_period_s)
         else:

@@ -47,6 +47,10 @@ class PoseFilterParams:
     - ``position_sigma_bound_m``: the output is invalid once the largest standard
       deviation of the predicted COM position exceeds this: the paper's eps_r of 1 mm,
       beyond which the estimate cannot tell a reached position from a missed one.
+    - ``spin_sigma_bound_rad_s``: psidot is reported unknown (nan) while its standard
+      deviation exceeds this (after a start or a restart: 5.3 deg/s after 6 frames, 2.2
+      after 12, 1.2 in the steady state at the defaults); the controller sets it to half
+      its settle rate, so that a still object is told from a turning one at two sigma.
     """
 
     position_sigma_m: float = 0.00056
@@ -58,6 +62,7 @@ class PoseFilterParams:
     gate_chi2: float = 16.27
     max_rejected_frames: int = 6
     position_sigma_bound_m: float = 0.001
+    spin_sigma_bound_rad_s: float = math.radians(2.5)
 
 
 def pose_filter_params(camera_params, **changes) -> PoseFilterParams:
@@ -117,10 +122,12 @@ class PoseFilter(LeafSystem):
     update's own sampling cost no lag. Without new frames (marker lost) it only predicts.
 
     Outputs, all predicted from the last taken frame to the context's time (zeros before
-    the first frame):
+    the first frame); the pose and rates from the mean alone (x + v dt: cheap, since the
+    steering evaluates them every command period):
 
     - ``pose`` (3): (x [m], y [m], psi [rad]) now, psi unwrapped.
-    - ``rates`` (3): (vx [m/s], vy [m/s], psidot [rad/s]).
+    - ``rates`` (3): (vx [m/s], vy [m/s], psidot [rad/s]); psidot nan while its standard
+      deviation exceeds ``spin_sigma_bound_rad_s`` (zeros and nan before the first frame).
     - ``estimated_state`` (3): (r [m], phi [rad] in (-pi, pi], psi [rad] unwrapped), the
       pose in the estimator's layout.
     - ``valid`` (1): 1 once started and while the predicted position's largest standard
@@ -211,39 +218,62 @@ class PoseFilter(LeafSystem):
         f = transition(dt)
         return f @ mean, f @ covariance @ f.T + process_noise(dt, self._densities)
 
-    def _now(self, context):
-        """(mean, covariance) predicted to the context's time, or None before the first
-        frame."""
+    def _elapsed(self, context):
+        """The time [s] from the last taken frame's capture to the context's, or None
+        before the first frame."""
         last_time = context.get_discrete_state(self._clock_index).GetAtIndex(0)
-        if math.isinf(last_time):
+        return None if math.isinf(last_time) else context.get_time() - last_time
+
+    def _mean_now(self, context):
+        """The mean predicted to the context's time (the constant-velocity step alone, no
+        covariance), or None before the first frame."""
+        dt = self._elapsed(context)
+        if dt is None:
             return None
         mean = context.get_discrete_state(self._mean_index).value()
-        covariance = context.get_discrete_state(self._covariance_index).value().reshape(_N, _N)
-        return self._predict(mean, covariance, context.get_time() - last_time)
+        return np.concatenate([mean[_POSE] + dt * mean[3:], mean[3:]])
 
     def _calc_pose(self, context, output):
-        now = self._now(context)
-        output.SetFromVector(np.zeros(3) if now is None else now[0][_POSE])
+        mean = self._mean_now(context)
+        output.SetFromVector(np.zeros(3) if mean is None else mean[_POSE])
 
     def _calc_rates(self, context, output):
-        now = self._now(context)
-        output.SetFromVector(np.zeros(3) if now is None else now[0][3:])
+        mean = self._mean_now(context)
+        if mean is None:
+            output.SetFromVector([0.0, 0.0, math.nan])
+            return
+        dt = self._elapsed(context)
+        covariance = context.get_discrete_state(self._covariance_index)
+        spin_variance = covariance.GetAtIndex(_N * _N - 1) + self._densities[2] * dt
+        known = spin_variance <= self._params.spin_sigma_bound_rad_s ** 2
+        output.SetFromVector([mean[3], mean[4], mean[5] if known else math.nan])
 
     def _calc_estimated_state(self, context, output):
-        now = self._now(context)
-        x, y, psi = (0.0, 0.0, 0.0) if now is None else now[0][_POSE]
+        mean = self._mean_now(context)
+        x, y, psi = (0.0, 0.0, 0.0) if mean is None else mean[_POSE]
         output.SetFromVector([math.hypot(x, y), math.atan2(y, x), psi])
 
     def _calc_valid(self, context, output):
-        now = self._now(context)
-        valid = now is not None and (np.linalg.eigvalsh(now[1][0:2, 0:2])[-1]
-                                     <= self._params.position_sigma_bound_m ** 2)
+        dt = self._elapsed(context)
+        valid = False
+        if dt is not None:
+            # The predicted 2 x 2 position covariance and its largest eigenvalue.
+            c = context.get_discrete_state(self._covariance_index).value().reshape(_N, _N)
+            q = self._densities[0]
+            xx, xy, yy = (c[i, j] + dt * (c[i, j + 3] + c[i + 3, j]) + dt * dt * c[i + 3, j + 3]
+                          + (q * dt ** 3 / 3.0 if i == j else 0.0)
+                          for i, j in ((0, 0), (0, 1), (1, 1)))
+            largest = 0.5 * (xx + yy) + math.hypot(0.5 * (xx - yy), xy)
+            valid = largest <= self._params.position_sigma_bound_m ** 2
         output.SetAtIndex(0, 1.0 if valid else 0.0)
 
     def _calc_covariance(self, context, output):
-        now = self._now(context)
-        covariance = np.diag(np.full(_N, math.inf)) if now is None else now[1]
-        output.SetFromVector(covariance.ravel())
+        dt = self._elapsed(context)
+        if dt is None:
+            output.SetFromVector(np.diag(np.full(_N, math.inf)).ravel())
+            return
+        covariance = context.get_discrete_state(self._covariance_index).value().reshape(_N, _N)
+        output.SetFromVector(self._predict(np.zeros(_N), covariance, dt)[1].ravel())
 
     def _calc_rejected(self, context, output):
         output.SetAtIndex(0, context.get_discrete_state(self._clock_index).GetAtIndex(1))

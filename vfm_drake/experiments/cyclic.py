@@ -6,9 +6,10 @@ orientation and runs Algorithm 1 towards psi_g = psi_0 + 180 degrees with an ori
 tolerance of zero, no early stop for the coast (an infinite coast deceleration), no fine
 alignment and one rotation, so that the supervisor stays in ROTATE (theta = pi at omega_o)
 once it has kicked, until the circle collapses into O. A trial
-sustains the cyclic motion when, from the start of ROTATE, the COM completes three turns
-about O with r within 15 % of r_c throughout (the criterion of the core station's
-rotation tests).
+sustains the cyclic motion when, from the start of ROTATE, the object turns at least one
+full turn (360 degrees: any goal orientation is then reachable with the paper's same-way
+kick) while its COM stays within 15 % of r_c (issue 12's criterion); ``turns`` is how far
+psi turned before r first left that band (or the trial ended).
 """
 
 from __future__ import annotations
@@ -19,17 +20,19 @@ import math
 import numpy as np
 
 from vfm_drake.config import InitialState, Scenario
+from vfm_drake.config.cyclic_radius import resolve_cyclic_radius
 from vfm_drake.control.phases import Phase
 from vfm_drake.trial import run_trial
 
 CSV_FIELDS = ("trial", "seed", "sustained", "turns", "r_min_mm", "r_max_mm",
-              "rotation_deg_s", "rotate_start_s")
-TURNS = 3.0
+              "rotation_deg_s", "rotate_start_s", "band_left_s")
+TURNS = 1.0
 RADIUS_BAND = 0.15
 
 
 def cyclic_trial(*, scenario: Scenario, seed: int, seconds: float) -> tuple[dict, object]:
     """One trial; returns (row, ManipulationResult)."""
+    scenario = resolve_cyclic_radius(scenario)
     rng = np.random.default_rng(seed)
     c = scenario.controller
     r0 = c.position_tolerance_m * rng.uniform()
@@ -43,19 +46,20 @@ def cyclic_trial(*, scenario: Scenario, seed: int, seconds: float) -> tuple[dict
     result = run_trial(scenario=scenario, goal=(0.0, 0.0, psi0 + math.pi))
     rotating = result.phases == Phase.ROTATE
     row = {"trial": 0, "seed": seed, "sustained": False, "turns": 0.0, "r_min_mm": math.nan,
-           "r_max_mm": math.nan, "rotation_deg_s": math.nan, "rotate_start_s": math.nan}
+           "r_max_mm": math.nan, "rotation_deg_s": math.nan, "rotate_start_s": math.nan,
+           "band_left_s": math.nan}
     if np.any(rotating):
         states, times = result.states[rotating], result.times[rotating]
-        turns = np.abs(np.unwrap(states[:, 1]) - states[0, 1]) / (2 * math.pi)
-        within = turns <= TURNS
-        r = states[within, 0]
+        outside = np.flatnonzero(np.abs(states[:, 0] / c.cyclic_radius_m - 1) > RADIUS_BAND)
+        last = max(outside[0] - 1, 0) if len(outside) else len(times) - 1  # the last inside
+        r, psi = states[:last + 1, 0], states[:last + 1, 2]
+        turns = abs(psi[-1] - psi[0]) / (2 * math.pi)
         row.update(
-            turns=float(turns[-1]), r_min_mm=1e3 * float(r.min()), r_max_mm=1e3 * float(r.max()),
-            rotation_deg_s=math.degrees((states[-1, 2] - states[0, 2])
-                                        / max(times[-1] - times[0], 1e-9)),
+            turns=float(turns), r_min_mm=1e3 * float(r.min()), r_max_mm=1e3 * float(r.max()),
+            rotation_deg_s=math.degrees((psi[-1] - psi[0]) / max(times[last] - times[0], 1e-9)),
             rotate_start_s=float(times[0]),
-            sustained=bool(turns[-1] >= TURNS
-                           and np.all(np.abs(r / c.cyclic_radius_m - 1) <= RADIUS_BAND)))
+            band_left_s=float(times[outside[0]]) if len(outside) else math.nan,
+            sustained=bool(turns >= TURNS))
     return row, result
 
 
@@ -63,6 +67,7 @@ def run_cyclic(*, scenario: Scenario, trials: int, seed: int, seconds: float,
                progress=None) -> tuple[dict, list, object]:
     """``trials`` trials with seeds seed*1000 + k; returns (summary, rows, the first
     trial's ManipulationResult for the figure)."""
+    scenario = resolve_cyclic_radius(scenario)
     rows, first = [], None
     for k in range(trials):
         row, result = cyclic_trial(scenario=scenario, seed=seed * 1000 + k, seconds=seconds)

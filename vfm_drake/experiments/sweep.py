@@ -22,6 +22,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Tr
 from pydrake.trajectories import PiecewisePolynomial
 
 from vfm_drake.config import InitialState, Scenario
+from vfm_drake.config.cyclic_radius import resolve_cyclic_radius
 from vfm_drake.experiments.open_loop import (
     connect_true_relative_steering,
     drift_velocity_m_s,
@@ -36,6 +37,7 @@ SETTLE_S = 0.5  # rotation measured after this long past the kick [s]
 def rotation_speed(*, scenario: Scenario, frequency_hz: float, seconds: float) -> tuple:
     """(mean psidot [rad/s], mean r [m]) of the kick-then-theta=pi run described in the
     module docstring, ``seconds`` [s] long in all."""
+    scenario = resolve_cyclic_radius(scenario)
     c = scenario.controller
     scenario = dc.replace(scenario, initial_state=InitialState(r_m=c.cyclic_radius_m))
     builder = DiagramBuilder()
