@@ -2,13 +2,15 @@
 theta = pi at rest changes sign where the kernel says (inward below r*, outward above,
 none beyond the slip radius r_s), and r_c is capped by the object's outline."""
 
+import json
 import math
 
 import numpy as np
 import pytest
 
+from vfm_drake.cli import main
 from vfm_drake.config import InitialState
-from vfm_drake.config.cyclic_radius import AUTO, resolve_cyclic_radius
+from vfm_drake.config.cyclic_radius import AUTO, PAPER_CYCLIC_RADIUS_M, resolve_cyclic_radius
 from vfm_drake.config.objects import get_object
 from vfm_drake.errors import InputError
 from vfm_drake.experiments.open_loop import simulate_open_loop
@@ -118,14 +120,20 @@ def test_no_slip_at_o_is_an_error(scenario):
 
 
 def test_auto_resolves_for_the_scenarios_object_and_a_number_is_kept(scenario):
-    """controller.cyclic_radius_m: auto (the default) is the kernel's r_c for the object
-    at omega_o; a number is used as given; where the vibration does not slip the contact
-    at O, auto is refused naming the field."""
+    """controller.cyclic_radius_m: auto (the default) is the kernel's r_c for the disk,
+    whose circle holds at omega_o; for the card, whose drift is inward everywhere inside
+    its outline, the paper's 7.75 mm; for the ruler that capped by its outline. A number
+    is used as given; where the vibration does not slip the contact at O, auto is refused
+    naming the field."""
     assert scenario.controller.cyclic_radius_m == AUTO
-    for name in ("disk", "ruler"):
+    disk = cyclic_radius.cyclic_radius_m(calibration=CALIBRATION, kick_duration_s=0.1,
+                                         **kernel_args(scenario, "disk"))
+    ruler_cap = cyclic_radius.outline_limit_m(calibration=CALIBRATION, kick_duration_s=0.1,
+                                              **kernel_args(scenario, "ruler"))
+    assert ruler_cap < PAPER_CYCLIC_RADIUS_M
+    for name, expected in (("disk", disk), ("card", PAPER_CYCLIC_RADIUS_M),
+                           ("ruler", ruler_cap)):
         scenario.object.name = name
-        expected = cyclic_radius.cyclic_radius_m(calibration=CALIBRATION, kick_duration_s=0.1,
-                                                 **kernel_args(scenario, name))
         assert resolve_cyclic_radius(scenario).controller.cyclic_radius_m == expected
     scenario.controller.cyclic_radius_m = 0.009
     assert resolve_cyclic_radius(scenario).controller.cyclic_radius_m == 0.009
@@ -134,3 +142,23 @@ def test_auto_resolves_for_the_scenarios_object_and_a_number_is_kept(scenario):
     scenario.controller.rotation_frequency_hz = 100.0
     with pytest.raises(InputError, match="controller.cyclic_radius_m = 'auto'"):
         resolve_cyclic_radius(scenario)
+
+
+@pytest.mark.parametrize("name, holds", [("disk", True), ("ruler", False)])
+def test_cyclic_radius_command(tmp_path, scenario, name, holds):
+    """`vfm-drake cyclic-radius` reports auto's r_c, whether the circle holds there (the
+    disk's does, the light ruler's cannot at 168 Hz), a profile whose drift is inward
+    below r* and outward between r* and r_s, and writes the plot."""
+    data, png = tmp_path / "r.json", tmp_path / "r.png"
+    assert main(["cyclic-radius", "--object", name, "--json", str(data), "--plot", str(png),
+                 "--quiet"]) == 0
+    s = json.loads(data.read_text())
+    scenario.object.name = name
+    assert s["cyclic_radius_m"] == resolve_cyclic_radius(scenario).controller.cyclic_radius_m
+    assert s["circle_holds"] is holds
+    for point in s["profile"]:
+        if point["r_m"] < s["r_star_m"]:
+            assert point["drift_m_s"] < 0.0
+        elif point["r_m"] < s["slip_radius_m"]:
+            assert point["drift_m_s"] > 0.0
+    assert png.read_bytes()[:4] == b"\x89PNG"

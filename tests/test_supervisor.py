@@ -36,9 +36,9 @@ def test_algorithm_1_runs_its_phases_in_order():
     assert same_direction(bench.aim, 0.2 + p.kick_angle_rad)
     assert bench.out("steering_deadband")[0] == 0.0
     assert bench.motor == p.rotation_frequency_hz
-    bench.advance(p.kick_duration_s + 0.05)
-    # Rotation at theta = pi until |psi - psi_g| < eps_psi.
-    bench.through_pause()
+    # Rotation at theta = pi until |psi - psi_g| < eps_psi, straight from the kick with
+    # the motor on (the slew to pi under vibration starts the spin).
+    bench.advance(p.kick_duration_s + 0.01)
     assert bench.phase == Phase.ROTATE and same_direction(bench.aim, 0.2 + math.pi)
     assert bench.motor == p.rotation_frequency_hz
     bench.set(r=p.cyclic_radius_m, phi=0.3, psi=GOAL[2] + 0.5 * p.orientation_tolerance_rad)

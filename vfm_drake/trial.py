@@ -78,6 +78,15 @@ class ManipulationResult:
     def orientation_error_rad(self) -> float:
         return abs(wrap_to_pi(self.final_state[2] - self.goal[2]))
 
+    @property
+    def orientation_change_by_phase_rad(self) -> dict:
+        """The signed change of psi [rad] in each phase (by lower-case Phase name), from the
+        log: each log step's change counts to the phase logged at its start, a phase's
+        pause included (so a rotation's coast, motor off, counts to RETURN_TO_COM)."""
+        steps = np.diff(np.unwrap(self.states[:, 2]))
+        return {p.name.lower(): float(steps[self.phases[:-1] == p].sum())
+                for p in Phase if p < Phase.DONE}
+
     def summary(self) -> dict:
         """The JSON fields of ``vfm-drake manipulate`` (lengths in mm, angles in degrees)."""
         def pose(s):

@@ -7,8 +7,9 @@ flags (vfm_drake.cli.arguments). Bad input exits with status 2 and one line on s
 naming the field and what is allowed.
 
 The commands live by family: manipulation (manipulate, campaign), experiments (tasks,
-cyclic, sweep-frequency), open_loop (drift, simulate, calibrate-averaged), perception
-(perception-check), hardware (driver, sil, camera) and bench.
+cyclic, sweep-frequency), cyclic_radius (cyclic-radius), open_loop (drift, simulate,
+calibrate-averaged), perception (perception-check), hardware (driver, sil, camera) and
+bench.
 """
 
 from __future__ import annotations
@@ -17,11 +18,19 @@ import argparse
 import signal
 import sys
 
-from vfm_drake.cli import bench, experiments, hardware, manipulation, open_loop, perception
+from vfm_drake.cli import (
+    bench,
+    cyclic_radius,
+    experiments,
+    hardware,
+    manipulation,
+    open_loop,
+    perception,
+)
 from vfm_drake.cli.arguments import SCENARIO_TEXT_EXAMPLE, Parser
 from vfm_drake.errors import InputError, Terminated, sigterm_raises
 
-FAMILIES = (manipulation, experiments, open_loop, perception, hardware, bench)
+FAMILIES = (manipulation, experiments, cyclic_radius, open_loop, perception, hardware, bench)
 # Exit statuses: bad input, and a stop by a signal (the shell's 128 + the signal's number).
 EXIT_INPUT_ERROR = 2
 EXIT_SIGINT = 128 + signal.SIGINT

@@ -1,6 +1,17 @@
 """The scenario's cyclic radius r_c: ``controller.cyclic_radius_m: auto`` (the default)
 resolved from the drift field for the object, omega_o and grip
-(vfm_drake.physics.cyclic_radius), or the number given."""
+(vfm_drake.physics.cyclic_radius), or the number given.
+
+Where a circle holds (the drift under theta = pi outward at the middle of the band
+(r*, r_s), and that radius beyond the steering's hold radius, inside which phi_hat is
+mostly noise and the shaft cannot be aimed along r-hat) auto is that radius: the disk at
+168 Hz, 11.41 mm. Where none holds (the card, the ruler and the rectangle at 168 Hz,
+whose drift is inward everywhere inside their outlines, and the phone, whose band ends
+at 1.95 mm), no radius sustains the circle: the rotation is the paper's transient (the
+kick's spin while the circle falls into O), from the paper's example circle, 7.75 mm,
+capped by the outline. Further out the circle falls in as surely, but the way back to O
+turns the object more (the lever arm of the contact's force about the COM is r: the
+rectangle from 38 mm turned 195 degrees on its way back)."""
 
 from __future__ import annotations
 
@@ -13,6 +24,8 @@ from vfm_drake.physics.averaged import load_calibration
 
 AUTO = "auto"
 FIELD = "controller.cyclic_radius_m"
+# The paper's example circle (section III-B, the cyclic motion's figure) [m].
+PAPER_CYCLIC_RADIUS_M = 0.00775
 
 
 def drift_field_inputs(scenario) -> dict:
@@ -24,17 +37,31 @@ def drift_field_inputs(scenario) -> dict:
                 calibration=load_calibration(scenario.simulation.averaged_calibration_file))
 
 
-def auto_cyclic_radius_m(scenario) -> float:
-    """r_c [m] from the drift field (physics.cyclic_radius.cyclic_radius_m) for the
-    scenario; InputError naming the field where the vibration at omega_o does not slip
-    the contact even at O (no r* to place it by)."""
+def circle_radius_m(scenario) -> tuple[float, bool]:
+    """(r [m], holds): the middle of the outward band, capped by the outline
+    (physics.cyclic_radius.cyclic_radius_m), and whether the circle holds there (see the
+    module's docstring). InputError naming the field where the vibration at omega_o does
+    not slip the contact even at O (no r* to place it by)."""
+    inputs = drift_field_inputs(scenario)
+    c = scenario.controller
     try:
-        return cyclic_radius.cyclic_radius_m(
-            kick_duration_s=scenario.controller.kick_duration_s,
-            **drift_field_inputs(scenario))
+        r_c = cyclic_radius.cyclic_radius_m(kick_duration_s=c.kick_duration_s, **inputs)
     except ValueError as e:
         raise InputError(f"{FIELD} = {AUTO!r} is not possible: {e}; give a radius in m or "
                          "raise controller.rotation_frequency_hz") from None
+    holds = (cyclic_radius.radial_drift_m_s(r_m=r_c, **inputs) > 0.0
+             and r_c > c.steering_hold_radius_m)
+    return r_c, holds
+
+
+def auto_cyclic_radius_m(scenario) -> float:
+    """r_c [m] for ``auto``: where the circle holds, circle_radius_m's; else the paper's
+    7.75 mm, capped by the outline (the module's docstring)."""
+    r_c, holds = circle_radius_m(scenario)
+    if holds:
+        return r_c
+    return min(PAPER_CYCLIC_RADIUS_M, cyclic_radius.outline_limit_m(
+        kick_duration_s=scenario.controller.kick_duration_s, **drift_field_inputs(scenario)))
 
 
 def resolve_cyclic_radius(scenario):
@@ -44,3 +71,33 @@ def resolve_cyclic_radius(scenario):
         return scenario
     return dc.replace(scenario, controller=dc.replace(
         scenario.controller, cyclic_radius_m=auto_cyclic_radius_m(scenario)))
+
+
+def drift_field_summary(scenario, *, points: int = 41) -> dict:
+    """What ``vfm-drake cyclic-radius`` prints, SI units: r* [m], r_s [m], the outline's
+    cap [m], the circle's radius and whether it holds (circle_radius_m), r_c (auto) [m],
+    the drift there [m/s], the omega_o band [Hz] that puts r* inside the outline (from
+    r* = 0 to r* = the cap), and the drift profile: ``points`` radii from O to the
+    inradius or 1.25 r_s, whichever is smaller, with the radial drift under theta = pi at
+    rest [m/s] (positive outward)."""
+    inputs = drift_field_inputs(scenario)
+    kick_s = scenario.controller.kick_duration_s
+    r_c = auto_cyclic_radius_m(scenario)
+    circle, holds = circle_radius_m(scenario)
+    reversal = cyclic_radius.r_star(**inputs)
+    cap = cyclic_radius.outline_limit_m(kick_duration_s=kick_s, **inputs)
+    drift_at_r_c = cyclic_radius.radial_drift_m_s(r_m=r_c, **inputs)
+    band_inputs = {k: v for k, v in inputs.items() if k != "frequency_hz"}
+    slip = cyclic_radius.slip_radius_m(**{k: v for k, v in inputs.items()
+                                          if k != "calibration"})
+    reach = min(inputs["thin_object"].inradius_m, 1.25 * slip)
+    radii = [reach * k / (points - 1) for k in range(points)]
+    profile = [{"r_m": r, "drift_m_s": cyclic_radius.radial_drift_m_s(r_m=r, **inputs)}
+               for r in radii]
+    return {"object": scenario.object.name, "frequency_hz": inputs["frequency_hz"],
+            "r_star_m": reversal, "slip_radius_m": slip,
+            "outline_limit_m": cap, "cyclic_radius_m": r_c, "drift_at_r_c_m_s": drift_at_r_c,
+            "circle_radius_m": circle, "circle_holds": holds,
+            "circle_band_hz": [cyclic_radius.reversal_frequency_hz(r_m=0.0, **band_inputs),
+                               cyclic_radius.reversal_frequency_hz(r_m=cap, **band_inputs)],
+            "profile": profile}

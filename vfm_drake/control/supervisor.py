@@ -338,7 +338,13 @@ class Algorithm1Supervisor(LeafSystem):
                 self._enter(s, Phase.MOVE_TO_GOAL, now)
             return
         next_phase = self._exit(s, now)
-        if next_phase is not None:
+        if next_phase == Phase.ROTATE:
+            # The kick runs into the rotation with the motor on: the shaft's slew from
+            # theta_dt to pi under vibration is what starts the spin (its drag through the
+            # patch); a pause would make the slew with the motor off and wait for the
+            # object to stop turning.
+            phase, s.phase, s.phase_start_s = next_phase, next_phase, now.t
+        elif next_phase is not None:
             self._enter(s, next_phase, now)
             return
         near = self._distance(phase, now)
@@ -373,7 +379,10 @@ class Algorithm1Supervisor(LeafSystem):
         if s.phase == Phase.KICK and now.t - s.phase_start_s >= p.kick_duration_s:
             return Phase.ROTATE
         if s.phase == Phase.RETURN_TO_COM and at_o:
-            return to_goal
+            # Algorithm 1's do-while decided at O: the way back can turn the object.
+            again = (not rotation_stop.rotated(now.psi, now.psi_goal, p)
+                     and s.rotation.rotations < p.max_rotations)
+            return Phase.INITIATE_CIRCLE if again else to_goal
         if s.phase == Phase.MOVE_TO_GOAL and self._at_goal(now):
             return Phase.DONE
         return None

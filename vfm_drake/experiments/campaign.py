@@ -29,7 +29,8 @@ from vfm_drake.trial import run_trial
 
 CSV_FIELDS = ("trial", "seed", "start_r_mm", "start_phi_deg", "start_psi_deg", "goal_r_mm",
               "goal_phi_deg", "goal_psi_deg", "position_error_mm", "orientation_error_deg",
-              "success", "dropped", "reason", "sim_seconds", "wall_seconds")
+              "success", "dropped", "reason", "sim_seconds", "wall_seconds",
+              "rotate_psi_deg", "align_psi_deg", "psi_path_deg")
 # How often a worker checks that its parent lives [s].
 PARENT_POLL_S = 0.1
 
@@ -62,7 +63,17 @@ def _campaign_trial(job):
         "orientation_error_deg": math.degrees(result.orientation_error_rad),
         "success": result.success, "dropped": result.dropped, "reason": result.reason,
         "sim_seconds": result.sim_seconds, "wall_seconds": result.wall_seconds,
+        **_orientation_changes(result),
     }
+
+
+def _orientation_changes(result) -> dict:
+    """ROTATE's and ALIGN's signed psi change [deg] and the path of psi: the sum of every
+    phase's change in magnitude [deg]."""
+    change = result.orientation_change_by_phase_rad
+    return {"rotate_psi_deg": math.degrees(change["rotate"]),
+            "align_psi_deg": math.degrees(change["align"]),
+            "psi_path_deg": math.degrees(sum(abs(v) for v in change.values()))}
 
 
 def run_campaign(*, scenario: Scenario, trials: int, seed: int = 0, workers: int = 1,
@@ -140,4 +151,14 @@ def summarize(scenario: Scenario, rows: list) -> dict:
         "mean_time_to_goal_s": (float(np.mean([row["sim_seconds"] for row in successes]))
                                 if successes else float("nan")),
         "dropped": sum(1 for row in rows if row["dropped"]),
+        "orientation_share": _orientation_share(rows),
     }
+
+
+def _orientation_share(rows: list) -> dict:
+    """The shares of the orientation change done by ROTATE and by ALIGN: each phase's
+    change in magnitude summed over the trials, over the path of psi so summed (the rest
+    is the other phases': the coasts, the translations' and the pauses' drag)."""
+    path = sum(row["psi_path_deg"] for row in rows)
+    return {name: (sum(abs(row[f"{name}_psi_deg"]) for row in rows) / path if path > 0.0
+                   else float("nan")) for name in ("rotate", "align")}
