@@ -12,7 +12,6 @@ from vfm_drake.cli import main
 from vfm_drake.config import InitialState
 from vfm_drake.config.cyclic_radius import AUTO, PAPER_CYCLIC_RADIUS_M, resolve_cyclic_radius
 from vfm_drake.config.objects import get_object
-from vfm_drake.errors import InputError
 from vfm_drake.experiments.open_loop import simulate_open_loop
 from vfm_drake.physics import cyclic_radius
 from vfm_drake.physics.averaged import load_calibration
@@ -123,8 +122,9 @@ def test_auto_resolves_for_the_scenarios_object_and_a_number_is_kept(scenario):
     """controller.cyclic_radius_m: auto (the default) is the kernel's r_c for the disk,
     whose circle holds at omega_o; for the card, whose drift is inward everywhere inside
     its outline, the paper's 7.75 mm; for the ruler that capped by its outline. A number
-    is used as given; where the vibration does not slip the contact at O, auto is refused
-    naming the field."""
+    is used as given; where the vibration does not slip the contact at O there is no
+    circle either (the paper's radius), and cyclic-radius, with no drift field to show,
+    refuses it (exit 2)."""
     assert scenario.controller.cyclic_radius_m == AUTO
     disk = cyclic_radius.cyclic_radius_m(calibration=CALIBRATION, kick_duration_s=0.1,
                                          **kernel_args(scenario, "disk"))
@@ -139,9 +139,10 @@ def test_auto_resolves_for_the_scenarios_object_and_a_number_is_kept(scenario):
     assert resolve_cyclic_radius(scenario).controller.cyclic_radius_m == 0.009
     scenario.controller.cyclic_radius_m = AUTO
     scenario.object.name = "disk"
-    scenario.controller.rotation_frequency_hz = 100.0
-    with pytest.raises(InputError, match="controller.cyclic_radius_m = 'auto'"):
-        resolve_cyclic_radius(scenario)
+    scenario.controller.rotation_frequency_hz = 100.0  # no slip at O: no circle
+    assert resolve_cyclic_radius(scenario).controller.cyclic_radius_m == PAPER_CYCLIC_RADIUS_M
+    assert main(["cyclic-radius", "--scenario-text",
+                 "controller: {rotation_frequency_hz: 100}"]) == 2
 
 
 @pytest.mark.parametrize("name, holds", [("disk", True), ("ruler", False)])

@@ -1,6 +1,8 @@
 """Algorithm1Supervisor alone through the rotation and the fine alignment: the test turns
 the object by feeding psi_hat and psidot_hat one camera period at a time."""
 
+import math
+
 import pytest
 from supervisor_bench import GOAL, Bench, params, towards
 
@@ -151,3 +153,25 @@ def test_alignment_strokes_the_shaft_slowly_out_and_quickly_back():
     feed_until(psi, lambda: bench.phase == Phase.MOVE_TO_GOAL)  # within eps_psi now
     feed_until(psi, lambda: bench.motor > 0.0)
     assert bench.motor == p.translation_frequency_hz
+
+
+def test_rotate_steers_by_psi_and_the_body_fixed_bearing():
+    """In ROTATE the shaft is aimed at psi_hat + c_bar + pi, c_bar the COM's bearing in
+    the body averaged over body_bearing_window_s: a 0.3 rad jump of phi_hat alone (the
+    position estimate's noise at r_c) moves the aim by only a period's share of it, a
+    turn of psi_hat moves it one for one, and held, the bearing's jump is learnt over
+    the window."""
+    p = params(fine_alignment=False)
+    bench = Bench(p)
+    _to_rotate(bench)
+    before = bench.aim
+    assert before == pytest.approx(0.0 + math.pi)  # phi = psi = 0: c_bar = 0
+    gain = p.period_s / p.body_bearing_window_s
+    bench.set(r=p.cyclic_radius_m, phi=0.3, psi=0.0, psidot=1.0)
+    bench.advance(p.period_s)
+    assert abs(bench.aim - before) == pytest.approx(gain * 0.3, rel=0.05)
+    bench.set(r=p.cyclic_radius_m, phi=0.3 + 0.2, psi=0.2, psidot=1.0)
+    bench.advance(p.period_s)
+    assert bench.aim - before == pytest.approx(0.2 + 2 * gain * 0.3, rel=0.05)
+    bench.advance(2.0 * p.body_bearing_window_s)
+    assert bench.aim - before == pytest.approx(0.2 + 0.3, abs=0.3 * math.exp(-2.0) + 1e-3)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from vfm_drake.cli import main
-from vfm_drake.config.cyclic_radius import resolve_cyclic_radius
+from vfm_drake.config.cyclic_radius import PAPER_CYCLIC_RADIUS_M
 from vfm_drake.config.objects import OBJECT_CATALOGUE
 from vfm_drake.experiments.sweep import sweep_frequency
 from vfm_drake.physics.contact import slip_threshold_frequency_hz
@@ -29,14 +29,15 @@ def test_drift_rises_with_frequency_and_pulses_drift_less(scenario):
 
 def test_below_the_threshold_the_com_stays_at_r_c(scenario):
     """Well below eq. 9's threshold at r_c the contact cannot slide: whatever the turning
-    shaft does to the object (it can only carry it round O), r stays at r_c."""
-    r_c = resolve_cyclic_radius(scenario).controller.cyclic_radius_m
+    shaft does to the object (it can only carry it round O), r stays at r_c (there no
+    circle holds: the paper's 7.75 mm)."""
     threshold = slip_threshold_frequency_hz(OBJECT_CATALOGUE["disk"], scenario.contact,
-                                            scenario.erm, r_c)
+                                            scenario.erm, 0.0)
     rows = sweep_frequency(scenario=scenario, frequencies_hz=[0.7 * threshold],
                            duty_cycle=0.5, pulse_period_s=0.1, drift_seconds=0.2,
                            rotation_seconds=1.5)
-    assert rows[0]["mean_r_mm"] == pytest.approx(1e3 * r_c, abs=0.05)
+    assert rows[0]["r_c_mm"] == pytest.approx(1e3 * PAPER_CYCLIC_RADIUS_M)
+    assert rows[0]["mean_r_mm"] == pytest.approx(rows[0]["r_c_mm"], abs=0.05)
 
 
 def test_sweep_frequency_command_writes_json_csv_and_plot(tmp_path):

@@ -41,27 +41,31 @@ def circle_radius_m(scenario) -> tuple[float, bool]:
     """(r [m], holds): the middle of the outward band, capped by the outline
     (physics.cyclic_radius.cyclic_radius_m), and whether the circle holds there (see the
     module's docstring). InputError naming the field where the vibration at omega_o does
-    not slip the contact even at O (no r* to place it by)."""
+    not slip the contact even at O (no drift field to place it in)."""
     inputs = drift_field_inputs(scenario)
     c = scenario.controller
     try:
         r_c = cyclic_radius.cyclic_radius_m(kick_duration_s=c.kick_duration_s, **inputs)
     except ValueError as e:
-        raise InputError(f"{FIELD} = {AUTO!r} is not possible: {e}; give a radius in m or "
-                         "raise controller.rotation_frequency_hz") from None
+        raise InputError(f"{FIELD} = {AUTO!r}: {e}") from None
     holds = (cyclic_radius.radial_drift_m_s(r_m=r_c, **inputs) > 0.0
              and r_c > c.steering_hold_radius_m)
     return r_c, holds
 
 
 def auto_cyclic_radius_m(scenario) -> float:
-    """r_c [m] for ``auto``: where the circle holds, circle_radius_m's; else the paper's
-    7.75 mm, capped by the outline (the module's docstring)."""
-    r_c, holds = circle_radius_m(scenario)
-    if holds:
-        return r_c
-    return min(PAPER_CYCLIC_RADIUS_M, cyclic_radius.outline_limit_m(
-        kick_duration_s=scenario.controller.kick_duration_s, **drift_field_inputs(scenario)))
+    """r_c [m] for ``auto``: where the circle holds, circle_radius_m's; else (also where
+    omega_o does not slip the contact even at O) the paper's 7.75 mm, capped by the
+    outline (the module's docstring)."""
+    inputs = drift_field_inputs(scenario)
+    kick_s = scenario.controller.kick_duration_s
+    if cyclic_radius.slip_radius_m(**{k: v for k, v in inputs.items()
+                                      if k != "calibration"}) > 0.0:
+        r_c, holds = circle_radius_m(scenario)
+        if holds:
+            return r_c
+    return min(PAPER_CYCLIC_RADIUS_M,
+               cyclic_radius.outline_limit_m(kick_duration_s=kick_s, **inputs))
 
 
 def resolve_cyclic_radius(scenario):

@@ -1,5 +1,6 @@
-"""The cyclic motion's steering (ours; docs/cyclic.md): from the kick on, the shaft is aimed
-by the object's orientation and the COM's bearing in the body, not by phi_hat.
+"""The cyclic motion's steering (ours; docs/cyclic.md): the kick's sign, and from the kick
+on the shaft aimed by the object's orientation and the COM's bearing in the body, not by
+phi_hat.
 
 In the cyclic motion the object turns rigidly about the contact (friction locks the orbit
 to the spin, phidot = psidot), so r-hat is fixed in the body: phi = psi + c with c the
@@ -15,6 +16,8 @@ moves the aim smoothly between frames. Angles [rad]; ``params`` is a ControllerP
 """
 
 from __future__ import annotations
+
+import math
 
 from vfm_drake.physics.angles import wrap_to_pi
 
@@ -35,3 +38,12 @@ def rotation_aim(psi: float, bearing: float, theta: float) -> float:
     """The shaft's absolute direction [rad]: theta from r-hat, r-hat's direction being
     psi_hat + c_bar."""
     return psi + bearing + theta
+
+
+def kick_sign(psi: float, psi_goal: float, params) -> float:
+    """+1 as the paper; with kick_short_way the sign that turns the object the short way
+    from psi_hat to psi_g."""
+    towards = wrap_to_pi(psi_goal - psi)
+    if params.kick_short_way and towards != 0.0:
+        return params.kick_spin_sign * math.copysign(1.0, towards)
+    return 1.0

@@ -17,7 +17,6 @@ from vfm_drake.control.pause import PauseState
 from vfm_drake.control.phases import Failure, Phase
 from vfm_drake.control.position_law import position_law_aim
 from vfm_drake.control.rotation_stop import RotationState
-from vfm_drake.physics.angles import wrap_to_pi
 
 _ROTATION_PHASES = (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
 _TRANSLATIONS = (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM, Phase.MOVE_TO_GOAL)
@@ -54,9 +53,9 @@ class SupervisorState:
 class _Readings(typing.NamedTuple):
     """What one update reads: time [s]; whether the estimate is valid; r_hat [m] and
     phi_hat [rad]; psi_hat unwrapped [rad] and psidot_hat [rad/s] (nan until known); the
-    goal's position (x, y) [m] in O and psi_g [rad]; the COM position (x, y) [m] in O; the
-    translation's aim [rad] by eq. 14 from the COM to the current phase's target; the
-    measured shaft angle [rad] (nan if not connected)."""
+    goal's position (x, y) [m] in O and psi_g [rad]; the COM position (x, y) [m] and
+    velocity (vx, vy) [m/s] in O; the translation's aim [rad] by eq. 14 from the COM to
+    the current phase's target; the measured shaft angle [rad] (nan if not connected)."""
 
     t: float
     valid: bool
@@ -69,6 +68,8 @@ class _Readings(typing.NamedTuple):
     psi_goal: float
     x: float
     y: float
+    vx: float
+    vy: float
     aim: float
     shaft: float
 
@@ -206,14 +207,15 @@ class Algorithm1Supervisor(LeafSystem):
 
     def _read(self, context, s: SupervisorState) -> _Readings:
         x, y, psi = self._pose_port.Eval(context).tolist()
+        vx, vy, psi_rate = self._rates_port.Eval(context).tolist()
         goal = self._goal_port.Eval(context).tolist()
         shaft = math.nan
         if self._shaft_port.HasValue(context):
             shaft = float(self._shaft_port.Eval(context)[0])
         return _Readings(
             context.get_time(), self._valid_port.Eval(context)[0] > 0.5, math.hypot(x, y),
-            math.atan2(y, x), psi, float(self._rates_port.Eval(context)[2]),
-            goal[0] * math.cos(goal[1]), goal[0] * math.sin(goal[1]), goal[2], x, y,
+            math.atan2(y, x), psi, psi_rate,
+            goal[0] * math.cos(goal[1]), goal[0] * math.sin(goal[1]), goal[2], x, y, vx, vy,
             self._translation_aim(x, y, s.phase, goal), shaft)
 
     def _update(self, context, discrete_state):
@@ -296,22 +298,13 @@ class Algorithm1Supervisor(LeafSystem):
             aim_deadband = aiming.miss_deadband(math.hypot(*self._from_goal(now)),
                                                 self._params.position_tolerance_m)
         elif phase == Phase.KICK:
-            s.kick_sign = self._kick_sign(now)
+            s.kick_sign = circle.kick_sign(now.psi, now.psi_goal, self._params)
             s.bearing_rad = circle.bearing_start(now.phi, now.psi)
         # The kick's slew is made with the motor on (its drag through the patch starts the
         # spin), so the pause before it keeps the shaft along r-hat, as DONE and FAILED
         # hold theirs.
         pause.start(s.pause, aimed=phase in _STOPPED or phase == Phase.KICK,
                     aim_deadband_rad=aim_deadband)
-
-    def _kick_sign(self, now: _Readings) -> float:
-        """+1 as the paper; with kick_short_way the sign that turns the object the short
-        way to psi_g."""
-        p = self._params
-        towards = wrap_to_pi(now.psi_goal - now.psi)
-        if p.kick_short_way and towards != 0.0:
-            return p.kick_spin_sign * math.copysign(1.0, towards)
-        return 1.0
 
     def _run_phase(self, s: SupervisorState, now: _Readings):
         """One period of the current phase: its exit test, else its steering and drive."""
@@ -388,9 +381,14 @@ class Algorithm1Supervisor(LeafSystem):
         return None
 
     def _at_goal(self, now: _Readings) -> bool:
-        """Whether MOVE_TO_GOAL is over: the COM now within eps_r of the goal, or within the
-        hold radius and past it along the held shaft (aiming.past_target)."""
+        """Whether MOVE_TO_GOAL is over: the COM within eps_r of the goal and no longer
+        approaching it (the filter's velocity), or within the hold radius and past it along
+        the held shaft (aiming.past_target). Stopping at the first estimate within eps_r
+        would stop on the noise that first carries the estimate inside, the true COM
+        outside it on average (1.08 mm over the disk's Table I); the line on, which misses
+        the goal by at most eps_r, comes closest where the approach ends."""
         dx, dy = self._from_goal(now)
-        if math.hypot(dx, dy) <= self._params.position_tolerance_m:
+        if (math.hypot(dx, dy) <= self._params.position_tolerance_m
+                and now.vx * dx + now.vy * dy >= 0.0):
             return True
         return aiming.past_target(dx, dy, now.shaft, self._params)

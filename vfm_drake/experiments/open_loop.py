@@ -5,6 +5,7 @@ angle to the true r-hat, logged, ending early if the object drops."""
 from __future__ import annotations
 
 import dataclasses as dc
+import math
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
@@ -81,11 +82,13 @@ def simulate_open_loop(*, scenario: Scenario, frequency_hz: float, duty_cycle: f
                      wall_seconds=wall)
 
 
-def connect_true_relative_steering(builder, station, theta_port, period_s: float):
+def connect_true_relative_steering(builder, station, theta_port, period_s: float,
+                                   max_lead_rad: float = math.inf):
     """Steers ``station`` at the angle ``theta_port`` gives [rad] relative to the TRUE
     r-hat (open-loop experiments; a controller uses an estimate): a SteeringFrame sampled
-    every ``period_s`` aimed at alpha = phi + theta, phi from object_state."""
-    frame = builder.AddNamedSystem("steering_frame", SteeringFrame(period_s))
+    every ``period_s`` aimed at alpha = phi + theta, phi from object_state, its command
+    at most ``max_lead_rad`` ahead of the measured shaft (the controller's lead limit)."""
+    frame = builder.AddNamedSystem("steering_frame", SteeringFrame(period_s, max_lead_rad))
     connect_relative_steering(builder, station, frame, theta_port=theta_port,
                               pose_port=station.GetOutputPort("object_state"))
 

@@ -4,10 +4,12 @@ section III-A) and translation drift against frequency and duty cycle.
 - Drift: the ``drift`` job (the object from rest with its COM at the contact, the shaft
   along +x) with a constant drive and with the pulsed drive Omega(t); the mean velocity
   along +x over the second half of the run.
-- Rotation: Algorithm 1's initiation of the cyclic motion, open loop: the COM at r_c, the
-  object at rest and the shaft along r-hat (where INITIATE_CIRCLE leaves it), the kick at
-  theta_dt for Delta_t and then theta = pi relative to the true r-hat (SteeringFrame), the
-  motor at the swept frequency throughout; the mean psidot after the first half second.
+- Rotation, on the circle of the swept frequency: the COM at rest at that frequency's r_c
+  (``controller.cyclic_radius_m``; auto's for the frequency, where the circle holds from
+  the drift field), the shaft along r-hat (where INITIATE_CIRCLE leaves it), the kick at
+  theta_dt for Delta_t and then theta = pi relative to the true r-hat (SteeringFrame at
+  the controller's command period and lead limit), the motor at the swept frequency
+  throughout; the mean psidot after the first half second.
 """
 
 from __future__ import annotations
@@ -30,14 +32,16 @@ from vfm_drake.experiments.open_loop import (
 )
 from vfm_drake.station import make_simulation_station
 
-CSV_FIELDS = ("frequency_hz", "drift_mm_s", "drift_duty_mm_s", "rotation_deg_s", "mean_r_mm")
+CSV_FIELDS = ("frequency_hz", "drift_mm_s", "drift_duty_mm_s", "rotation_deg_s", "mean_r_mm",
+              "r_c_mm")
 SETTLE_S = 0.5  # rotation measured after this long past the kick [s]
 
 
 def rotation_speed(*, scenario: Scenario, frequency_hz: float, seconds: float) -> tuple:
-    """(mean psidot [rad/s], mean r [m]) of the kick-then-theta=pi run described in the
-    module docstring, ``seconds`` [s] long in all."""
-    scenario = resolve_cyclic_radius(scenario)
+    """(mean psidot [rad/s], mean r [m], r_c [m]) of the kick-then-theta=pi run described
+    in the module docstring at ``frequency_hz``, ``seconds`` [s] long in all."""
+    scenario = resolve_cyclic_radius(dc.replace(scenario, controller=dc.replace(
+        scenario.controller, rotation_frequency_hz=frequency_hz)))
     c = scenario.controller
     scenario = dc.replace(scenario, initial_state=InitialState(r_m=c.cyclic_radius_m))
     builder = DiagramBuilder()
@@ -49,7 +53,7 @@ def rotation_speed(*, scenario: Scenario, frequency_hz: float, seconds: float) -
         np.array([[c.kick_angle_rad, math.pi, math.pi]]))
     theta = builder.AddNamedSystem("theta", TrajectorySource(schedule))
     connect_true_relative_steering(builder, station, theta.get_output_port(),
-                                   scenario.simulation.fused_block_period_s)
+                                   c.steering_period_s, c.steering_max_lead_rad)
     logger = LogVectorOutput(station.GetOutputPort("object_state"), builder, 0.01)
     simulator = Simulator(builder.Build())
     simulator.AdvanceTo(seconds)
@@ -57,7 +61,8 @@ def rotation_speed(*, scenario: Scenario, frequency_hz: float, seconds: float) -
     t, states = log.sample_times(), log.data().T
     after = t >= c.kick_duration_s + SETTLE_S
     psi = states[after, 2]
-    return (psi[-1] - psi[0]) / (t[after][-1] - t[after][0]), float(states[after, 0].mean())
+    return ((psi[-1] - psi[0]) / (t[after][-1] - t[after][0]), float(states[after, 0].mean()),
+            c.cyclic_radius_m)
 
 
 def sweep_frequency(*, scenario: Scenario, frequencies_hz, duty_cycle: float,
@@ -74,11 +79,12 @@ def sweep_frequency(*, scenario: Scenario, frequencies_hz, duty_cycle: float,
                                         pulse_period_s=pulse_period_s, seconds=drift_seconds,
                                         alpha_rad=0.0)
             drift[duty] = 1e3 * drift_velocity_m_s(result)
-        psidot, mean_r = rotation_speed(scenario=scenario, frequency_hz=frequency,
-                                        seconds=rotation_seconds)
+        psidot, mean_r, r_c = rotation_speed(scenario=scenario, frequency_hz=frequency,
+                                             seconds=rotation_seconds)
         rows.append({"frequency_hz": float(frequency), "drift_mm_s": drift[1.0],
                      "drift_duty_mm_s": drift[duty_cycle],
-                     "rotation_deg_s": math.degrees(psidot), "mean_r_mm": 1e3 * mean_r})
+                     "rotation_deg_s": math.degrees(psidot), "mean_r_mm": 1e3 * mean_r,
+                     "r_c_mm": 1e3 * r_c})
         if progress:
             progress((i + 1) / len(frequencies_hz))
     return rows
@@ -96,7 +102,7 @@ def plot_sweep(rows: list, *, title: str):
     rotation.plot(f, [row["rotation_deg_s"] for row in rows], "o-")
     rotation.set_xlabel("frequency [Hz]")
     rotation.set_ylabel("rotation speed psidot [deg/s]")
-    rotation.set_title("kick, then theta = pi at r_c")
+    rotation.set_title("kick, then theta = pi on the circle at r_c(f)")
     drift.plot(f, [row["drift_mm_s"] for row in rows], "o-", label="constant")
     drift.plot(f, [row["drift_duty_mm_s"] for row in rows], "s--", label="duty cycle")
     drift.set_xlabel("frequency [Hz]")
