@@ -219,14 +219,18 @@ def add_seconds(p, default: float | None, what: str, *, wall: bool = False,
     option(p, flag, WALL_SECONDS if wall else SECONDS, what, default=default)
 
 
+def add_camera(p) -> None:
+    p.add_argument("--camera", choices=("rendered", "pose_noise"), default=None,
+                   help="rendered ArUco camera or the pose_noise model; shorthand for "
+                        "camera.mode (default: the scenario's, pose_noise)")
+
+
 def add_controller(p) -> None:
     p.add_argument("--translation", choices=("duty", "constant"), default=None,
                    help="translation drive: the pulsed Omega(t) or a constant one; "
                         "shorthand for controller.translation (default: the scenario's, "
                         "duty)")
-    p.add_argument("--camera", choices=("rendered", "pose_noise"), default=None,
-                   help="rendered ArUco camera or the pose_noise model; shorthand for "
-                        "camera.mode (default: the scenario's, pose_noise)")
+    add_camera(p)
     p.add_argument("--kick", choices=("short", "same"), default=None,
                    help="kick so the object turns the short way, or always the same way as "
                         "the paper; shorthand for controller.kick_short_way (default: the "

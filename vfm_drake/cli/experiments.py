@@ -107,6 +107,7 @@ def register(sub) -> None:
                   help="the paper's cyclic motion: is the circle sustained?")
     a.add_object(p)
     a.add_fidelity(p)
+    a.add_camera(p)
     a.add_trials(p, 10, seeds="the starts and each trial's camera")
     a.add_seconds(p, 40.0, "length of each trial [s] (default 40)")
     a.add_scenario(p)
