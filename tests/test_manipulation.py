@@ -45,13 +45,15 @@ def test_the_fine_alignment_leaves_the_object_at_psi_g_before_the_way_out(averag
                                                                           object_name):
     """ALIGN ends once the pose filter's psi of the still object is within eps_psi of
     psi_g: the true orientation at the start of MOVE_TO_GOAL is within eps_psi plus three
-    of the filter's steady-state standard deviations of psi."""
+    of the filter's steady-state standard deviations of psi. psi_g is 14 degrees from the
+    start, within the alignment's range: no rotation, ALIGN alone does it."""
     averaged.object.name = object_name
     averaged.initial_state = InitialState(r_m=0.010, phi_rad=-0.5, psi_rad=0.0)
-    goal = (0.015, 1.0, 0.8)
+    goal = (0.015, 1.0, 0.25)
     result = run_trial(scenario=averaged, goal=goal)
     assert result.success
     assert result.phase_durations_s["align"] > 0.0
+    assert result.phase_durations_s["rotate"] == 0.0
     bound = averaged.controller.orientation_tolerance_rad + 3.0 * steady_psi_sigma(averaged)
     out = list(result.phases).index(Phase.MOVE_TO_GOAL)
     assert abs(wrap_to_pi(result.states[out, 2] - goal[2])) <= bound

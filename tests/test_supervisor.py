@@ -182,6 +182,26 @@ def test_a_translation_whose_direction_swings_from_the_shaft_starts_again():
     assert bench.phase == Phase.MOVE_TO_COM
 
 
+def test_a_translation_whose_object_spins_starts_again():
+    """Running towards O, the object starts to spin about the contact faster than
+    max_running_spin_rad_s (the aim would follow the COM's orbit and the shaft drag it
+    on): the motor stops and the translation starts again through a pause; slower, it
+    runs on."""
+    p = params()
+    bench = Bench(p)
+    bench.shaft(math.pi)
+    bench.through_pause()
+    bench.set(r=0.02, phi=0.0, psi=0.0, psidot=0.9 * p.max_running_spin_rad_s)
+    bench.advance(p.period_s)
+    assert bench.phase == Phase.MOVE_TO_COM and bench.motor > 0.0
+    bench.set(r=0.02, phi=0.0, psi=0.0, psidot=-1.1 * p.max_running_spin_rad_s)
+    bench.advance(p.period_s)
+    assert bench.phase == Phase.MOVE_TO_COM and bench.motor == 0.0
+    bench.set(r=0.02, phi=0.0, psi=0.0)
+    bench.through_pause()
+    assert bench.phase == Phase.MOVE_TO_COM
+
+
 def test_the_way_out_ends_once_the_object_has_passed_the_goal_within_the_hold_radius():
     """With the shaft held (within 2 mm of the goal) along +x, the object 1.5 mm beyond
     the goal along x ends MOVE_TO_GOAL; 1.5 mm short of it does not."""

@@ -68,6 +68,10 @@ class ControllerParams:
     # A running translation whose direction has swung further than this [rad] from the
     # measured shaft starts again through a pause.
     max_running_slew_rad: float = math.radians(90.0)
+    # A running translation whose object spins faster than this [rad/s] starts again
+    # through a pause (aiming.runaway_spin): six times the settle rate; a translation
+    # turns the object only by its aims' drag.
+    max_running_spin_rad_s: float = math.radians(30.0)
     # -- Pauses between phases (pause.py) ----------------------------------------------
     # Each rest lasts at least phase_pause_s [s] and until psidot_hat, the pose filter's,
     # is below settle_rate_rad_s (5 deg/s; the filter's psidot noise is 1.2 deg/s with the
@@ -109,7 +113,7 @@ _POSITIVE = ("period_s", "position_tolerance_m", "orientation_tolerance_rad",
              "rotation_frequency_hz", "kick_duration_s",
              "translation_frequency_hz", "pulse_period_s", "timeout_s", "phase_pause_s",
              "steering_hold_radius_m", "steering_max_lead_rad",
-             "body_bearing_window_s", "steering_period_s",
+             "body_bearing_window_s", "steering_period_s", "max_running_spin_rad_s",
              "max_running_slew_rad", "settle_rate_rad_s", "max_settle_s",
              "coast_deceleration_rad_s2", "alignment_range_rad", "alignment_stroke_rad",
              "alignment_rate_rad_s", "max_estimate_loss_s", "max_circle_initiation_s",

@@ -152,6 +152,7 @@ CONTROLLER_RANGES: dict[str, Range] = {
     "controller.body_bearing_window_s": _positive_up_to(60.0, "s"),
     "controller.steering_max_lead_rad": _positive_up_to(math.pi, "rad"),
     "controller.max_running_slew_rad": _positive_up_to(math.pi, "rad"),
+    "controller.max_running_spin_rad_s": _positive_up_to(100.0, "rad/s"),
     "controller.phase_pause_s": _positive_up_to(60.0, "s"),
     "controller.settle_rate_rad_s": _positive_up_to(100.0, "rad/s"),
     "controller.max_settle_s": _positive_up_to(600.0, "s"),

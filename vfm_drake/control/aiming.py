@@ -48,6 +48,16 @@ def runaway_slew(aim_rad: float, shaft_rad: float, params) -> bool:
     return abs(slew(aim_rad, shaft_rad)) > params.max_running_slew_rad
 
 
+def runaway_spin(psi_rate: float, params) -> bool:
+    """Whether a running translation must start again through a pause because the object
+    spins: |psidot_hat| [rad/s] above max_running_spin_rad_s. Spinning about the contact,
+    the COM orbits O; the translation's aim follows the orbit, the shaft turns with it and
+    drags the object on through the patch, faster each turn (the rectangle's runaway
+    climbed 82, 165, 240 deg/s at 0.08 s steps and flew off at 740). False while psidot
+    is unknown (nan)."""
+    return abs(psi_rate) > params.max_running_spin_rad_s
+
+
 def past_target(offset_x_m: float, offset_y_m: float, shaft_rad: float, params) -> bool:
     """Whether the COM, at (offset_x_m, offset_y_m) [m] from its target in O and within the
     hold radius of it (where the shaft is held), has passed the target along the shaft:

@@ -340,6 +340,9 @@ class Algorithm1Supervisor(LeafSystem):
         elif next_phase is not None:
             self._enter(s, next_phase, now)
             return
+        if phase in _TRANSLATIONS and aiming.runaway_spin(now.psi_rate, p):
+            self._enter(s, phase, now)
+            return
         near = self._distance(phase, now)
         if near < p.steering_hold_radius_m:  # the direction is mostly noise: hold
             s.steering_deadband_rad = math.inf
