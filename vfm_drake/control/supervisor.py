@@ -108,8 +108,9 @@ class Algorithm1Supervisor(LeafSystem):
     Outputs:
 
     - ``steering_aim`` (1): the shaft's absolute direction alpha [rad] the phase wants, for
-      SteeringFrame: phi_hat + theta in the rotation phases (theta = 0 out to r_c, the
-      kick's +-theta_dt, pi while rotating); in the translations eq. 14's direction from
+      SteeringFrame: r-hat + theta in the rotation phases (theta = 0 out to r_c, r-hat by
+      phi_hat; from the kick on r-hat by psi_hat plus the body-fixed bearing, circle.py,
+      theta the kick's +-theta_dt, then pi); in the translations eq. 14's direction from
       the COM to the target (O, then the goal); in ALIGN the direction from the COM to
       the goal plus the stroke.
     - ``steering_deadband`` (1) [rad]: how far the aim may move before the shaft follows:
@@ -120,10 +121,12 @@ class Algorithm1Supervisor(LeafSystem):
     - ``phase`` (1): the Phase; ``failure`` (1): the Failure.
 
     Updated every ``params.period_s`` (the camera rate). Every phase starts through a pause
-    with the motor off (pause.py); a running translation whose aim swings from the shaft
-    by more than max_running_slew_rad starts again through one (aiming.py). The rotation
-    phases end by rotation_stop.py; the rotation is skipped when psi is already within its
-    tolerance at O, and repeated (up to max_rotations) when the object settles outside it.
+    with the motor off (pause.py), but for ROTATE, into which the kick runs at omega_o; a
+    running translation whose aim swings from the shaft by more than max_running_slew_rad,
+    or whose object spins, starts again through one (aiming.py). The way out to r_c uses
+    the translation drive. The rotation phases end by rotation_stop.py; the rotation is
+    skipped when psi is already within its tolerance at O, and repeated (up to
+    max_rotations) when the object settles outside it, or is outside it back at O.
     With fine_alignment, ALIGN (fine_alignment.py) finishes the orientation at O. After
     timeout_s, or with the estimate invalid for longer than max_estimate_loss_s, the phase
     becomes FAILED and the motor stays off.
@@ -300,9 +303,8 @@ class Algorithm1Supervisor(LeafSystem):
         elif phase == Phase.KICK:
             s.kick_sign = circle.kick_sign(now.psi, now.psi_goal, self._params)
             s.bearing_rad = circle.bearing_start(now.phi, now.psi)
-        # The kick's slew is made with the motor on (its drag through the patch starts the
-        # spin), so the pause before it keeps the shaft along r-hat, as DONE and FAILED
-        # hold theirs.
+        # The kick's slew is made with the motor on, so the pause before it holds the
+        # shaft along r-hat, as DONE and FAILED hold theirs.
         pause.start(s.pause, aimed=phase in _STOPPED or phase == Phase.KICK,
                     aim_deadband_rad=aim_deadband)
 
@@ -332,10 +334,8 @@ class Algorithm1Supervisor(LeafSystem):
             return
         next_phase = self._exit(s, now)
         if next_phase == Phase.ROTATE:
-            # The kick runs into the rotation with the motor on: the shaft's slew from
-            # theta_dt to pi under vibration is what starts the spin (its drag through the
-            # patch); a pause would make the slew with the motor off and wait for the
-            # object to stop turning.
+            # No pause: the shaft's slew from theta_dt to pi under vibration starts the spin
+            # (its drag through the patch); a pause would slew with the motor off.
             phase, s.phase, s.phase_start_s = next_phase, next_phase, now.t
         elif next_phase is not None:
             self._enter(s, next_phase, now)
