@@ -163,3 +163,14 @@ def test_cyclic_radius_command(tmp_path, scenario, name, holds):
         elif point["r_m"] < s["slip_radius_m"]:
             assert point["drift_m_s"] > 0.0
     assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize("value, allowed", [("automatic", "auto or a radius in m"),
+                                            ("1", "a number with a decimal point"),
+                                            ("0.0", "in (0, 0.5] m")])
+def test_a_bad_cyclic_radius_is_one_line_naming_the_field(value, allowed, capsys):
+    assert main(["cyclic-radius", "--scenario-text",
+                 f"controller: {{cyclic_radius_m: {value}}}"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert "controller.cyclic_radius_m = " in err and allowed in err

@@ -85,7 +85,8 @@ def check_fields(data: dict, schema, prefix: str, where: str) -> None:
 
 
 _TYPE_NAMES = {float: "a number", int: "an integer", bool: "true or false",
-               str: "a string", typing.Union[str, float]: "a number or a word",
+               str: "a string",
+               typing.Union[str, float]: "a word or a number with a decimal point",
                list[float]: "a list of numbers",
                list[list[float]]: "a list of [x, y] lists of numbers"}
 
@@ -93,8 +94,11 @@ _TYPE_NAMES = {float: "a number", int: "an integer", bool: "true or false",
 def _has_type(value, kind) -> bool:
     """Whether yaml_load_typed turns ``value`` into ``kind`` without loss (its rules:
     int to float, integral float to int, numeric strings to numbers)."""
-    if typing.get_origin(kind) is typing.Union:
-        return any(_has_type(value, option) for option in typing.get_args(kind))
+    if typing.get_origin(kind) is typing.Union:  # yaml_load_typed's sum types take no int
+        options = typing.get_args(kind)
+        if isinstance(value, int) and not isinstance(value, bool) and int not in options:
+            return False
+        return any(_has_type(value, option) for option in options)
     if typing.get_origin(kind) is list:
         (item,) = typing.get_args(kind)
         return isinstance(value, list) and all(_has_type(v, item) for v in value)
