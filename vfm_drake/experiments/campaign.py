@@ -159,6 +159,6 @@ def _orientation_share(rows: list) -> dict:
     """The shares of the orientation change done by ROTATE and by ALIGN: each phase's
     change in magnitude summed over the trials, over the path of psi so summed (the rest
     is the other phases': the coasts, the translations' and the pauses' drag)."""
-    path = sum(row["psi_path_deg"] for row in rows)
+    path = sum(row.get("psi_path_deg", 0.0) for row in rows)
     return {name: (sum(abs(row[f"{name}_psi_deg"]) for row in rows) / path if path > 0.0
                    else float("nan")) for name in ("rotate", "align")}
