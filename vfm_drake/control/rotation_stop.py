@@ -72,12 +72,16 @@ def collapsed(r: float, params) -> bool:
 
 
 def spin_stalled(elapsed_s: float, psi_rate: float, params) -> bool:
-    """Whether ROTATE, ``elapsed_s`` [s] in, has lost its spin: psidot_hat [rad/s] known and
-    within settle_rate_rad_s after rotation_stall_s (the kick's slew to theta = pi is over
-    by then). The circle may hold at rest (the averaged model's spin decays in about a
-    second at the disk's r_c), and psi_g is then never reached: the rotation stops, to be
-    repeated from a new kick."""
-    return elapsed_s >= params.rotation_stall_s and abs(psi_rate) <= params.settle_rate_rad_s
+    """Whether ROTATE, ``elapsed_s`` [s] in, has lost its spin, or sight of it, after
+    rotation_stall_s (the kick's slew to theta = pi, and the pose filter's restart at the
+    kick, are over by then): psidot_hat [rad/s] within settle_rate_rad_s, or unknown (nan).
+    The circle may hold at rest (the averaged model's spin decays in about a second at the
+    disk's r_c), and psi_g is then never reached; an unknown psidot_hat means the filter
+    restarted, the object accelerating faster than its model follows (the rectangle's spin
+    ran away to 370 deg/s and flew off), and no coast can be predicted. Either way the
+    rotation stops, to be repeated from a new kick."""
+    return elapsed_s >= params.rotation_stall_s and not (
+        abs(psi_rate) > params.settle_rate_rad_s)
 
 
 def circle_initiation_stalled(elapsed_s: float, params) -> bool:
