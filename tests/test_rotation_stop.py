@@ -124,3 +124,15 @@ def test_the_circle_collapses_within_the_hold_radius_and_the_way_out_stalls():
     rotation_stop.give_up(state, P)
     assert state.rotations == P.max_rotations and not state.coasting
     assert not rotation_stop.rotate_again(state, 0.0, 1.0, P)
+
+
+def test_rotate_stops_when_its_spin_stalls_or_stays_unseen():
+    """After rotation_stall_s: a spin within the settle rate has stalled; an unknown one
+    (the pose filter restarting) stops ROTATE only once unseen for rotation_stall_s, not
+    at the kick's one restart; a spinning object goes on."""
+    stall, slow = P.rotation_stall_s, 0.5 * P.settle_rate_rad_s
+    assert not rotation_stop.spin_stalled(0.9 * stall, slow, 0.0, P)
+    assert rotation_stop.spin_stalled(stall, slow, 0.0, P)
+    assert not rotation_stop.spin_stalled(stall, 2.0 * P.settle_rate_rad_s, 0.0, P)
+    assert not rotation_stop.spin_stalled(stall, math.nan, 0.5 * stall, P)
+    assert rotation_stop.spin_stalled(stall, math.nan, stall, P)

@@ -71,17 +71,19 @@ def collapsed(r: float, params) -> bool:
     return r < params.steering_hold_radius_m
 
 
-def spin_stalled(elapsed_s: float, psi_rate: float, params) -> bool:
+def spin_stalled(elapsed_s: float, psi_rate: float, unknown_s: float, params) -> bool:
     """Whether ROTATE, ``elapsed_s`` [s] in, has lost its spin, or sight of it, after
-    rotation_stall_s (the kick's slew to theta = pi, and the pose filter's restart at the
-    kick, are over by then): psidot_hat [rad/s] within settle_rate_rad_s, or unknown (nan).
-    The circle may hold at rest (the averaged model's spin decays in about a second at the
-    disk's r_c), and psi_g is then never reached; an unknown psidot_hat means the filter
-    restarted, the object accelerating faster than its model follows (the rectangle's spin
+    rotation_stall_s (the kick's slew to theta = pi is over by then): psidot_hat [rad/s]
+    within settle_rate_rad_s, or unknown (nan) for ``unknown_s`` >= rotation_stall_s. The
+    circle may hold at rest (the averaged model's spin decays in about a second at the
+    disk's r_c), and psi_g is then never reached. The pose filter restarts once at the kick
+    (the spin-up) and knows psidot again within 0.2 s; unknown for longer, it keeps
+    restarting: the object accelerates faster than its model follows (the rectangle's spin
     ran away to 370 deg/s and flew off), and no coast can be predicted. Either way the
     rotation stops, to be repeated from a new kick."""
-    return elapsed_s >= params.rotation_stall_s and not (
-        abs(psi_rate) > params.settle_rate_rad_s)
+    lost = not math.isfinite(psi_rate) and unknown_s >= params.rotation_stall_s
+    return elapsed_s >= params.rotation_stall_s and (
+        lost or abs(psi_rate) <= params.settle_rate_rad_s)
 
 
 def circle_initiation_stalled(elapsed_s: float, params) -> bool:

@@ -42,6 +42,7 @@ class SupervisorState:
     phase_start_s: float = 0.0   # when the phase, or its pause's current rest, began
     failure: Failure = Failure.NONE
     last_valid_s: float = 0.0    # when the estimate was last fresh
+    rate_known_s: float = 0.0    # when psidot_hat was last known
     motor: MotorCommand = dc.field(default_factory=MotorCommand)
     steering_deadband_rad: float = math.inf  # held until the first valid estimate
     kick_sign: float = 1.0
@@ -225,8 +226,8 @@ class Algorithm1Supervisor(LeafSystem):
         p = self._params
         s = self._state(context)
         now = self._read(context, s)
-        if now.valid:
-            s.last_valid_s = now.t
+        s.last_valid_s = now.t if now.valid else s.last_valid_s
+        s.rate_known_s = now.t if math.isfinite(now.psi_rate) else s.rate_known_s
         if s.phase in (Phase.KICK, Phase.ROTATE):
             s.bearing_rad = circle.bearing_update(s.bearing_rad, now.phi, now.psi, p)
         if s.phase not in _STOPPED:
@@ -315,7 +316,7 @@ class Algorithm1Supervisor(LeafSystem):
         rotating = phase == Phase.ROTATE
         if phase in _ROTATION_PHASES and (
                 (rotating and (rotation_stop.collapsed(now.r, p) or rotation_stop.spin_stalled(
-                    now.t - s.phase_start_s, now.psi_rate, p)))
+                    now.t - s.phase_start_s, now.psi_rate, now.t - s.rate_known_s, p)))
                 or rotation_stop.should_stop(now.psi, now.psi_rate, now.psi_goal,
                                              s.rotation, p)):
             rotation_stop.record_stop(s.rotation, now.psi, now.psi_rate)
