@@ -2,12 +2,15 @@
 theta = pi at rest changes sign where the kernel says (inward below r*, outward above,
 none beyond the slip radius r_s), and r_c is capped by the object's outline."""
 
+import json
 import math
 
 import numpy as np
 import pytest
 
+from vfm_drake.cli import main
 from vfm_drake.config import InitialState
+from vfm_drake.config.cyclic_radius import AUTO, PAPER_CYCLIC_RADIUS_M, resolve_cyclic_radius
 from vfm_drake.config.objects import get_object
 from vfm_drake.experiments.open_loop import simulate_open_loop
 from vfm_drake.physics import cyclic_radius
@@ -113,3 +116,61 @@ def test_no_slip_at_o_is_an_error(scenario):
     kw["frequency_hz"] = 100.0
     with pytest.raises(ValueError, match="does not slip"):
         cyclic_radius.r_star(calibration=CALIBRATION, **kw)
+
+
+def test_auto_resolves_for_the_scenarios_object_and_a_number_is_kept(scenario):
+    """controller.cyclic_radius_m: auto (the default) is the kernel's r_c for the disk,
+    whose circle holds at omega_o; for the card, whose drift is inward everywhere inside
+    its outline, the paper's 7.75 mm; for the ruler that capped by its outline. A number
+    is used as given; where the vibration does not slip the contact at O there is no
+    circle either (the paper's radius), and cyclic-radius, with no drift field to show,
+    refuses it (exit 2)."""
+    assert scenario.controller.cyclic_radius_m == AUTO
+    disk = cyclic_radius.cyclic_radius_m(calibration=CALIBRATION, kick_duration_s=0.1,
+                                         **kernel_args(scenario, "disk"))
+    ruler_cap = cyclic_radius.outline_limit_m(calibration=CALIBRATION, kick_duration_s=0.1,
+                                              **kernel_args(scenario, "ruler"))
+    assert ruler_cap < PAPER_CYCLIC_RADIUS_M
+    for name, expected in (("disk", disk), ("card", PAPER_CYCLIC_RADIUS_M),
+                           ("ruler", ruler_cap)):
+        scenario.object.name = name
+        assert resolve_cyclic_radius(scenario).controller.cyclic_radius_m == expected
+    scenario.controller.cyclic_radius_m = 0.009
+    assert resolve_cyclic_radius(scenario).controller.cyclic_radius_m == 0.009
+    scenario.controller.cyclic_radius_m = AUTO
+    scenario.object.name = "disk"
+    scenario.controller.rotation_frequency_hz = 100.0  # no slip at O: no circle
+    assert resolve_cyclic_radius(scenario).controller.cyclic_radius_m == PAPER_CYCLIC_RADIUS_M
+    assert main(["cyclic-radius", "--scenario-text",
+                 "controller: {rotation_frequency_hz: 100}"]) == 2
+
+
+@pytest.mark.parametrize("name, holds", [("disk", True), ("ruler", False)])
+def test_cyclic_radius_command(tmp_path, scenario, name, holds):
+    """`vfm-drake cyclic-radius` reports auto's r_c, whether the circle holds there (the
+    disk's does, the light ruler's cannot at 168 Hz), a profile whose drift is inward
+    below r* and outward between r* and r_s, and writes the plot."""
+    data, png = tmp_path / "r.json", tmp_path / "r.png"
+    assert main(["cyclic-radius", "--object", name, "--json", str(data), "--plot", str(png),
+                 "--quiet"]) == 0
+    s = json.loads(data.read_text())
+    scenario.object.name = name
+    assert s["cyclic_radius_m"] == resolve_cyclic_radius(scenario).controller.cyclic_radius_m
+    assert s["circle_holds"] is holds
+    for point in s["profile"]:
+        if point["r_m"] < s["r_star_m"]:
+            assert point["drift_m_s"] < 0.0
+        elif point["r_m"] < s["slip_radius_m"]:
+            assert point["drift_m_s"] > 0.0
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize("value, allowed", [("automatic", "auto or a radius in m"),
+                                            ("1", "a number with a decimal point"),
+                                            ("0.0", "in (0, 0.5] m")])
+def test_a_bad_cyclic_radius_is_one_line_naming_the_field(value, allowed, capsys):
+    assert main(["cyclic-radius", "--scenario-text",
+                 f"controller: {{cyclic_radius_m: {value}}}"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert "controller.cyclic_radius_m = " in err and allowed in err

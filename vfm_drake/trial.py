@@ -24,6 +24,7 @@ from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import LogVectorOutput
 
 from vfm_drake.config import InitialState, Scenario
+from vfm_drake.config.cyclic_radius import resolve_cyclic_radius
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.control.controller import make_controller
 from vfm_drake.control.phases import Failure, Phase
@@ -79,6 +80,15 @@ class ManipulationResult:
     @property
     def orientation_error_rad(self) -> float:
         return abs(wrap_to_pi(self.final_state[2] - self.goal[2]))
+
+    @property
+    def orientation_change_by_phase_rad(self) -> dict:
+        """The signed change of psi [rad] in each phase (by lower-case Phase name), from the
+        log: each log step's change counts to the phase logged at its start, a phase's
+        pause included (so a rotation's coast, motor off, counts to RETURN_TO_COM)."""
+        steps = np.diff(np.unwrap(self.states[:, 2]))
+        return {p.name.lower(): float(steps[self.phases[:-1] == p].sum())
+                for p in Phase if p < Phase.DONE}
 
     def summary(self) -> dict:
         """The JSON fields of ``vfm-drake manipulate`` (lengths in mm, angles in degrees)."""
@@ -189,6 +199,7 @@ def run_trial(*, scenario: Scenario, goal, hardware: bool = False,
     with hardware.lcm_log around the call. ``progress`` gets the fraction of the timeout
     done; ``meshcat`` draws and records the run (on hardware, the estimate).
     """
+    scenario = resolve_cyclic_radius(scenario)
     thin_object = thin_object_from_params(scenario.object)
     check_pose(tuple(goal), "--goal", scenario, thin_object)
     config = hardware_config or HardwareConfig()
@@ -204,7 +215,8 @@ def run_trial(*, scenario: Scenario, goal, hardware: bool = False,
         scenario, hardware=hardware, lcm=lcm, hardware_config=config))
     estimator = add_pose_estimator(builder, station, scenario)
     supervisor = make_controller(builder, station=station, estimator=estimator,
-                                 params=scenario.controller, goal=goal).supervisor
+                                 params=scenario.controller, goal=goal,
+                                 camera=scenario.camera).supervisor
     truth = station.HasOutputPort("object_state")
     pose_port = station.GetOutputPort("object_state") if truth else estimator.GetOutputPort(
         "estimated_state")
