@@ -4,6 +4,8 @@
         [--frequencies 150 168 200 240 270 300] [--output results.json]
         [--figure docs/multibody_validation.png]
     python examples/multibody_validation.py --stiffnesses 1e4 4e4 4e5 1e7 --frequencies 240
+    python examples/multibody_validation.py --output docs/multibody_validation.json \
+        --objects disk --frequencies 150 168 200 240 --force-drive 1e-4 5e-5 2.5e-5
 
 For each object and frequency: the drift speed from rest with the shaft along +x, by the
 cycle law (quasi-static, and compliant with a linear and a quadratic sleeve, three steps
@@ -41,14 +43,15 @@ CYCLE_ROWS = (("cycle_quasi_static", "quasi_static", 1.0),
 
 
 def scenario_for(object_name: str, fidelity: str, step_s: float, normal_model: str,
-                 extra: str = ""):
-    """The default scenario with mu_s = mu_k and the given model and step."""
+                 extra: str = "", drive: str = "orbit"):
+    """The default scenario with mu_s = mu_k and the given model, step and multibody drive
+    (the study's first runs, in 'drift' and 'slew', were the orbit drive's)."""
     step_field = ("multibody_time_step_s" if fidelity == "multibody"
                   else "cycle_time_step_s")
     return load_scenario(overrides=[
         f"{{object: {{name: {object_name}}}, simulation: {{fidelity: {fidelity}, "
-        f"{step_field}: {step_s}}}, contact: {{static_friction: 0.5, "
-        f"kinetic_friction: 0.5, normal_model: {normal_model} {extra}}}}}"])
+        f"{step_field}: {step_s}, multibody_drive: {drive}}}, contact: {{static_friction: "
+        f"0.5, kinetic_friction: 0.5, normal_model: {normal_model} {extra}}}}}"])
 
 
 def drift_mm_s(scenario, frequency_hz: float, seconds: float) -> tuple[float, float]:
@@ -104,6 +107,25 @@ def stiffness_sweep(stiffnesses, frequencies, seconds) -> None:
                   f"{v[0]:8.2f} / {v[1]:8.2f} mm/s", flush=True)
 
 
+def force_drive_rows(results, objects, frequencies, steps) -> None:
+    """Adds to ``results['force_drive']`` the multibody drift [mm/s] under the force drive
+    (the ERM's force on its housing's compliant mount) at ``steps`` [s], per object and
+    frequency, for comparison with the orbit drive's and the cycle law's rows."""
+    rows = results.setdefault("force_drive", [])
+    for name in objects:
+        for f in frequencies:
+            row = {"object": name, "frequency_hz": f, "steps_s": list(steps),
+                   "multibody": [], "multibody_wall_s": []}
+            for h in steps:
+                v, wall = drift_mm_s(scenario_for(name, "multibody", h, "compliant",
+                                                  drive="force"), f, results["seconds"])
+                row["multibody"].append(v)
+                row["multibody_wall_s"].append(wall)
+                print(json.dumps(row), flush=True)
+            rows[:] = [r for r in rows if (r["object"], r["frequency_hz"]) != (name, f)]
+            rows.append(row)
+
+
 def run(objects, frequencies, seconds):
     results = {"seconds": seconds, "drift": [], "slew": []}
     for name in objects:
@@ -155,7 +177,12 @@ def plot(results, filename: str) -> None:
             points = [(r["frequency_hz"], r["multibody"][i]) for r in rows
                       if len(r["multibody"]) > i]
             ax.plot(*zip(*points), "r" + marker, fillstyle="none",
-                    label=f"multibody, h = {h:g} s")
+                    label=f"multibody, orbit drive, h = {h:g} s")
+        force = [r for r in results.get("force_drive", []) if r["object"] == name]
+        for i, r in enumerate(force):
+            ax.plot([r["frequency_hz"]] * len(r["multibody"]), r["multibody"], "m_", ms=9)
+            ax.plot(r["frequency_hz"], r["multibody"][-1], "mD", ms=5, label=None if i else
+                    "multibody, force drive (finest step; bars: coarser)")
         ax.axhline(0.0, color="0.7", lw=0.8)
         ax.set(title=f"{name}: drift from rest, mu = 0.5", xlabel="frequency [Hz]",
                ylabel="drift along the shaft [mm/s]")
@@ -188,15 +215,21 @@ def main():
                         help="only sweep the disk's sleeve stiffness [N/m] at --frequencies")
     parser.add_argument("--redo-cycle", action="store_true",
                         help="recompute the cycle law's drift rows in --output, then draw")
+    parser.add_argument("--force-drive", nargs="+", type=float, default=None,
+                        metavar="STEP_S", help="add the multibody force drive's drift at "
+                        "these SAP steps for --objects and --frequencies to --output")
     args = parser.parse_args()
     if args.stiffnesses:
         stiffness_sweep(args.stiffnesses, args.frequencies, args.seconds)
         return
-    if args.replot or args.redo_cycle:
+    if args.replot or args.redo_cycle or args.force_drive:
         with open(args.output, encoding="utf-8") as f:
             results = json.load(f)
         if args.redo_cycle:
             redo_cycle_rows(results)
+        if args.force_drive:
+            force_drive_rows(results, args.objects, args.frequencies, args.force_drive)
+        if args.redo_cycle or args.force_drive:
             with open(args.output, "w", encoding="utf-8") as f:
                 json.dump(results, f, indent=1)
     else:

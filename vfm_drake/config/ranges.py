@@ -63,6 +63,13 @@ SCENARIO_RANGES: dict[str, Range] = {
     # f_n / f_v: 1 in eqs. 3-4; the plate may pass the normal component less, not more;
     # negative is the other spin sense.
     "erm.normal_force_ratio": Range(-1.0, 1.0),
+    # The housing the ERM shakes (multibody force drive): ours, from the bare 1 g motor
+    # (0.5 g) to a 200 g finger, heavier than any object of the paper's (172 g).
+    "erm.housing_mass_kg": Range(5e-4, 0.2, "kg"),
+    # Its mount: from a rubber band (1 N/m) to a stiff PLA cantilever (1e7 N/m, a 16 mm
+    # shaft 30 mm long is ~1e6 N/m); damping up to 100 N s/m (ours).
+    "erm.mount_stiffness_n_m": Range(1.0, 1e7, "N/m"),
+    "erm.mount_damping_n_s_m": Range(0.0, 100.0, "N s/m"),
     # Micro metal gearmotors are sold from 5:1 to 1000:1.
     "steering.gear_ratio": Range(1.0, 1000.0),
     # Magnetic encoders have 3-14 lines, optical ones up to a few thousand.

@@ -15,6 +15,7 @@ from vfm_drake.config.controller import ControllerParams
 from vfm_drake.config.uncertainty import UncertaintyParams
 
 FIDELITIES = ("cycle", "averaged", "multibody")
+MULTIBODY_DRIVES = ("force", "orbit")
 NORMAL_MODELS = ("quasi_static", "compliant")
 AVERAGED_RESISTANCES = ("calibrated", "none")
 KERNELS = ("compiled", "python")
@@ -55,6 +56,19 @@ class ErmParams:
     # in which the compliant normal law (contact.normal_model) drifts the disk and the
     # rectangle along +theta (docs/multibody.md).
     normal_force_ratio: float = 1.0
+    # The multibody reference's force drive (simulation.multibody_drive: force,
+    # docs/multibody.md) only. The mass the ERM's rotating force shakes [kg]: the ERM
+    # (a 10 x 3.4 mm coin motor weighs 0.9-1.2 g), its PLA housing at the shaft's tip
+    # beyond the bending plate (~1.5 g) and the TPU sleeve over it (~1 g); ours, 4 g.
+    housing_mass_kg: float = 0.004
+    # The housing's mount (the bending plate and sleeve) along the shaft direction and the
+    # grasp axis [N/m]: soft, 31 Hz with the 4 g housing, well below the 150-300 Hz drive,
+    # so that the housing moves as the free body whose momentum balance eqs. 3-4 presume
+    # (within 4 % at 150 Hz) and adds no resonance of its own to the plate's gain that
+    # eccentric_moment_kg_m already carries (estimate, ours; docs/multibody.md).
+    mount_stiffness_n_m: float = 150.0
+    # Its damping [N s/m]: a damping ratio of ~0.1 with the housing (estimate, ours).
+    mount_damping_n_s_m: float = 0.15
 
 
 @dc.dataclass
@@ -174,6 +188,11 @@ class SimulationParams:
     # The multibody pad's mesh: elements across the rest patch's radius (about 1 mm). The
     # drift barely changes from 1 to 3 while the cost triples (docs/multibody.md).
     multibody_patch_elements: float = 1.0
+    # How the multibody pad is driven: "force", the ERM's rotating force on the housing
+    # (erm.housing_mass_kg) on its compliant mount (erm.mount_*); "orbit", the pad moved
+    # on the orbit (m l / M) of the object's mass M by stiff slides, the cycle law's
+    # reading of eqs. 3-4 (docs/multibody.md compares the two).
+    multibody_drive: str = "force"
     # "calibrated": the resistance fitted from the cycle model; "none": exactly eqs. 11-13.
     averaged_resistance: str = "calibrated"
     # The averaged model's calibration table; empty = the one shipped in vfm_drake/data,

@@ -76,6 +76,7 @@ def _check_choices(scenario: schema.Scenario) -> None:
     one_of(sim.averaged_resistance, "simulation.averaged_resistance",
            schema.AVERAGED_RESISTANCES)
     one_of(sim.kernels, "simulation.kernels", schema.KERNELS)
+    one_of(sim.multibody_drive, "simulation.multibody_drive", schema.MULTIBODY_DRIVES)
     one_of(scenario.contact.normal_model, "contact.normal_model", schema.NORMAL_MODELS)
     require(sim.fused or scenario.contact.normal_model == "quasi_static",
             "contact.normal_model", "quasi_static with simulation.fused: false (the "

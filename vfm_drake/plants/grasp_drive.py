@@ -1,19 +1,30 @@
 """GraspDrive: what drives the multibody grasp (vfm_drake.plants.multibody_reference).
 
-The ERM's rotor (speed lag and phase, vfm_drake.physics.erm) sets the pad's orbit, the
-shaft follows the steering actuator, the tilt couple of eq. 7 presses the object, and the
+The ERM's rotor (speed lag and phase, vfm_drake.physics.erm) drives the pad, the shaft
+follows the steering actuator, the tilt couple of eq. 7 presses the object, and the
 plant's state is read back as the station's object_state.
 
-The pad's orbit. The cycle law reads eqs. 3-4 as the force the vibration puts on the object
-in the pad's frame: the pad's acceleration times the object's mass M. A pad moving on
+The rotor's force on its housing, at rotor phase vartheta and speed w,
 
-    x_p = (m l / M) cos(vartheta)          along the shaft direction alpha,
-    z_p = k_n (m l / M) sin(vartheta)      towards the object,
+    F_x = -m l w^2 cos(vartheta)        along the shaft direction alpha,
+    F_z = -k_n m l w^2 sin(vartheta)    along the grasp axis (+z: into the object),
 
-accelerates at -(f_v, -f_n) / M at a steady rotor speed, which is exactly that: the orbit of
-an ERM's housing shaking a free body of mass M (momentum balance m l = M |x_p|), the rotor
-sense of vfm_drake.physics.erm. Its radius does not depend on the rotor speed; its phase
-turns with the rotor, which spins up and down with the motor's lag.
+is eqs. 3-4 with the rotor sense of vfm_drake.physics.erm: a housing of mass M_h free in
+space accelerates at F / M_h, and an object held by it feels, in the housing's frame,
+(f_v, f_n) (M / M_h) in-plane and into its face. Two drives (``simulation.multibody_drive``):
+
+- ``force``: F is the pad's slides' feedforward effort, on the housing's mass
+  (erm.housing_mass_kg) hung on the compliant mount (erm.mount_*, the slides' PD gains,
+  desired state zero); the z slide's effort also carries the mount's preload, the jaw's
+  f_b + M g and the housing's weight, so that the grasp rests at the slides' zero.
+- ``orbit``: the pad moved by stiff slides on
+
+      x_p = (m l / M) cos(vartheta),    z_p = k_n (m l / M) sin(vartheta),
+
+  whose acceleration is F / M at a steady speed: the orbit of a housing of the object's
+  own mass M, the cycle law's reading of eqs. 3-4 (the force on the object in the pad's
+  frame is exactly (f_v, f_n)). Its radius does not depend on the rotor speed; its phase
+  turns with the rotor.
 """
 
 from __future__ import annotations
@@ -50,21 +61,25 @@ class GraspDrive(LeafSystem):
     - ``shaft_state`` (2): (alpha [rad], alphadot [rad/s]) from SteeringActuator.
     - ``plant_state`` (the plant's whole state): q then v.
     - ``vfm_desired_state`` (6): (alpha, x_p, z_p, alphadot, x_p', z_p') for the PD
-      actuators of the shaft and the pad's two slides.
-    - ``vfm_feedforward`` (3): the actuators' feedforward efforts: the pad's orbit
-      acceleration times the masses the slides carry, and the pad's weight.
+      actuators of the shaft and the pad's two slides: the mount's rest x_p = z_p = 0
+      under the force drive, the orbit under the orbit drive.
+    - ``vfm_feedforward`` (3): the actuators' feedforward efforts: the rotor's force, the
+      pad's weight and the mount's preload (force drive), or the orbit's acceleration
+      times the masses the slides carry and the pad's weight (orbit drive).
     - ``applied_forces``: eq. 7's tilt force f_d = M g r / r_d on the object, along -z.
     - ``object_state`` (6): (r, phi, psi, rdot, phidot, psidot) of the object's planar joint.
 
-    ``layout`` is the MultibodyReference's: joint state indices and body masses.
+    ``layout`` is the multibody grasp's GraspLayout: the drive, joint state indices, body
+    masses and the mount's preload.
     """
 
     def __init__(self, *, erm, thin_object, finger_radius_m: float, layout, time_step_s: float):
         LeafSystem.__init__(self)
         self._lag = RotorLag(time_step_s, erm.spin_up_time_constant_s,
                              erm.spin_down_time_constant_s)
-        self._radius = erm.eccentric_moment_kg_m / thin_object.mass_kg  # m l / M [m]
+        self._moment = erm.eccentric_moment_kg_m  # m l [kg m]
         self._k_n = erm.normal_force_ratio
+        self._mass = thin_object.mass_kg
         self._tilt_gain = thin_object.mass_kg * STANDARD_GRAVITY_M_S2 / finger_radius_m
         self._layout = layout
         self._motor_port = self.DeclareVectorInputPort("motor_command", 3)
@@ -89,24 +104,33 @@ class GraspDrive(LeafSystem):
         target = target_rotor_speed(context.get_time(), frequency_hz, duty, period)
         discrete_state.set_value(self._rotor_index, self._lag.step(speed, phase, target))
 
-    def _orbit(self, context):
-        """The pad's (x_p, z_p) [m], rates [m/s] and accelerations [m/s^2]."""
+    def _rotor_force(self, context):
+        """The rotor's force (F_x, F_z) [N] on its housing, the rotor speed [rad/s] and
+        the unit phasors (cos, sin) of its phase."""
         speed, phase = context.get_discrete_state(self._rotor_index).value().tolist()
         c, s = math.cos(phase), math.sin(phase)
-        a, b = self._radius, self._k_n * self._radius
-        return (a * c, b * s), (-a * speed * s, b * speed * c), (
-            -a * speed * speed * c, -b * speed * speed * s)
+        amplitude = self._moment * speed * speed
+        return (-amplitude * c, -self._k_n * amplitude * s), speed, (c, s)
 
     def _calc_desired(self, context, output):
         alpha, rate = self._shaft_port.Eval(context).tolist()
-        (x, z), (vx, vz), _ = self._orbit(context)
-        output.SetFromVector([alpha, x, z, rate, vx, vz])
+        if self._layout.drive == "force":  # the mount's rest
+            output.SetFromVector([alpha, 0.0, 0.0, rate, 0.0, 0.0])
+            return
+        _, speed, (c, s) = self._rotor_force(context)
+        a, b = self._moment / self._mass, self._k_n * self._moment / self._mass
+        output.SetFromVector([alpha, a * c, b * s, rate, -a * speed * s, b * speed * c])
 
     def _calc_feedforward(self, context, output):
-        _, _, (ax, az) = self._orbit(context)
+        (fx, fz), _, _ = self._rotor_force(context)
         layout = self._layout
-        output.SetFromVector([0.0, layout.slide_mass_kg * ax,
-                              layout.pad_mass_kg * (az + STANDARD_GRAVITY_M_S2)])
+        weight = layout.pad_mass_kg * STANDARD_GRAVITY_M_S2
+        if layout.drive == "force":
+            output.SetFromVector([0.0, fx, fz + weight + layout.mount_preload_n])
+            return
+        # The orbit's acceleration F / M times the masses each slide carries.
+        output.SetFromVector([0.0, layout.slide_mass_kg * fx / self._mass,
+                              layout.pad_mass_kg * fz / self._mass + weight])
 
     def _object_planar(self, context):
         state = self._plant_port.Eval(context)

@@ -12,8 +12,11 @@
   so that the patch, its pressure distribution and hence the torsional friction come out of
   the contact model. It hangs on three PD-controlled joints, SAP's implicit actuators: the
   shaft's revolute joint about z follows the steering actuator's angle, and two slides
-  (along the shaft direction and along z) carry the pad on the orbit of GraspDrive, the
-  motion whose inertial force on the object is eqs. 3-4.
+  (along the shaft direction and along z) carry the pad. Under the force drive (the
+  default, ``simulation.multibody_drive``) the slides are the ERM housing's compliant
+  mount (erm.mount_*: their PD gains, desired state zero), the pad is the housing's mass
+  (erm.housing_mass_kg) and the rotor's force of eqs. 3-4 is their feedforward; under the
+  orbit drive they are stiff followers carrying the pad on GraspDrive's orbit.
 - the passive finger: an 8 mm steel roller ball (2.1 g) on a z slide pressing the object
   with f_b through the grip's stiffness and damping (the scenario's contact.grip_*); its
   contact is point contact and frictionless, since the ball rolls (a rigid steel ball on a
@@ -68,31 +71,38 @@ from vfm_drake.plants.grasp_drive import GraspDrive
 BALL_RADIUS_M = 0.004
 BALL_MASS_KG = 4.0 / 3.0 * math.pi * BALL_RADIUS_M ** 3 * 7850.0
 BALL_STIFFNESS_N_M = 1.0e6
-# The driven bodies' masses [kg]: any, since SAP's PD actuators with feedforward make them
-# follow the orbit (ours; the object's ~1 N against 3.5e7 N/m moves the pad by 30 nm, 0.2 %
-# of the disk's 15 um orbit).
-SLIDE_MASS_KG = 0.05
-PAD_MASS_KG = 0.05
-SHAFT_INERTIA_KG_M2 = 1.0e-5
-# PD gains [N/m, N s/m] of the slides: a 3 kHz, critically damped follower, ten times the
-# fastest vibration; and of the shaft [N m/rad, N m s/rad], a 200 Hz follower of a shaft
-# whose loop has a 10 Hz bandwidth.
-SLIDE_GAINS = (3.5e7, 3.7e3)
+# The orbit drive's bodies' masses [kg]: any, since SAP's PD actuators with feedforward
+# make them follow the orbit (ours; the object's ~1 N against 3.5e7 N/m moves the pad by
+# 30 nm, 0.2 % of the disk's 15 um orbit), and its slides' PD gains [N/m, N s/m]: a 3 kHz,
+# critically damped follower, ten times the fastest vibration.
+ORBIT_SLIDE_MASS_KG = 0.05
+ORBIT_PAD_MASS_KG = 0.05
+ORBIT_SLIDE_GAINS = (3.5e7, 3.7e3)
+# The force drive's carriage between the two slides [kg]: 1 % of the default housing, so
+# that the housing's mass moves alike along both (ours).
+FORCE_SLIDE_MASS_KG = 4.0e-5
+# The shaft, which only turns [kg]: any (ours), and its PD gains [N m/rad, N m s/rad]: a
+# 200 Hz follower of a shaft whose loop has a 10 Hz
+# bandwidth.
+SHAFT_MASS_KG = 0.05
 SHAFT_GAINS = (16.0, 0.025)
 
 
 @dc.dataclass(frozen=True)
 class GraspLayout:
-    """Where GraspDrive finds things in the plant: the plant's state size, the object's
-    planar joint's first position and velocity index in the state (q then v), the
-    object's body index, and the masses the pad's slides carry [kg]."""
+    """What GraspDrive needs of the plant: the drive ("force" or "orbit"), the plant's
+    state size, the object's planar joint's first position and velocity index in the
+    state (q then v), the object's body index, the masses the pad's slides carry [kg],
+    and the force drive's mount preload along z [N] (f_b + M g)."""
 
+    drive: str
     state_size: int
     object_q: int
     object_v: int
     object_body_index: object
     slide_mass_kg: float
     pad_mass_kg: float
+    mount_preload_n: float
 
 
 def sleeve_modulus_pa(stiffness_n_m: float, load_n: float) -> float:
@@ -162,18 +172,25 @@ def add_multibody_grasp(builder, *, scenario, thin_object: ThinObject):
         mesh_file=_prism_obj(thin_object))), "object", [0.9, 0.8, 0.6, 1.0])
 
     # The pad: shaft (revolute z), slide along the shaft, slide along z, the sphere.
+    erm, drive_kind = scenario.erm, sim.multibody_drive
+    if drive_kind == "force":
+        slide_mass, pad_mass = FORCE_SLIDE_MASS_KG, erm.housing_mass_kg
+        slide_gains = (erm.mount_stiffness_n_m, erm.mount_damping_n_s_m)
+    else:
+        slide_mass, pad_mass, slide_gains = ORBIT_SLIDE_MASS_KG, ORBIT_PAD_MASS_KG, \
+            ORBIT_SLIDE_GAINS
     vfm = plant.AddModelInstance("vfm")
     shaft = plant.AddRigidBody("shaft", vfm, _inertia(
-        SLIDE_MASS_KG, UnitInertia.SolidSphere(1e-3)))
+        SHAFT_MASS_KG, UnitInertia.SolidSphere(1e-3)))
     slide = plant.AddRigidBody("slide", vfm, _inertia(
-        SLIDE_MASS_KG, UnitInertia.SolidSphere(1e-3)))
-    pad = plant.AddRigidBody("pad", vfm, _inertia(PAD_MASS_KG, UnitInertia.SolidSphere(r_d)))
+        slide_mass, UnitInertia.SolidSphere(1e-3)))
+    pad = plant.AddRigidBody("pad", vfm, _inertia(pad_mass, UnitInertia.SolidSphere(r_d)))
     joints = [plant.AddJoint(RevoluteJoint("shaft", world, shaft.body_frame(), [0, 0, 1])),
               plant.AddJoint(PrismaticJoint("pad_along", shaft.body_frame(),
                                             slide.body_frame(), [1, 0, 0])),
               plant.AddJoint(PrismaticJoint("pad_normal", slide.body_frame(),
                                             pad.body_frame(), [0, 0, 1]))]
-    for joint, (kp, kd) in zip(joints, (SHAFT_GAINS, SLIDE_GAINS, SLIDE_GAINS)):
+    for joint, (kp, kd) in zip(joints, (SHAFT_GAINS, slide_gains, slide_gains)):
         actuator = plant.AddJointActuator(joint.name(), joint)
         actuator.set_controller_gains(PdControllerGains(p=kp, d=kd))
     props = _contact_properties(hunt_crossley_s_m=contact.pad_dissipation_s_m,
@@ -204,20 +221,21 @@ def add_multibody_grasp(builder, *, scenario, thin_object: ThinObject):
     plant.Finalize()
 
     # The start: the object at rest on the sleeve indented by F_0's delta, the shaft at
-    # its initial angle, the pad at its orbit's phase 0.
+    # its initial angle, the pad at its mount's rest or its orbit's phase 0.
     s = scenario.initial_state
     planar.set_default_pose([s.r_m * math.cos(s.phi_rad), s.r_m * math.sin(s.phi_rad)],
                             s.psi_rad)
     normal.set_default_translation(0.5 * t - indent)
     ball_slide.set_default_translation(ball_rest)
     joints[0].set_default_angle(s.shaft_angle_rad)
-    joints[1].set_default_translation(scenario.erm.eccentric_moment_kg_m / mass)
+    if drive_kind == "orbit":
+        joints[1].set_default_translation(erm.eccentric_moment_kg_m / mass)
 
     layout = GraspLayout(
-        state_size=plant.num_multibody_states(),
+        drive=drive_kind, state_size=plant.num_multibody_states(),
         object_q=planar.position_start(), object_v=plant.num_positions() + planar.velocity_start(),
-        object_body_index=body.index(), slide_mass_kg=SLIDE_MASS_KG + PAD_MASS_KG,
-        pad_mass_kg=PAD_MASS_KG)
+        object_body_index=body.index(), slide_mass_kg=slide_mass + pad_mass,
+        pad_mass_kg=pad_mass, mount_preload_n=load)
     drive = builder.AddNamedSystem("grasp_drive", GraspDrive(
         erm=scenario.erm, thin_object=thin_object, finger_radius_m=r_d, layout=layout,
         time_step_s=h))
