@@ -6,6 +6,8 @@
     python examples/multibody_validation.py --stiffnesses 1e4 4e4 4e5 1e7 --frequencies 240
     python examples/multibody_validation.py --output docs/multibody_validation.json \
         --objects disk --frequencies 150 168 200 240 --force-drive 1e-4 5e-5 2.5e-5
+    python examples/multibody_validation.py --frequencies 200 --trajectories 0.004:150 \
+        0.02:750 0.08:3000 0.004:1.5e4 --seconds 0.3
 
 For each object and frequency: the drift speed from rest with the shaft along +x, by the
 cycle law (quasi-static, and compliant with a linear and a quadratic sleeve, three steps
@@ -126,6 +128,33 @@ def force_drive_rows(results, objects, frequencies, steps) -> None:
             rows.append(row)
 
 
+TRAJECTORY_TIMES_S = (0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5)
+
+
+def print_trajectories(frequencies, housings, seconds) -> None:
+    """Prints the disk's x [mm] at TRAJECTORY_TIMES_S (up to ``seconds``) under the force
+    drive at h = 5e-5 s, for each "mass_kg:stiffness_n_m" housing (damping ratio 0.1), and
+    by the quasi-static cycle law: how the force drive's drift starts and stalls."""
+    times = [t for t in TRAJECTORY_TIMES_S if t <= seconds]
+    for f in frequencies:
+        runs = [("cycle law, quasi-static",
+                 scenario_for("disk", "cycle", CYCLE_STEPS_S[0], "quasi_static"))]
+        for housing in housings:
+            mass, stiffness = (float(v) for v in housing.split(":"))
+            scenario = scenario_for("disk", "multibody", MULTIBODY_STEPS_S[1], "compliant",
+                                    drive="force")
+            scenario.erm.housing_mass_kg, scenario.erm.mount_stiffness_n_m = mass, stiffness
+            scenario.erm.mount_damping_n_s_m = 0.2 * math.sqrt(stiffness * mass)
+            runs.append((f"force drive, M_h {mass:g} kg, mount {stiffness:g} N/m", scenario))
+        for label, scenario in runs:
+            result = simulate_open_loop(scenario=scenario, frequency_hz=f, seconds=times[-1],
+                                        alpha_rad=0.0)
+            x = result.cartesian()[:, 0]
+            at = [min(np.searchsorted(result.times, t), len(x) - 1) for t in times]
+            print(f"{f:5.0f} Hz  {label}: x = " + " / ".join(f"{1e3 * x[i]:.2f}" for i in at)
+                  + f" mm at {' / '.join(f'{t:g}' for t in times)} s", flush=True)
+
+
 def run(objects, frequencies, seconds):
     results = {"seconds": seconds, "drift": [], "slew": []}
     for name in objects:
@@ -218,7 +247,13 @@ def main():
     parser.add_argument("--force-drive", nargs="+", type=float, default=None,
                         metavar="STEP_S", help="add the multibody force drive's drift at "
                         "these SAP steps for --objects and --frequencies to --output")
+    parser.add_argument("--trajectories", nargs="+", default=None, metavar="M_KG:K_N_M",
+                        help="only print the disk's path under the force drive with these "
+                        "housings (mass:mount stiffness) and by the cycle law")
     args = parser.parse_args()
+    if args.trajectories:
+        print_trajectories(args.frequencies, args.trajectories, args.seconds)
+        return
     if args.stiffnesses:
         stiffness_sweep(args.stiffnesses, args.frequencies, args.seconds)
         return

@@ -64,7 +64,7 @@ class ErmParams:
     # The housing's mount (the bending plate and sleeve) along the shaft direction and the
     # grasp axis [N/m]: soft, 31 Hz with the 4 g housing, well below the 150-300 Hz drive,
     # so that the housing moves as the free body whose momentum balance eqs. 3-4 presume
-    # (within 4 % at 150 Hz) and adds no resonance of its own to the plate's gain that
+    # (within 5 % at 150 Hz) and adds no resonance of its own to the plate's gain that
     # eccentric_moment_kg_m already carries (estimate, ours; docs/multibody.md).
     mount_stiffness_n_m: float = 150.0
     # Its damping [N s/m]: a damping ratio of ~0.1 with the housing (estimate, ours).
