@@ -133,19 +133,22 @@ TRAJECTORY_TIMES_S = (0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5)
 
 def print_trajectories(frequencies, housings, seconds) -> None:
     """Prints the disk's x [mm] at TRAJECTORY_TIMES_S (up to ``seconds``) under the force
-    drive at h = 5e-5 s, for each "mass_kg:stiffness_n_m" housing (damping ratio 0.1), and
-    by the quasi-static cycle law: how the force drive's drift starts and stalls."""
+    drive at h = 5e-5 s, for each "mass_kg:stiffness_n_m[:damping_n_s_m]" housing (without
+    a damping, a damping ratio of 0.1), and by the quasi-static cycle law: how the force
+    drive's drift starts and stalls."""
     times = [t for t in TRAJECTORY_TIMES_S if t <= seconds]
     for f in frequencies:
         runs = [("cycle law, quasi-static",
                  scenario_for("disk", "cycle", CYCLE_STEPS_S[0], "quasi_static"))]
         for housing in housings:
-            mass, stiffness = (float(v) for v in housing.split(":"))
+            mass, stiffness, *damping = (float(v) for v in housing.split(":"))
+            damping = damping[0] if damping else 0.2 * math.sqrt(stiffness * mass)
             scenario = scenario_for("disk", "multibody", MULTIBODY_STEPS_S[1], "compliant",
                                     drive="force")
             scenario.erm.housing_mass_kg, scenario.erm.mount_stiffness_n_m = mass, stiffness
-            scenario.erm.mount_damping_n_s_m = 0.2 * math.sqrt(stiffness * mass)
-            runs.append((f"force drive, M_h {mass:g} kg, mount {stiffness:g} N/m", scenario))
+            scenario.erm.mount_damping_n_s_m = damping
+            runs.append((f"force drive, M_h {mass:g} kg, mount {stiffness:g} N/m, "
+                         f"{damping:.3g} N s/m", scenario))
         for label, scenario in runs:
             result = simulate_open_loop(scenario=scenario, frequency_hz=f, seconds=times[-1],
                                         alpha_rad=0.0)
@@ -247,7 +250,7 @@ def main():
     parser.add_argument("--force-drive", nargs="+", type=float, default=None,
                         metavar="STEP_S", help="add the multibody force drive's drift at "
                         "these SAP steps for --objects and --frequencies to --output")
-    parser.add_argument("--trajectories", nargs="+", default=None, metavar="M_KG:K_N_M",
+    parser.add_argument("--trajectories", nargs="+", default=None, metavar="M_KG:K_N_M[:C]",
                         help="only print the disk's path under the force drive with these "
                         "housings (mass:mount stiffness) and by the cycle law")
     args = parser.parse_args()
