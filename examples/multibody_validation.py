@@ -4,6 +4,10 @@
         [--frequencies 150 168 200 240 270 300] [--output results.json]
         [--figure docs/multibody_validation.png]
     python examples/multibody_validation.py --stiffnesses 1e4 4e4 4e5 1e7 --frequencies 240
+    python examples/multibody_validation.py --output docs/multibody_validation.json \
+        --objects disk --frequencies 150 168 200 240 --force-drive 1e-4 5e-5 2.5e-5
+    python examples/multibody_validation.py --frequencies 200 --trajectories 0.004:150 \
+        0.02:750 0.08:3000 0.004:1.5e4 --seconds 0.3
 
 For each object and frequency: the drift speed from rest with the shaft along +x, by the
 cycle law (quasi-static, and compliant with a linear and a quadratic sleeve, three steps
@@ -41,14 +45,15 @@ CYCLE_ROWS = (("cycle_quasi_static", "quasi_static", 1.0),
 
 
 def scenario_for(object_name: str, fidelity: str, step_s: float, normal_model: str,
-                 extra: str = ""):
-    """The default scenario with mu_s = mu_k and the given model and step."""
+                 extra: str = "", drive: str = "orbit"):
+    """The default scenario with mu_s = mu_k and the given model, step and multibody drive
+    (the study's first runs, in 'drift' and 'slew', were the orbit drive's)."""
     step_field = ("multibody_time_step_s" if fidelity == "multibody"
                   else "cycle_time_step_s")
     return load_scenario(overrides=[
         f"{{object: {{name: {object_name}}}, simulation: {{fidelity: {fidelity}, "
-        f"{step_field}: {step_s}}}, contact: {{static_friction: 0.5, "
-        f"kinetic_friction: 0.5, normal_model: {normal_model} {extra}}}}}"])
+        f"{step_field}: {step_s}, multibody_drive: {drive}}}, contact: {{static_friction: "
+        f"0.5, kinetic_friction: 0.5, normal_model: {normal_model} {extra}}}}}"])
 
 
 def drift_mm_s(scenario, frequency_hz: float, seconds: float) -> tuple[float, float]:
@@ -104,6 +109,55 @@ def stiffness_sweep(stiffnesses, frequencies, seconds) -> None:
                   f"{v[0]:8.2f} / {v[1]:8.2f} mm/s", flush=True)
 
 
+def force_drive_rows(results, objects, frequencies, steps) -> None:
+    """Adds to ``results['force_drive']`` the multibody drift [mm/s] under the force drive
+    (the ERM's force on its housing's compliant mount) at ``steps`` [s], per object and
+    frequency, for comparison with the orbit drive's and the cycle law's rows."""
+    rows = results.setdefault("force_drive", [])
+    for name in objects:
+        for f in frequencies:
+            row = {"object": name, "frequency_hz": f, "steps_s": list(steps),
+                   "multibody": [], "multibody_wall_s": []}
+            for h in steps:
+                v, wall = drift_mm_s(scenario_for(name, "multibody", h, "compliant",
+                                                  drive="force"), f, results["seconds"])
+                row["multibody"].append(v)
+                row["multibody_wall_s"].append(wall)
+                print(json.dumps(row), flush=True)
+            rows[:] = [r for r in rows if (r["object"], r["frequency_hz"]) != (name, f)]
+            rows.append(row)
+
+
+TRAJECTORY_TIMES_S = (0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5)
+
+
+def print_trajectories(frequencies, housings, seconds) -> None:
+    """Prints the disk's x [mm] at TRAJECTORY_TIMES_S (up to ``seconds``) under the force
+    drive at h = 5e-5 s, for each "mass_kg:stiffness_n_m[:damping_n_s_m]" housing (without
+    a damping, a damping ratio of 0.1), and by the quasi-static cycle law: how the force
+    drive's drift starts and stalls."""
+    times = [t for t in TRAJECTORY_TIMES_S if t <= seconds]
+    for f in frequencies:
+        runs = [("cycle law, quasi-static",
+                 scenario_for("disk", "cycle", CYCLE_STEPS_S[0], "quasi_static"))]
+        for housing in housings:
+            mass, stiffness, *damping = (float(v) for v in housing.split(":"))
+            damping = damping[0] if damping else 0.2 * math.sqrt(stiffness * mass)
+            scenario = scenario_for("disk", "multibody", MULTIBODY_STEPS_S[1], "compliant",
+                                    drive="force")
+            scenario.erm.housing_mass_kg, scenario.erm.mount_stiffness_n_m = mass, stiffness
+            scenario.erm.mount_damping_n_s_m = damping
+            runs.append((f"force drive, M_h {mass:g} kg, mount {stiffness:g} N/m, "
+                         f"{damping:.3g} N s/m", scenario))
+        for label, scenario in runs:
+            result = simulate_open_loop(scenario=scenario, frequency_hz=f, seconds=times[-1],
+                                        alpha_rad=0.0)
+            x = result.cartesian()[:, 0]
+            at = [min(np.searchsorted(result.times, t), len(x) - 1) for t in times]
+            print(f"{f:5.0f} Hz  {label}: x = " + " / ".join(f"{1e3 * x[i]:.2f}" for i in at)
+                  + f" mm at {' / '.join(f'{t:g}' for t in times)} s", flush=True)
+
+
 def run(objects, frequencies, seconds):
     results = {"seconds": seconds, "drift": [], "slew": []}
     for name in objects:
@@ -155,7 +209,12 @@ def plot(results, filename: str) -> None:
             points = [(r["frequency_hz"], r["multibody"][i]) for r in rows
                       if len(r["multibody"]) > i]
             ax.plot(*zip(*points), "r" + marker, fillstyle="none",
-                    label=f"multibody, h = {h:g} s")
+                    label=f"multibody, orbit drive, h = {h:g} s")
+        force = [r for r in results.get("force_drive", []) if r["object"] == name]
+        for i, r in enumerate(force):
+            ax.plot([r["frequency_hz"]] * len(r["multibody"]), r["multibody"], "m_", ms=9)
+            ax.plot(r["frequency_hz"], r["multibody"][-1], "mD", ms=5, label=None if i else
+                    "multibody, force drive (finest step; bars: coarser)")
         ax.axhline(0.0, color="0.7", lw=0.8)
         ax.set(title=f"{name}: drift from rest, mu = 0.5", xlabel="frequency [Hz]",
                ylabel="drift along the shaft [mm/s]")
@@ -188,15 +247,27 @@ def main():
                         help="only sweep the disk's sleeve stiffness [N/m] at --frequencies")
     parser.add_argument("--redo-cycle", action="store_true",
                         help="recompute the cycle law's drift rows in --output, then draw")
+    parser.add_argument("--force-drive", nargs="+", type=float, default=None,
+                        metavar="STEP_S", help="add the multibody force drive's drift at "
+                        "these SAP steps for --objects and --frequencies to --output")
+    parser.add_argument("--trajectories", nargs="+", default=None, metavar="M_KG:K_N_M[:C]",
+                        help="only print the disk's path under the force drive with these "
+                        "housings (mass:mount stiffness) and by the cycle law")
     args = parser.parse_args()
+    if args.trajectories:
+        print_trajectories(args.frequencies, args.trajectories, args.seconds)
+        return
     if args.stiffnesses:
         stiffness_sweep(args.stiffnesses, args.frequencies, args.seconds)
         return
-    if args.replot or args.redo_cycle:
+    if args.replot or args.redo_cycle or args.force_drive:
         with open(args.output, encoding="utf-8") as f:
             results = json.load(f)
         if args.redo_cycle:
             redo_cycle_rows(results)
+        if args.force_drive:
+            force_drive_rows(results, args.objects, args.frequencies, args.force_drive)
+        if args.redo_cycle or args.force_drive:
             with open(args.output, "w", encoding="utf-8") as f:
                 json.dump(results, f, indent=1)
     else:
