@@ -136,3 +136,14 @@ def test_rotate_stops_when_its_spin_stalls_or_stays_unseen():
     assert not rotation_stop.spin_stalled(stall, 2.0 * P.settle_rate_rad_s, 0.0, P)
     assert not rotation_stop.spin_stalled(stall, math.nan, 0.5 * stall, P)
     assert rotation_stop.spin_stalled(stall, math.nan, stall, P)
+
+
+def test_a_rotation_starts_again_from_the_rest_only_on_its_circle():
+    """The kick is sized for a start at r_c (the outline leaves it only the kick's
+    excursion): settled within eps_r of r_c it may start again there, carried further out
+    it may not (it goes back to O first)."""
+    p = ControllerParams(cyclic_radius_m=0.00742)  # the ruler's r_c, capped by its outline
+    assert rotation_stop.on_circle(0.00742, p)
+    assert rotation_stop.on_circle(0.00742 + 0.9 * p.position_tolerance_m, p)
+    assert not rotation_stop.on_circle(0.00742 + 1.1 * p.position_tolerance_m, p)
+    assert not rotation_stop.on_circle(0.0149, p)  # where the card's drift left it

@@ -71,6 +71,16 @@ def collapsed(r: float, params) -> bool:
     return r < params.steering_hold_radius_m
 
 
+def on_circle(r: float, params) -> bool:
+    """Whether a rotation may start again from where the object settled, r_hat [m] from
+    O: within eps_r beyond r_c. The kick starts the spin from r_c, and r_c leaves the
+    outline only the kick's outward excursion (physics/cyclic_radius.outline_limit_m);
+    an object the rotation's drift carried further out (no circle holds: the card ran
+    out to 15-24 mm and off) would be kicked past its outline, so it goes back to O first,
+    where Algorithm 1's do-while decides."""
+    return r <= params.cyclic_radius_m + params.position_tolerance_m
+
+
 def spin_stalled(elapsed_s: float, psi_rate: float, unknown_s: float, params) -> bool:
     """Whether ROTATE, ``elapsed_s`` [s] in, has lost its spin, or sight of it, after
     rotation_stall_s (the kick's slew to theta = pi is over by then): psidot_hat [rad/s]

@@ -127,7 +127,8 @@ class Algorithm1Supervisor(LeafSystem):
     or whose object spins, starts again through one (aiming.py). The way out to r_c uses
     the translation drive. The rotation phases end by rotation_stop.py; the rotation is
     skipped when psi is already within its tolerance at O, and repeated (up to
-    max_rotations) when the object settles outside it, or is outside it back at O.
+    max_rotations) when the object settles outside it on its circle, or is outside it
+    back at O.
     With fine_alignment, ALIGN (fine_alignment.py) finishes the orientation at O. After
     timeout_s, or with the estimate invalid for longer than max_estimate_loss_s, the phase
     becomes FAILED and the motor stays off.
@@ -261,7 +262,7 @@ class Algorithm1Supervisor(LeafSystem):
             return still
         if still and now.valid:
             if s.rotation.coasting and rotation_stop.rotate_again(
-                    s.rotation, now.psi, now.psi_goal, p):
+                    s.rotation, now.psi, now.psi_goal, p) and rotation_stop.on_circle(now.r, p):
                 self._enter(s, Phase.INITIATE_CIRCLE, now)
             else:  # the aim: the shaft released for one period
                 s.steering_deadband_rad = s.pause.aim_deadband_rad
