@@ -10,6 +10,7 @@ from vfm_drake.control.fine_alignment import AlignmentState, Stroke
 
 P = ControllerParams()
 DT = P.period_s
+AIM_TOLERANCE = math.asin(P.position_tolerance_m / 0.010)  # eps_r at a goal 10 mm out
 
 
 class Strokes:
@@ -20,8 +21,10 @@ class Strokes:
         fine_alignment.start(self.state)
         self.t = 0.0
 
-    def step(self, psi_settled, psi_goal=1.0, psi_rate=0.0):
-        done = fine_alignment.step(self.state, self.t, psi_settled, psi_rate, psi_goal, P)
+    def step(self, psi_settled, psi_goal=1.0, psi_rate=0.0, aim=None):
+        done = fine_alignment.step(self.state, self.t, psi_settled, psi_rate, psi_goal, P,
+                                   aim_rad=self.state.aim_rad if aim is None else aim,
+                                   aim_tolerance_rad=AIM_TOLERANCE)
         self.t += DT
         return done
 
@@ -78,3 +81,25 @@ def test_alignment_ends_after_max_alignment_strokes():
         stages += 1
         assert stages < 10000
     assert strokes.state.strokes == P.max_alignment_strokes
+
+
+def test_a_measure_with_the_aim_off_the_goal_first_reaims_then_strokes():
+    """The strokes' aim has drifted off the direction to the goal by more than the miss
+    deadband: the shaft slews to the new aim (no stroke), the object is measured again once
+    still, and ALIGN then corrects psi, so that MOVE_TO_GOAL starts aimed (a slew after
+    ALIGN would drag the light card off psi_g)."""
+    strokes = Strokes(aim=0.7)
+    new_aim = 0.7 + 2.0 * AIM_TOLERANCE
+    assert not strokes.step(1.0, aim=new_aim)
+    assert strokes.state.stage == Stroke.BACK and strokes.state.strokes == 0
+    assert strokes.shaft() == pytest.approx(new_aim)
+    for _ in range(int(P.phase_pause_s / DT) + 2):  # back on the new aim, still: measured
+        assert not strokes.step(0.8, aim=new_aim)
+    assert strokes.state.strokes == 1 and strokes.state.stage != Stroke.BACK
+    assert strokes.state.aim_rad == pytest.approx(new_aim)
+
+
+def test_an_aim_within_the_miss_deadband_is_kept():
+    strokes = Strokes(aim=0.7)
+    assert strokes.step(1.0, aim=0.7 + 0.5 * AIM_TOLERANCE)  # within eps_psi: done, no slew
+    assert strokes.state.aim_rad == pytest.approx(0.7)

@@ -38,13 +38,14 @@ class AlignmentState:
     stroke_rad: float = 0.0   # the current stroke, signed
     offset_rad: float = 0.0   # the shaft's turn from its aim now: it points at aim + offset
     strokes: int = 0          # strokes made
+    aims: int = 0             # re-aims made (step)
     aim_rad: float = 0.0      # the shaft's direction from the COM to the goal, absolute:
     #                           set by the pause's aim, from the still object's estimate
 
 
 def start(state: AlignmentState) -> None:
     """Begins ALIGN: no stroke yet, the shaft on its aim."""
-    state.stage, state.offset_rad, state.strokes = Stroke.MEASURE, 0.0, 0
+    state.stage, state.offset_rad, state.strokes, state.aims = Stroke.MEASURE, 0.0, 0, 0
 
 
 def forward_offset(stroke: float, elapsed_s: float, params) -> float:
@@ -57,12 +58,28 @@ def forward_offset(stroke: float, elapsed_s: float, params) -> float:
 
 
 def step(state: AlignmentState, t: float, psi_settled: float, psi_rate: float,
-         psi_goal: float, params) -> bool:
-    """One period of ALIGN at time ``t``, given the settled orientation estimate (the
-    window's mean) and psidot_hat; returns True once done: the settled psi within eps_psi
-    of psi_g, or max_alignment_strokes made."""
+         psi_goal: float, params, *, aim_rad: float, aim_tolerance_rad: float) -> bool:
+    """One period of ALIGN at time ``t``, given the settled orientation estimate and
+    psidot_hat; returns True once done: the settled psi within eps_psi of psi_g, or
+    max_alignment_strokes made.
+
+    ``aim_rad`` is the direction from the COM to the goal now, ``aim_tolerance_rad`` how
+    far the shaft may be off it and still take the COM within eps_r of the goal
+    (aiming.miss_deadband). Each measure first checks the strokes' aim against it (up to
+    max_aims_per_pause times): with the motor off a slew drags the object through the
+    patch (the light card turns with it almost fully), so an aim MOVE_TO_GOAL's pause
+    corrected after ALIGN would undo ALIGN's work (the card: 3-10 degrees). Off by more
+    than the tolerance (an aim taken from an estimate still settling, a COM moved by the
+    strokes), the shaft slews to the new aim, and the object is measured again once
+    still, the slew's drag then corrected by strokes."""
     stage, elapsed = state.stage, t - state.stage_start_s
     settled = abs(psi_rate) <= params.settle_rate_rad_s  # False while nan
+    if (stage == Stroke.MEASURE and state.aims < params.max_aims_per_pause
+            and abs(wrap_to_pi(aim_rad - state.aim_rad)) > aim_tolerance_rad):
+        state.aims += 1
+        state.aim_rad, state.offset_rad = aim_rad, 0.0
+        state.stage, state.stage_start_s = Stroke.BACK, t
+        return False
     if stage == Stroke.MEASURE:
         error = wrap_to_pi(psi_goal - psi_settled)
         if (abs(error) <= params.orientation_tolerance_rad

@@ -127,8 +127,7 @@ class Algorithm1Supervisor(LeafSystem):
     or whose object spins, starts again through one (aiming.py). The way out to r_c uses
     the translation drive. The rotation phases end by rotation_stop.py; the rotation is
     skipped when psi is already within its tolerance at O, and repeated (up to
-    max_rotations) when the object settles outside it on its circle, or is outside it
-    back at O.
+    max_rotations) when the object settles outside it on its circle, or is outside it at O.
     With fine_alignment, ALIGN (fine_alignment.py) finishes the orientation at O. After
     timeout_s, or with the estimate invalid for longer than max_estimate_loss_s, the phase
     becomes FAILED and the motor stays off.
@@ -330,8 +329,10 @@ class Algorithm1Supervisor(LeafSystem):
             return
         if phase == Phase.ALIGN:
             s.motor.frequency_hz, s.steering_deadband_rad = 0.0, 0.0
-            if fine_alignment.step(s.alignment, now.t, now.psi, now.psi_rate,
-                                   now.psi_goal, p):
+            if fine_alignment.step(
+                    s.alignment, now.t, now.psi, now.psi_rate, now.psi_goal, p, aim_rad=now.aim,
+                    aim_tolerance_rad=aiming.miss_deadband(math.hypot(*self._from_goal(now)),
+                                                           p.position_tolerance_m)):
                 self._enter(s, Phase.MOVE_TO_GOAL, now)
             return
         next_phase = self._exit(s, now)
