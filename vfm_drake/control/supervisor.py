@@ -52,11 +52,10 @@ class SupervisorState:
 
 
 class _Readings(typing.NamedTuple):
-    """What one update reads: time [s]; whether the estimate is valid; r_hat [m] and
-    phi_hat [rad]; psi_hat unwrapped [rad] and psidot_hat [rad/s] (nan until known); the
-    goal's position (x, y) [m] in O and psi_g [rad]; the COM position (x, y) [m] and
-    velocity (vx, vy) [m/s] in O; the translation's aim [rad] by eq. 14 from the COM to
-    the current phase's target; the measured shaft angle [rad] (nan if not connected)."""
+    """One update's readings: time [s]; estimate valid; r_hat [m], phi_hat [rad]; psi_hat
+    unwrapped [rad], psidot_hat [rad/s] (nan until known); the goal (x, y) [m] in O and
+    psi_g [rad]; the COM's (x, y) [m] and (vx, vy) [m/s] in O; the translation's aim [rad]
+    by eq. 14 to the phase's target; the measured shaft angle [rad] (nan if unconnected)."""
 
     t: float
     valid: bool
