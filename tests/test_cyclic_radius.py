@@ -4,6 +4,7 @@ none beyond the slip radius r_s), and r_c is capped by the object's outline."""
 
 import json
 import math
+import pathlib
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ from vfm_drake.physics.averaged import load_calibration
 
 FREQUENCY_HZ = 168.0  # the paper's omega_o
 CALIBRATION = load_calibration()
+DATA = pathlib.Path(__file__).resolve().parents[1] / "vfm_drake" / "data"
 
 
 def kernel_args(scenario, name):
@@ -174,3 +176,14 @@ def test_a_bad_cyclic_radius_is_one_line_naming_the_field(value, allowed, capsys
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1
     assert "controller.cyclic_radius_m = " in err and allowed in err
+
+
+def test_auto_without_a_reverse_drift_zone_is_the_papers_radius(scenario):
+    """A drift table that never reverses (the compliant normal law's: drift along the shaft
+    at every amplitude) drifts the object inward under theta = pi at every radius: no
+    circle holds, and auto is the paper's 7.75 mm (not an error: robustness draws such
+    physics)."""
+    table = str(DATA / "averaged_calibration_compliant_disk.yaml")
+    assert not cyclic_radius.has_reverse_drift_zone(load_calibration(table))
+    scenario.simulation.averaged_calibration_file = table
+    assert resolve_cyclic_radius(scenario).controller.cyclic_radius_m == PAPER_CYCLIC_RADIUS_M

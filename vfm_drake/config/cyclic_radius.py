@@ -55,12 +55,14 @@ def circle_radius_m(scenario) -> tuple[float, bool]:
 
 def auto_cyclic_radius_m(scenario) -> float:
     """r_c [m] for ``auto``: where the circle holds, circle_radius_m's; else (also where
-    omega_o does not slip the contact even at O) the paper's 7.75 mm, capped by the
-    outline (the module's docstring)."""
+    omega_o does not slip the contact even at O, or the averaged table has no reverse-drift
+    zone, so that the drift under theta = pi is inward everywhere) the paper's 7.75 mm,
+    capped by the outline (the module's docstring)."""
     inputs = drift_field_inputs(scenario)
     kick_s = scenario.controller.kick_duration_s
-    if cyclic_radius.slip_radius_m(**{k: v for k, v in inputs.items()
-                                      if k != "calibration"}) > 0.0:
+    if cyclic_radius.has_reverse_drift_zone(inputs["calibration"]) and (
+            cyclic_radius.slip_radius_m(**{k: v for k, v in inputs.items()
+                                           if k != "calibration"}) > 0.0):
         r_c, holds = circle_radius_m(scenario)
         if holds:
             return r_c

@@ -66,13 +66,19 @@ def amplitude_ratio(*, thin_object: ThinObject, contact, erm, frequency_hz: floa
     return _vibration_force_n(erm, frequency_hz) / mean_load_n(thin_object, contact, r_m)
 
 
+def has_reverse_drift_zone(calibration: AveragedCalibration) -> bool:
+    """Whether the table's drift_speed_ratio is negative anywhere: without such a zone the
+    drift under theta = pi is inward (or zero) at every radius, and no circle holds."""
+    return any(v < 0.0 for v in calibration.drift_speed_ratio[:-1])
+
+
 def reversal_amplitude_ratio(calibration: AveragedCalibration) -> float:
     """a*: the largest amplitude ratio at which the table's drift_speed_ratio changes sign
     (negative below, positive above), linear between its rows, as its lookup is. Raises
     ValueError if the table has no reverse-drift zone."""
     a, v = calibration.amplitude_ratio, calibration.drift_speed_ratio
     negative = [i for i in range(len(v) - 1) if v[i] < 0.0]
-    if not negative:
+    if not has_reverse_drift_zone(calibration):
         raise ValueError("the averaged calibration has no reverse-drift zone: its "
                          "drift_speed_ratio is never negative")
     i = negative[-1]
