@@ -227,7 +227,7 @@ def run_trial(*, scenario: Scenario, goal, hardware: bool = False,
                        progress=progress, progress_span_s=timeout)
     finally:
         if hardware:
-            _publish_motor_off(lcm, config, station, root, scenario)
+            publish_motor_off(lcm, config, station, root, scenario)
     if meshcat is not None:
         publish_recording(meshcat)
     data = {name: log.FindLog(root).data() for name, log in logs.items()}
@@ -252,7 +252,7 @@ def run_trial(*, scenario: Scenario, goal, hardware: bool = False,
         state_source=GROUND_TRUTH if truth else ESTIMATE_ONLY)
 
 
-def _publish_motor_off(lcm: DrakeLcm, config: HardwareConfig, station, root, scenario):
+def publish_motor_off(lcm: DrakeLcm, config: HardwareConfig, station, root, scenario):
     """The hardware fail-safe: the motor off, the shaft held where it was last measured."""
     off = lcmt_vfm_command()
     off.utime = int(1e6 * root.get_time()) + 1

@@ -1,23 +1,101 @@
-"""The probe's LCM messages as systems: segment markers, pose estimates and, on the
-simulated station (which has no driver), the status a driver would publish."""
+"""The probe's LCM messages as systems: the station's clock and its camera frames',
+segment markers, pose estimates and, on the simulated station (which has no driver), the
+status a driver would publish."""
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
+from drake import lcmt_image_array
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
 from vfm_drake.lcmtypes import lcmt_vfm_pose, lcmt_vfm_probe_segment, lcmt_vfm_status
 
 
+class StationClock(LeafSystem):
+    """The station's own clock [s]: the simulated station's time (the context time), or
+    with ``from_status`` the ``utime`` of the latest ``vfm_status`` (the driver's or the
+    SIL's clock; NaN before the first status: the subscriber's default has utime 0).
+
+    .. pydrake_system::
+
+        name: StationClock
+        input_ports:
+        - vfm_status (from_status only)
+        output_ports:
+        - station_time
+    """
+
+    def __init__(self, *, from_status: bool):
+        LeafSystem.__init__(self)
+        if from_status:
+            self._status = self.DeclareAbstractInputPort(
+                "vfm_status", AbstractValue.Make(lcmt_vfm_status()))
+            self.DeclareVectorOutputPort("station_time", 1, self._calc_from_status)
+        else:
+            self.DeclareVectorOutputPort("station_time", 1, self._calc_from_context,
+                                         prerequisites_of_calc={self.time_ticket()})
+
+    def _calc_from_status(self, context, output):
+        utime = self._status.Eval(context).utime
+        output.SetAtIndex(0, 1e-6 * utime if utime > 0 else math.nan)
+
+    def _calc_from_context(self, context, output):
+        output.SetAtIndex(0, context.get_time())
+
+
+class FrameClock(LeafSystem):
+    """The station's timestamp [s] of the camera frame a hardware-path pose estimator
+    measures: the ``camera_message``'s (lcmt_image_array) header utime, sampled at the
+    estimator's ticks (``frame_rate_hz``, offset 0) and released ``latency_frames``
+    ticks later, as the estimator releases its measurement (SampledPoseEstimator); NaN
+    before the first message (the subscriber's default has utime 0). Both subscribers of
+    the camera channel hold the same latest message, so this is the time of the frame
+    the estimate is of, on the clock of the process that rendered or grabbed it (the
+    SIL's), rather than the probe's tick.
+
+    .. pydrake_system::
+
+        name: FrameClock
+        input_ports:
+        - camera_message
+        output_ports:
+        - frame_time
+    """
+
+    def __init__(self, *, frame_rate_hz: float, latency_frames: int):
+        LeafSystem.__init__(self)
+        self._message = self.DeclareAbstractInputPort(
+            "camera_message", AbstractValue.Make(lcmt_image_array()))
+        self._queue_index = self.DeclareDiscreteState(
+            np.full(latency_frames + 1, math.nan))
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / frame_rate_hz, 0.0, self._update)
+        self.DeclareVectorOutputPort("frame_time", 1, self._calc,
+                                     prerequisites_of_calc={self.xd_ticket()})
+
+    def _update(self, context, discrete_state):
+        queue = context.get_discrete_state(self._queue_index).value()
+        utime = self._message.Eval(context).header.utime
+        discrete_state.get_mutable_vector(self._queue_index).SetFromVector(
+            np.append(queue[1:], 1e-6 * utime if utime > 0 else math.nan))
+
+    def _calc(self, context, output):
+        output.SetAtIndex(0, context.get_discrete_state(self._queue_index).value()[0])
+
+
 class SegmentMarkerEncoder(LeafSystem):
-    """The running segment of ``script`` (a ProbeScript) as an lcmt_vfm_probe_segment
-    (kind "end" after the last), stamped with the context time.
+    """The running segment of ``script`` (a ProbeScript, its ``clock`` output on the
+    input ``clock``) as an lcmt_vfm_probe_segment (kind "end" after the last; index -1,
+    kind "wait", before the station's first reading), stamped with the context time; the
+    segment's times are the station's clock.
 
     .. pydrake_system::
 
         name: SegmentMarkerEncoder
+        input_ports:
+        - clock
         output_ports:
         - segment_marker
     """
@@ -26,26 +104,33 @@ class SegmentMarkerEncoder(LeafSystem):
         LeafSystem.__init__(self)
         self._script = script
         self._protocol = protocol
+        self._clock = self.DeclareVectorInputPort("clock", 2)
         self.DeclareAbstractOutputPort(
             "segment_marker", lambda: AbstractValue.Make(lcmt_vfm_probe_segment()),
-            self._calc, prerequisites_of_calc={self.time_ticket()})
+            self._calc)
 
     def _calc(self, context, output):
-        now = context.get_time()
+        elapsed, origin = (float(v) for v in self._clock.Eval(context))
         script = self._script
-        k = script.segment_at(now)
+        k = script.segment_at(elapsed)
         m = lcmt_vfm_probe_segment()
-        m.utime = int(round(1e6 * now))
+        m.utime = int(round(1e6 * context.get_time()))
         m.protocol, m.segment_count, m.index = self._protocol, len(script.segments), k
-        if k >= len(script.segments):
+
+        def utime(t):  # a time of the schedule on the station's clock [us]
+            return int(round(1e6 * (origin + t)))
+
+        if math.isnan(origin):
+            m.index, m.kind, m.name = -1, "wait", "waiting for the station's clock"
+        elif k >= len(script.segments):
             m.kind = m.name = "end"
-            m.start_utime = m.action_utime = m.end_utime = int(round(1e6 * script.starts[-1]))
+            m.start_utime = m.action_utime = m.end_utime = utime(script.starts[-1])
         else:
             segment = script.segments[k]
             m.kind, m.name, m.fit = segment.kind, segment.name, segment.fit
-            m.start_utime = int(round(1e6 * script.starts[k]))
-            m.action_utime = int(round(1e6 * (script.starts[k] + segment.rest_s)))
-            m.end_utime = int(round(1e6 * script.starts[k + 1]))
+            m.start_utime = utime(script.starts[k])
+            m.action_utime = utime(script.starts[k] + segment.rest_s)
+            m.end_utime = utime(script.starts[k + 1])
         output.set_value(m)
 
 
@@ -54,10 +139,14 @@ class PoseMessageEncoder(LeafSystem):
     lcmt_vfm_pose stamped with the context time (capture_utime -1 and not valid before
     the first frame).
 
-    ``state_period_s``, for the simulated station: its object_state holds, through each
-    fused block, the state at the block's end, so a frame captured within a block shows
-    that end's state; capture_utime is then that end (a frame on a block's start shows
-    the start's), the time of the state the estimate is of.
+    ``capture_time`` [s] is on the station's clock: on the simulated station the
+    estimator's ``measurement_time``, on the hardware path the frame's own timestamp (a
+    FrameClock's ``frame_time``; NaN: not valid). ``state_period_s``: the station's
+    object_state holds, through each fused block, the state at the block's end, so a frame
+    captured within a block shows that end's state; capture_utime is then that end (a
+    frame on a block's start shows the start's), the time of the state the estimate is of
+    (the simulated station; the SIL's frames, rendered likewise, are not told apart from a
+    camera's: the fitted pose delay takes their half block).
 
     .. pydrake_system::
 
@@ -65,7 +154,7 @@ class PoseMessageEncoder(LeafSystem):
         input_ports:
         - estimated_state
         - measurement_valid
-        - measurement_time
+        - capture_time
         - steering_angle_measured
         output_ports:
         - pose
@@ -76,7 +165,7 @@ class PoseMessageEncoder(LeafSystem):
         self._period = state_period_s
         self._estimate = self.DeclareVectorInputPort("estimated_state", 3)
         self._valid = self.DeclareVectorInputPort("measurement_valid", 1)
-        self._time = self.DeclareVectorInputPort("measurement_time", 1)
+        self._time = self.DeclareVectorInputPort("capture_time", 1)
         self._shaft = self.DeclareVectorInputPort("steering_angle_measured", 1)
         self.DeclareAbstractOutputPort("pose", lambda: AbstractValue.Make(lcmt_vfm_pose()),
                                        self._calc)

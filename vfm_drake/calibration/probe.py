@@ -16,9 +16,16 @@ On hardware the simulator is paced to the wall clock, LcmLogRecorder records the
 URL's traffic on those channels (not the camera's images, megabytes a second) stamped
 with the wall clock, and a motor-off command is published when the run ends, however it
 ends (trial's fail-safe). In simulation the messages go through a private memq:// LCM
-into DrakeLcmLogRecorder, stamped with the simulated time. Every time inside the messages
-is the probe's clock (its context time); identification maps it to the station's
-(through the statuses' last_command_utime on hardware).
+into DrakeLcmLogRecorder, stamped with the simulated time.
+
+The protocol runs on the station's own clock (StationClock: the simulated time, or the
+driver's or the SIL's status utime), so each rest and action lasts its scheduled time
+where the object is, whatever the station's pace against the probe's wall clock; the
+segment markers carry those times, and each pose its frame's own timestamp (FrameClock on
+hardware: the camera message's header utime, the SIL's clock). The other times inside the
+messages are the probe's (its context time); identification maps the commands' to the
+station's clock through the statuses' last_command_utime. On a rig the driver's statuses
+and the camera's frames must be stamped on one clock (the SIL's are).
 """
 
 from __future__ import annotations
@@ -26,15 +33,19 @@ from __future__ import annotations
 import dataclasses as dc
 import os
 import tempfile
+import time
 
+from drake import lcmt_image_array
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem
+from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem, LcmSubscriberSystem
 
 from vfm_drake.calibration.messages import (
+    FrameClock,
     PoseMessageEncoder,
     SegmentMarkerEncoder,
+    StationClock,
     StatusMessageEncoder,
 )
 from vfm_drake.calibration.protocol import MAX_PROTOCOL_S, probe_protocol
@@ -54,13 +65,17 @@ from vfm_drake.lcmtypes import (
 from vfm_drake.lcmtypes.channels import POSE_CHANNEL, SEGMENT_CHANNEL
 from vfm_drake.station import HardwareConfig, make_station
 from vfm_drake.station.hardware import VfmCommandEncoder
-from vfm_drake.trial import RunMonitor, _publish_motor_off, advance
+from vfm_drake.trial import RunMonitor, publish_motor_off
 
 MARKER_PERIOD_S = 0.1
 # Simulated status rate [s]: the SIL's.
 _STATUS_PERIOD_S = 0.01
-# How often the run returns to report progress [s of the probe's clock].
+# How often the run returns to report progress and check the station's clock [s of the
+# probe's clock].
 _CHUNK_S = 0.5
+# The longest the station's clock may stand still before the probe gives up [s of the
+# probe's clock] (a driver's or the SIL's status comes every 10 ms).
+STALL_S = 2.0
 
 
 @dc.dataclass
@@ -103,9 +118,14 @@ def run_probe(*, scenario: Scenario, log_path: str, protocol: str = "full",
                          f"{MAX_PROTOCOL_S} s")
     builder.Connect(estimator.GetOutputPort("estimated_state"),
                     script.GetInputPort("estimated_state"))
+    clock = builder.AddNamedSystem("station_clock", StationClock(from_status=hardware))
+    if hardware:
+        builder.Connect(station.GetOutputPort("vfm_status"), clock.GetInputPort("vfm_status"))
+    builder.Connect(clock.get_output_port(), script.GetInputPort("station_time"))
     for name in ("steering_angle_command", "motor_command"):
         builder.Connect(script.GetOutputPort(name), station.GetInputPort(name))
-    _add_probe_publishers(builder, lcm, script, station, estimator, scenario, protocol)
+    _add_probe_publishers(builder, lcm, script, station, estimator, scenario, protocol,
+                          config)
     if not hardware:
         builder.AddNamedSystem("lcm_interface", LcmInterfaceSystem(lcm))
         _add_simulated_driver_messages(builder, lcm, script, station, config)
@@ -116,7 +136,6 @@ def run_probe(*, scenario: Scenario, log_path: str, protocol: str = "full",
     directory = os.path.dirname(os.path.abspath(log_path))
     handle, temporary = tempfile.mkstemp(prefix=".probe-", suffix=".lcmlog", dir=directory)
     os.close(handle)
-    end = script.duration_s + 2 * MARKER_PERIOD_S  # the "end" marker published twice
     try:
         if hardware:
             recorder = LcmLogRecorder(config.lcm_url, temporary, channels="|".join((
@@ -126,18 +145,53 @@ def run_probe(*, scenario: Scenario, log_path: str, protocol: str = "full",
         else:
             recorder = DrakeLcmLogRecorder(lcm, temporary, clock=root.get_time)
         try:
-            wall = advance(simulator, end, chunk_s=_CHUNK_S, progress=progress)
+            wall = _advance_on_the_stations_clock(simulator, script, progress)
         finally:
             if hardware:
-                _publish_motor_off(lcm, config, station, root, scenario)
+                publish_motor_off(lcm, config, station, root, scenario)
             recorder.close()
         with open(temporary, "rb") as f:
             write_bytes(log_path, f.read())
     finally:
         os.remove(temporary)
-    return ProbeResult(protocol=protocol, segments=len(segments), seconds=root.get_time(),
+    elapsed = _elapsed(simulator, script)
+    return ProbeResult(protocol=protocol, segments=len(segments), seconds=elapsed,
                        messages=recorder.count, wall_seconds=wall, dropped=monitor.dropped,
-                       completed=root.get_time() >= end - 1e-9)
+                       completed=elapsed >= script.duration_s - 1e-9)
+
+
+def _elapsed(simulator, script) -> float:
+    """The station's time since the script's start [s]."""
+    root = simulator.get_context()
+    return float(script.GetOutputPort("clock").Eval(script.GetMyContextFromRoot(root))[0])
+
+
+def _advance_on_the_stations_clock(simulator, script, progress) -> float:
+    """Initializes ``simulator`` and advances it in chunks of _CHUNK_S until the station's
+    clock is the protocol's duration past the script's start, then two marker periods more
+    (the "end" marker published twice), calling ``progress`` with the fraction done;
+    stops early at a termination (the monitor's: a drop). Raises RuntimeError when the
+    station's clock stands still for STALL_S (the driver or the SIL gone). Returns the
+    wall seconds it took."""
+    root = simulator.get_context()
+    wall_start = time.perf_counter()
+    simulator.Initialize()
+    end_s = script.duration_s
+    last, since = _elapsed(simulator, script), root.get_time()
+    while last < end_s:
+        status = simulator.AdvanceTo(root.get_time() + _CHUNK_S)
+        elapsed = _elapsed(simulator, script)
+        if progress:
+            progress(min(1.0, elapsed / end_s))
+        if status.reason() != status.ReturnReason.kReachedBoundaryTime:
+            return time.perf_counter() - wall_start
+        if elapsed > last:
+            last, since = elapsed, root.get_time()
+        elif root.get_time() - since >= STALL_S:
+            raise RuntimeError(f"the station's clock (its status utime) has not advanced "
+                               f"for {STALL_S:g} s: the probe stops, the motor off")
+    simulator.AdvanceTo(root.get_time() + 2 * MARKER_PERIOD_S + 1e-3)
+    return time.perf_counter() - wall_start
 
 
 def _publisher(builder, name, port, lcm_type, channel, lcm, period_s):
@@ -146,17 +200,30 @@ def _publisher(builder, name, port, lcm_type, channel, lcm, period_s):
     builder.Connect(port, publisher.get_input_port())
 
 
-def _add_probe_publishers(builder, lcm, script, station, estimator, scenario, protocol):
+def _add_probe_publishers(builder, lcm, script, station, estimator, scenario, protocol,
+                          config):
     """The probe's own channels: the segment markers and the pose estimates."""
     markers = builder.AddNamedSystem("segment_markers",
                                      SegmentMarkerEncoder(script, protocol))
+    builder.Connect(script.GetOutputPort("clock"), markers.GetInputPort("clock"))
     _publisher(builder, "segment_publisher", markers.GetOutputPort("segment_marker"),
                lcmt_vfm_probe_segment, SEGMENT_CHANNEL, lcm, MARKER_PERIOD_S)
     simulated = station.HasOutputPort("object_state")
     poses = builder.AddNamedSystem("pose_messages", PoseMessageEncoder(
         scenario.simulation.fused_block_period_s if simulated else None))
-    for name in ("estimated_state", "measurement_valid", "measurement_time"):
+    for name in ("estimated_state", "measurement_valid"):
         builder.Connect(estimator.GetOutputPort(name), poses.GetInputPort(name))
+    if simulated:
+        builder.Connect(estimator.GetOutputPort("measurement_time"),
+                        poses.GetInputPort("capture_time"))
+    else:  # the frames' own timestamps, on the clock of the process that sent them
+        frames = builder.AddNamedSystem("frame_subscriber", LcmSubscriberSystem.Make(
+            channel=config.camera_channel, lcm_type=lcmt_image_array, lcm=lcm))
+        clock = builder.AddNamedSystem("frame_clock", FrameClock(
+            frame_rate_hz=scenario.camera.frame_rate_hz,
+            latency_frames=scenario.camera.latency_frames))
+        builder.Connect(frames.get_output_port(), clock.GetInputPort("camera_message"))
+        builder.Connect(clock.get_output_port(), poses.GetInputPort("capture_time"))
     builder.Connect(station.GetOutputPort("steering_angle_measured"),
                     poses.GetInputPort("steering_angle_measured"))
     _publisher(builder, "pose_publisher", poses.GetOutputPort("pose"), lcmt_vfm_pose,

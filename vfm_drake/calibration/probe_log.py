@@ -1,15 +1,16 @@
 """read_probe_log: a probe's LCM log (vfm_drake.calibration.probe) as its segments, each
 with its start pose, its commands and its measured poses, on the station's clock.
 
-Every time is mapped to the station's clock: the probe's own on the simulated station;
-through the driver's (or the SIL's) statuses, which say when each command was applied,
-on hardware (the SIL runs slower than real time when its machine is loaded, and catches
-up). The commands are the whole run's (replay simulates the shaft through all of it). A
-log
-that cannot be identified from raises InputError, one line naming the file and
-what is wrong: not a file, empty, not an LCM log or cut short inside an event, none of the
-probe's channels, a message that does not decode, no segment markers, or no end marker
-(the probe stopped before its protocol ended).
+Every time is on the station's clock: the segment markers' and the poses' capture times
+already (the probe runs its protocol on it and stamps each estimate with its frame's own
+time); the commands' are mapped to it from the probe's, the identity on the simulated
+station, through the driver's (or the SIL's) statuses, which say
+when each command was applied, on hardware (the SIL runs slower than real time when its
+machine is loaded, and catches up). The commands are the whole run's (replay simulates the
+shaft through all of it). A log that cannot be identified from raises InputError, one line
+naming the file and what is wrong: not a file, empty, not an LCM log or cut short inside
+an event, none of the probe's channels, a message that does not decode, no segment
+markers, or no end marker (the probe stopped before its protocol ended).
 """
 
 from __future__ import annotations
@@ -89,8 +90,8 @@ def read_probe_log(path: str) -> ProbeLog:
     InputError (one line) on a log that is not a whole probe log."""
     messages = _read_messages(path)
     markers = {}
-    for m in messages[SEGMENT_CHANNEL]:
-        markers.setdefault(m.index, m)
+    for m in messages[SEGMENT_CHANNEL]:  # the last of each (the times do not change)
+        markers[m.index] = m
     if not markers:
         raise InputError(f"{path}: no segment markers on {SEGMENT_CHANNEL}: not a log of "
                          "'vfm-drake probe'")
@@ -104,8 +105,8 @@ def read_probe_log(path: str) -> ProbeLog:
     clock = _station_clock(messages[STATUS_CHANNEL])
     commands = _command_table(messages[COMMAND_CHANNEL])
     poses = _pose_table(messages[POSE_CHANNEL])
-    commands[:, 0], poses[:, 1] = clock(commands[:, 0]), clock(poses[:, 1])
-    segments = [_segment(markers[k], commands, poses, path, clock) for k in range(count)
+    commands[:, 0] = clock(commands[:, 0])
+    segments = [_segment(markers[k], commands, poses, path) for k in range(count)
                 if markers[k].fit]
     return ProbeLog(path=path, protocol=markers[0].protocol,
                     markers=[markers[k] for k in range(count)], segments=segments,
@@ -187,9 +188,8 @@ def _pose_table(poses) -> np.ndarray:
     return np.array(rows, dtype=float)
 
 
-def _segment(marker, commands, poses, path, clock) -> SegmentData:
-    action, end = (float(t) for t in clock(np.array([marker.action_utime,
-                                                      marker.end_utime], dtype=float)))
+def _segment(marker, commands, poses, path) -> SegmentData:
+    action, end = float(marker.action_utime), float(marker.end_utime)
     in_action = (commands[:, 0] >= action) & (commands[:, 0] < end)
     # The estimates, one per frame (capture time), valid only.
     valid = poses[poses[:, 5] > 0.5]

@@ -16,8 +16,7 @@ from pydrake.trajectories import PiecewisePolynomial
 from vfm_drake.calibration.probe_log import ProbeLog
 from vfm_drake.calibration.script import TICK_S
 from vfm_drake.config import InitialState, Scenario
-from vfm_drake.physics.fused_block import STATE_SIZE
-from vfm_drake.physics.planar_body import cartesian_state, polar_state
+from vfm_drake.physics.planar_body import cartesian_state
 from vfm_drake.station import make_simulation_station
 
 
@@ -91,7 +90,7 @@ def replay_log(scenario: Scenario, log: ProbeLog, delay_s: float = 0.0,
         start = np.asarray(segment.start, dtype=float)
         start[:3] += error
         simulator.AdvanceTo(max(t0 - early, root.get_time()))
-        _place_object(context, start)
+        dynamics.set_object_state(context, start)
         ends = np.arange(0.0, segment.duration_s + block, block)
         rows = []
         for t in ends:  # short of the block at t0 + t: the state is the one at t0 + t
@@ -103,21 +102,6 @@ def replay_log(scenario: Scenario, log: ProbeLog, delay_s: float = 0.0,
         predictions.append(np.column_stack([np.interp(at, ends, states[:, k])
                                             for k in range(3)]))
     return predictions
-
-
-def _place_object(context, start) -> None:
-    """Sets FusedVfmDynamics' object to ``start`` (x, y, psi, vx, vy, psidot in O): the
-    first six of its block state (vfm_drake.physics.fused_block: x, y, psi, vx, vy,
-    psidot, rotor speed and phase, shaft angle, rate and integral term; discrete state
-    group 0) and its object_state output (group 1), leaving the rotor and the shaft."""
-    block = context.get_mutable_discrete_state(0)
-    if block.size() != STATE_SIZE:
-        raise RuntimeError(f"FusedVfmDynamics' block state has {block.size()} values, "
-                           f"not {STATE_SIZE}: _place_object needs updating")
-    value = block.get_value().copy()
-    value[:6] = start
-    block.SetFromVector(value)
-    context.get_mutable_discrete_state(1).SetFromVector(polar_state(*start))
 
 
 def wrap(angle):

@@ -25,22 +25,31 @@ TICK_S = 0.01
 SLEW_RATE_RAD_S = 2 * math.pi
 # The script's state: the shaft command [rad], the recentring's ERM on (0/1), the whole
 # turns added to the running segment's angles [rad] (the branch nearest the shaft when
-# it began) and that segment's index.
-_ALPHA, _RECENTRE_ON, _OFFSET, _SEGMENT = 0, 1, 2, 3
+# it began), that segment's index and the station's time at the script's start [s] (NaN
+# until the station's first reading).
+_ALPHA, _RECENTRE_ON, _OFFSET, _SEGMENT, _ORIGIN = 0, 1, 2, 3, 4
 
 
 class ProbeScript(LeafSystem):
-    """The protocol's commands against the time since the start.
+    """The protocol's commands against the station's time since the start.
 
     .. pydrake_system::
 
         name: ProbeScript
         input_ports:
         - estimated_state
+        - station_time
         output_ports:
         - steering_angle_command
         - motor_command
-        - segment
+        - clock
+
+    The schedule runs on ``station_time`` [s], the station's own clock (StationClock: the
+    simulated station's time, or the driver's or the SIL's status timestamps; NaN before
+    its first reading), from its first reading: a station that runs slower than the
+    probe's wall clock (a loaded SIL) gets every rest and action whole on its own clock.
+    ``clock`` is (the station's time since the start [s], the station's time at the
+    start [s]); before the first reading (0, NaN), the motor off.
 
     In a segment's action the commands are the protocol's, functions of time alone (each
     angle plus the whole turns that put the segment's first angle nearest the shaft), so
@@ -49,8 +58,7 @@ class ProbeScript(LeafSystem):
     updated every TICK_S. The recentring reads ``estimated_state`` (r [m], phi [rad], psi
     [rad] in O) every TICK_S: the shaft slewing to -r-hat and the ERM on at
     RECENTRE_FREQUENCY_HZ while r > RECENTRE_TOLERANCE_M, else the ERM off and the shaft
-    held. ``segment`` is the index of the running segment (len(segments) once over: the
-    motor then off, the shaft held).
+    held. Once the protocol is over the motor is off and the shaft held.
     """
 
     def __init__(self, segments):
@@ -58,15 +66,16 @@ class ProbeScript(LeafSystem):
         self.segments = list(segments)
         self.starts = schedule(self.segments)
         self._estimate_port = self.DeclareVectorInputPort("estimated_state", 3)
-        self._state_index = self.DeclareDiscreteState([0.0, 0.0, 0.0, -1.0])
+        self._clock_port = self.DeclareVectorInputPort("station_time", 1)
+        self._state_index = self.DeclareDiscreteState([0.0, 0.0, 0.0, -1.0, math.nan])
         self.DeclarePeriodicDiscreteUpdateEvent(TICK_S, 0.0, self._update)
-        state = {self.xd_ticket(), self.time_ticket()}
+        state = {self.xd_ticket(), self._clock_port.ticket()}
         self.DeclareVectorOutputPort("steering_angle_command", 1, self._calc_steering,
                                      prerequisites_of_calc=state)
         self.DeclareVectorOutputPort("motor_command", 3, self._calc_motor,
                                      prerequisites_of_calc=state)
-        self.DeclareVectorOutputPort("segment", 1, self._calc_segment,
-                                     prerequisites_of_calc={self.time_ticket()})
+        self.DeclareVectorOutputPort("clock", 2, self._calc_clock,
+                                     prerequisites_of_calc=state)
 
     @property
     def duration_s(self) -> float:
@@ -76,17 +85,29 @@ class ProbeScript(LeafSystem):
         """The index of the segment running at ``t`` [s] (len(segments) after the end)."""
         return bisect.bisect_right(self.starts, t + 1e-9) - 1
 
+    def _clock(self, context) -> tuple:
+        """(the station's time since the start [s], its time at the start [s]): (0, NaN)
+        before its first reading."""
+        now = float(self._clock_port.Eval(context)[0])
+        origin = context.get_discrete_state(self._state_index).value()[_ORIGIN]
+        origin = now if math.isnan(origin) else origin
+        return (0.0, math.nan) if math.isnan(now) else (now - origin, origin)
+
     def _active(self, context):
-        """(segment, time into it [s]), or (None, 0) after the end."""
-        k = self.segment_at(context.get_time())
+        """(segment index, segment or None after the end, time into it [s])."""
+        elapsed = self._clock(context)[0]
+        k = self.segment_at(elapsed)
         if k >= len(self.segments):
-            return None, 0.0
-        return self.segments[k], context.get_time() - self.starts[k]
+            return k, None, 0.0
+        return k, self.segments[k], elapsed - self.starts[k]
 
     def _update(self, context, discrete_state):
         x = context.get_discrete_state(self._state_index).value().copy()
-        k = self.segment_at(context.get_time())
-        segment, t = self._active(context)
+        x[_ORIGIN] = self._clock(context)[1]
+        if math.isnan(x[_ORIGIN]):  # no reading of the station's clock yet: hold
+            discrete_state.get_mutable_vector(self._state_index).SetFromVector(x)
+            return
+        k, segment, t = self._active(context)
         if k != x[_SEGMENT]:
             x[_SEGMENT] = k
             if segment is not None:
@@ -110,17 +131,16 @@ class ProbeScript(LeafSystem):
         discrete_state.get_mutable_vector(self._state_index).SetFromVector(x)
 
     def _calc_steering(self, context, output):
-        segment, t = self._active(context)
+        k, segment, t = self._active(context)
         x = context.get_discrete_state(self._state_index).value()
         in_action = (segment is not None and segment.kind != "recentre"
-                     and t >= segment.rest_s and x[_SEGMENT] == self.segment_at(
-                         context.get_time()))
+                     and t >= segment.rest_s and x[_SEGMENT] == k)
         output.SetAtIndex(0, steering_at(segment, t) + x[_OFFSET] if in_action
                           else x[_ALPHA])
 
     def _calc_motor(self, context, output):
-        segment, t = self._active(context)
-        if segment is None:
+        _, segment, t = self._active(context)
+        if segment is None or math.isnan(self._clock(context)[1]):
             command = MOTOR_OFF
         elif segment.kind == "recentre":
             on = context.get_discrete_state(self._state_index).value()[_RECENTRE_ON]
@@ -129,5 +149,5 @@ class ProbeScript(LeafSystem):
             command = motor_at(segment, t)
         output.SetFromVector(np.asarray(command, dtype=float))
 
-    def _calc_segment(self, context, output):
-        output.SetAtIndex(0, float(self.segment_at(context.get_time())))
+    def _calc_clock(self, context, output):
+        output.SetFromVector(self._clock(context))

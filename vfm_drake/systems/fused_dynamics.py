@@ -112,6 +112,17 @@ class FusedVfmDynamics(LeafSystem):
         unavailable)."""
         return "python" if self._entry is None else "compiled"
 
+    def set_object_state(self, context, state) -> None:
+        """Places the object in ``context`` (this system's) at ``state`` = (x [m], y [m],
+        psi [rad], vx [m/s], vy [m/s], psidot [rad/s]) in O, and its ``object_state``
+        output with it, leaving the rotor, the shaft and the contact's normal state."""
+        block = context.get_mutable_discrete_state(self._state_index)
+        value = block.get_value().copy()
+        value[:6] = state
+        block.SetFromVector(value)
+        context.get_mutable_discrete_state(self._object_index).SetFromVector(
+            polar_state(*state))
+
     def _update_compiled(self, context, discrete_state):
         # The next state arrives initialised to the current one: run_block updates it in
         # place.
