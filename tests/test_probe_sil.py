@@ -1,14 +1,18 @@
 """Issue 16: the probe through the SIL over LCM in two processes (udpm ttl=0), the log in
-the simulated station's format, and identification from it."""
+the simulated station's format on the SIL's clock, and the hidden fields identified from
+it within 10 % (the patch radius 20 %)."""
 
 import os
 import signal
 import subprocess
 import sys
+import time
 
 import lcm
+import numpy as np
 import pytest
 from hardware_rig import end_process, read_line
+from test_probe_identify import HIDDEN, TOLERANCE
 
 from vfm_drake.calibration.identify import identify
 from vfm_drake.calibration.probe_log import read_probe_log
@@ -52,31 +56,70 @@ def _probe_through_the_sil(scenario, log, url):
         end_process(sil)
 
 
-def test_probe_through_the_sil_records_the_simulated_stations_log(tmp_path):
-    """The same protocol and log format through the SIL over LCM, and identify reads and
-    fits it (one field: the five-field recovery through the SIL is a study,
-    docs/calibration.md, too long for the suite and short of the 10 %)."""
-    scenario = tmp_path / "sil.yaml"
+@pytest.fixture(scope="module")
+def sil_fit(tmp_path_factory):
+    """The short protocol through the SIL on the hidden gripper, and the five fields
+    fitted from the defaults."""
+    directory = tmp_path_factory.mktemp("sil")
+    scenario = directory / "sil.yaml"
     scenario.write_text(SIL_SCENARIO)
-    log = tmp_path / "probe.lcmlog"
+    log = directory / "probe.lcmlog"
     _probe_through_the_sil(scenario, log,
                            f"udpm://239.255.76.67:{22000 + os.getpid() % 20000}?ttl=0")
+    probe_log = read_probe_log(str(log))
+    return log, probe_log, identify(log=probe_log, scenario=load_scenario(),
+                                    fields=list(HIDDEN), workers=2)
+
+
+def _errors(result) -> dict:
+    errors = {e.field: e.value / HIDDEN[e.field] - 1.0 for e in result.estimates}
+    print("SIL recovery errors:", {f: f"{100 * v:+.1f} %" for f, v in errors.items()},
+          "delay", result.delay.value)
+    return errors
+
+
+def test_probe_through_the_sil_records_the_simulated_stations_log(sil_fit):
+    log, probe_log, result = sil_fit
     channels = {event.channel for event in lcm.EventLog(str(log), "r")}
     assert {"VFM_COMMAND", "VFM_STATUS", "VFM_POSE", "VFM_PROBE_SEGMENT"} == channels
-    probe_log = read_probe_log(str(log))
     names = [m.name for m in probe_log.markers]
     assert names == [segment.name for segment in probe_protocol("short")]
     assert len(probe_log.segments) == sum(s.fit for s in probe_protocol("short"))
-    result = identify(log=probe_log, scenario=load_scenario(),
-                      fields=["erm.eccentric_moment_kg_m"], max_evaluations=8)
-    assert result.cost_fitted < 0.5 * result.cost_start
-    print("SIL eccentric moment:", result.estimates[0].value, "delay",
-          result.delay.value)
+    # On the SIL's clock, whatever its pace against the probe's: each drift's ERM comes
+    # on as its action starts (within the 10 ms status period and the 5 ms command
+    # sampling), after a whole rest; the frames one SIL frame period apart.
+    for segment in probe_log.segments:
+        if segment.kind == "drift":
+            on = probe_log.command_times[(probe_log.commands[:, 1] > 0.0)
+                                         & (probe_log.command_times
+                                            >= segment.start_time_s - 0.05)][0]
+            assert on == pytest.approx(segment.start_time_s, abs=0.03), segment.name
+        frames = 30.0 * np.diff(segment.times)  # whole SIL frame periods (a loaded SIL
+        assert np.all(frames > 0.5), segment.name  # renders fewer)
+        assert frames == pytest.approx(np.round(frames), abs=1e-3), segment.name
+    # The rendered camera's noise is not the pose_noise sigmas: RMS about 0.3-1.
+    for row in result.segments:
+        assert row["rms_fitted"] < 1.3, row
+    assert result.cost_fitted < 0.01 * result.cost_start
+
+
+# Through the SIL mu_s and the grip move together from run to run (+14/+6 %, +4/+38 %):
+# not met yet, docs/calibration.md ("What is not done"); shown, not hidden.
+_OPEN = ("contact.static_friction", "contact.grip_force_n")
+
+
+@pytest.mark.parametrize("field", [
+    f if f not in _OPEN else pytest.param(f, marks=pytest.mark.xfail(
+        reason="mu_s and the grip trade off through the SIL: docs/calibration.md",
+        strict=False)) for f in HIDDEN])
+def test_hidden_parameters_are_recovered_through_the_sil(sil_fit, field):
+    errors = _errors(sil_fit[2])
+    assert abs(errors[field]) <= TOLERANCE[field], errors
 
 
 def test_a_hardware_probe_stopped_midway_turns_the_vibration_off(tmp_path):
     from vfm_drake.calibration.probe import run_probe
-    from vfm_drake.lcmtypes import lcmt_vfm_command
+    from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_status
     from vfm_drake.station import HardwareConfig
 
     url = f"udpm://239.255.76.67:{23000 + os.getpid() % 20000}?ttl=0"
@@ -87,7 +130,12 @@ def test_a_hardware_probe_stopped_midway_turns_the_vibration_off(tmp_path):
 
     first_drift_hz = probe_protocol("short")[0].motor[0][1]
 
+    start = time.monotonic()
+
     def interrupt(fraction):  # in the first drift (from 1.5 s), the ERM on
+        status = lcmt_vfm_status()  # a driver's clock, so that the protocol runs
+        status.utime = int(1e6 * (time.monotonic() - start)) + 1
+        listener.publish("VFM_STATUS", status.encode())
         while listener.handle_timeout(0) > 0:
             pass
         if any(c.motor_frequency_hz > 0.0 for c in commands):
