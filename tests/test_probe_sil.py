@@ -86,14 +86,16 @@ def test_probe_through_the_sil_records_the_simulated_stations_log(sil_fit):
     assert names == [segment.name for segment in probe_protocol("short")]
     assert len(probe_log.segments) == sum(s.fit for s in probe_protocol("short"))
     # On the SIL's clock, whatever its pace against the probe's: each drift's ERM comes
-    # on as its action starts (within the 10 ms status period and the 5 ms command
-    # sampling), after a whole rest; the frames one SIL frame period apart.
+    # on as its action starts, after a whole rest (within a few 10 ms ticks: the status
+    # period, the probe's tick, the SIL's command sampling and block, the link; not the
+    # seconds a SIL lagging the probe's clock once took off a rest); the frames on the
+    # SIL's frame grid.
     for segment in probe_log.segments:
         if segment.kind == "drift":
             on = probe_log.command_times[(probe_log.commands[:, 1] > 0.0)
                                          & (probe_log.command_times
                                             >= segment.start_time_s - 0.05)][0]
-            assert on == pytest.approx(segment.start_time_s, abs=0.03), segment.name
+            assert on == pytest.approx(segment.start_time_s, abs=0.1), segment.name
         frames = 30.0 * np.diff(segment.times)  # whole SIL frame periods (a loaded SIL
         assert np.all(frames > 0.5), segment.name  # renders fewer)
         assert frames == pytest.approx(np.round(frames), abs=1e-3), segment.name

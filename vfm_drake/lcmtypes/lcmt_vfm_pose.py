@@ -28,7 +28,9 @@ class lcmt_vfm_pose(object):
 
         self.capture_utime = 0
         """
-        Capture time of the camera frame the estimate comes from [us], the probe's clock.
+        Capture time of the camera frame the estimate comes from [us], the station's clock:
+        the frame's own timestamp (its lcmt_image_array header utime) on hardware, the
+        simulated time on the simulated station.
         LCM Type: int64_t
         """
 

@@ -11,8 +11,9 @@ class lcmt_vfm_probe_segment(object):
     """
     A segment of the probe protocol (vfm_drake.calibration.protocol), published by
     `vfm-drake probe` on VFM_PROBE_SEGMENT at 10 Hz while the segment runs, and once more
-    with kind "end" when the protocol is over. Times are the probe's clock, the clock of
-    its VFM_COMMAND utimes and of its VFM_POSE capture times.
+    with kind "end" when the protocol is over (index -1, kind "wait", before the station's
+    first status). utime is the probe's clock; the segment's times are the station's (its
+    status utime; the simulated time on the simulated station), on which the protocol runs.
     """
 
     __slots__ = ["utime", "protocol", "segment_count", "index", "kind", "name", "start_utime", "action_utime", "end_utime", "fit"]
@@ -50,8 +51,9 @@ class lcmt_vfm_probe_segment(object):
         """ LCM Type: string """
         self.start_utime = 0
         """
-        The segment's scheduled start and end [us]; it is fitted from action_utime on, the
-        time before that being its motor-off rest (the start pose is averaged over it).
+        The segment's scheduled start and end [us], the station's clock; it is fitted from
+        action_utime on, the time before that being its motor-off rest (the start pose is
+        averaged over it).
         LCM Type: int64_t
         """
 
