@@ -22,6 +22,8 @@ from vfm_drake.errors import InputError
 _QUEUE_CAPACITY = 100000
 # udpm's own loop-back probe at start-up, not traffic.
 _SELF_TEST = "LCM_SELF_TEST"
+# How long close() goes on recording what is queued [s].
+_DRAIN_S = 0.5
 
 
 class LcmLogRecorder:
@@ -54,12 +56,15 @@ class LcmLogRecorder:
         self.count += 1
 
     def close(self) -> None:
-        """Records what is still queued, then closes the file."""
+        """Records what is still queued (for at most _DRAIN_S: a peer that keeps
+        publishing, such as a running SIL's status, would otherwise never let it end), then
+        closes the file."""
         if self._log is None:
             return
         self._stop.set()
         self._thread.join(timeout=10.0)
-        while self._lcm.handle_timeout(20) > 0:
+        deadline = time.monotonic() + _DRAIN_S
+        while self._lcm.handle_timeout(20) > 0 and time.monotonic() < deadline:
             pass
         self._log.close()
         self._log = None
