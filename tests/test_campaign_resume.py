@@ -16,8 +16,9 @@ from vfm_drake.cli import main
 from vfm_drake.experiments.campaign import CSV_FIELDS, CSV_TYPES
 from vfm_drake.experiments.trial_log import read_rows
 
-TRIALS = 5
-# Short trials (they time out): what is compared is the record, not the controller.
+TRIALS = 12
+# Short trials (they time out): what is compared is the record, not the controller. Twelve
+# of them leave the signal seconds to land before the last row, on a loaded machine too.
 RUN = ["campaign", "--trials", str(TRIALS), "--timeout-s", "1.5", "--seed", "3"]
 
 
