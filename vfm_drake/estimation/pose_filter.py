@@ -144,9 +144,9 @@ class PoseFilter(LeafSystem):
     def __init__(self, params: PoseFilterParams, frame_rate_hz: float):
         LeafSystem.__init__(self)
         self._params = params
-        self._densities = np.array([params.acceleration_density_m2_s3,
-                                    params.acceleration_density_m2_s3,
-                                    params.angular_acceleration_density_rad2_s3])
+        self._densities = (params.acceleration_density_m2_s3,
+                           params.acceleration_density_m2_s3,
+                           params.angular_acceleration_density_rad2_s3)
         self._measurement_noise = (params.position_sigma_m ** 2, params.position_sigma_m ** 2,
                                    params.orientation_sigma_rad ** 2)
         self._initial_covariance = np.diag(np.square(
@@ -181,11 +181,12 @@ class PoseFilter(LeafSystem):
         return self._params
 
     def _update(self, context, discrete_state):
-        frame_time = self._time_in_port.Eval(context)[0]
-        last_time, rejected, in_a_row = context.get_discrete_state(self._clock_index).value()
+        frame_time = float(self._time_in_port.Eval(context)[0])
+        last_time, rejected, in_a_row = (
+            context.get_discrete_state(self._clock_index).value().tolist())
         if self._valid_in_port.Eval(context)[0] < 0.5 or not frame_time > last_time:
             return
-        r, phi, psi = self._measured_port.Eval(context)
+        r, phi, psi = self._measured_port.Eval(context).tolist()
         z = (r * math.cos(phi), r * math.sin(phi), psi)
         if math.isinf(last_time):
             self._restart(discrete_state, z, frame_time, rejected)
@@ -226,7 +227,7 @@ class PoseFilter(LeafSystem):
         mean = context.get_discrete_state(self._mean_index).value().tolist()
         covariance = context.get_discrete_state(self._covariance_index).value().tolist()
         axes = []
-        for k, q in enumerate(self._densities.tolist()):
+        for k, q in enumerate(self._densities):
             pp, pv, _, vv = _BLOCKS[k]
             a, b, c = covariance[pp], covariance[pv], covariance[vv]
             axes.append((mean[k] + dt * mean[k + 3], mean[k + 3],
@@ -241,32 +242,33 @@ class PoseFilter(LeafSystem):
         return None if math.isinf(last_time) else context.get_time() - last_time
 
     def _mean_now(self, context):
-        """The mean predicted to the context's time (the constant-velocity step alone, no
-        covariance), or None before the first frame."""
+        """(dt [s] since the last taken frame, the mean predicted to the context's time as
+        a list: the constant-velocity step alone, no covariance), or None before the first
+        frame."""
         dt = self._elapsed(context)
         if dt is None:
             return None
-        mean = context.get_discrete_state(self._mean_index).value()
-        return np.concatenate([mean[_POSE] + dt * mean[3:], mean[3:]])
+        x, y, psi, vx, vy, spin = context.get_discrete_state(self._mean_index).value().tolist()
+        return dt, [x + dt * vx, y + dt * vy, psi + dt * spin, vx, vy, spin]
 
     def _calc_pose(self, context, output):
-        mean = self._mean_now(context)
-        output.SetFromVector(np.zeros(3) if mean is None else mean[_POSE])
+        now = self._mean_now(context)
+        output.SetFromVector([0.0, 0.0, 0.0] if now is None else now[1][:3])
 
     def _calc_rates(self, context, output):
-        mean = self._mean_now(context)
-        if mean is None:
+        now = self._mean_now(context)
+        if now is None:
             output.SetFromVector([0.0, 0.0, math.nan])
             return
-        dt = self._elapsed(context)
+        dt, mean = now
         covariance = context.get_discrete_state(self._covariance_index)
         spin_variance = covariance.GetAtIndex(_N * _N - 1) + self._densities[2] * dt
         known = spin_variance <= self._params.spin_sigma_bound_rad_s ** 2
         output.SetFromVector([mean[3], mean[4], mean[5] if known else math.nan])
 
     def _calc_estimated_state(self, context, output):
-        mean = self._mean_now(context)
-        x, y, psi = (0.0, 0.0, 0.0) if mean is None else mean[_POSE]
+        now = self._mean_now(context)
+        x, y, psi = (0.0, 0.0, 0.0) if now is None else now[1][:3]
         output.SetFromVector([math.hypot(x, y), math.atan2(y, x), psi])
 
     def _calc_valid(self, context, output):
@@ -274,10 +276,10 @@ class PoseFilter(LeafSystem):
         valid = False
         if dt is not None:
             # The predicted 2 x 2 position covariance and its largest eigenvalue.
-            c = context.get_discrete_state(self._covariance_index).value().reshape(_N, _N)
+            c = context.get_discrete_state(self._covariance_index).value().tolist()
             q = self._densities[0]
-            xx, xy, yy = (c[i, j] + dt * (c[i, j + 3] + c[i + 3, j]) + dt * dt * c[i + 3, j + 3]
-                          + (q * dt ** 3 / 3.0 if i == j else 0.0)
+            xx, xy, yy = (c[6 * i + j] + dt * (c[6 * i + j + 3] + c[6 * i + j + 18])
+                          + dt * dt * c[6 * i + j + 21] + (q * dt ** 3 / 3.0 if i == j else 0.0)
                           for i, j in ((0, 0), (0, 1), (1, 1)))
             largest = 0.5 * (xx + yy) + math.hypot(0.5 * (xx - yy), xy)
             valid = largest <= self._params.position_sigma_bound_m ** 2
