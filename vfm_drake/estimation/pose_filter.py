@@ -105,6 +105,7 @@ class PoseFilter(LeafSystem):
         - measurement_valid
         - measurement_time
         output_ports:
+        - estimate
         - pose
         - rates
         - estimated_state
@@ -129,6 +130,9 @@ class PoseFilter(LeafSystem):
     the first frame); the pose and rates from the mean alone (x + v dt: cheap, since the
     steering evaluates them every command period):
 
+    - ``estimate`` (7): ``pose``, ``rates`` and ``valid`` in one vector, computed once
+      per time (the supervisor reads them all at every update, and its aim the pose at
+      every steering period): what the three ports below slice.
     - ``pose`` (3): (x [m], y [m], psi [rad]) now, psi unwrapped.
     - ``rates`` (3): (vx [m/s], vy [m/s], psidot [rad/s]); psidot nan while its standard
       deviation exceeds ``spin_sigma_bound_rad_s`` (zeros and nan before the first frame).
@@ -162,14 +166,13 @@ class PoseFilter(LeafSystem):
         self._clock_index = self.DeclareDiscreteState(BasicVector([-math.inf, 0.0, 0.0]))
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / frame_rate_hz, 0.0, self._update)
         depends = {self.time_ticket(), self.all_state_ticket()}
-        self._pose_port = self.DeclareVectorOutputPort(
-            "pose", 3, self._calc_pose, prerequisites_of_calc=depends)
-        self._rates_port = self.DeclareVectorOutputPort(
-            "rates", 3, self._calc_rates, prerequisites_of_calc=depends)
+        self._estimate_port = self.DeclareVectorOutputPort(
+            "estimate", 7, self._calc_estimate, prerequisites_of_calc=depends)
+        for name, start, size in (("pose", 0, 3), ("rates", 3, 3), ("valid", 6, 1)):
+            self.DeclareVectorOutputPort(name, size, self._estimate_slice(start, size),
+                                         prerequisites_of_calc=depends)
         self._estimated_state_port = self.DeclareVectorOutputPort(
             "estimated_state", 3, self._calc_estimated_state, prerequisites_of_calc=depends)
-        self._valid_port = self.DeclareVectorOutputPort(
-            "valid", 1, self._calc_valid, prerequisites_of_calc=depends)
         self._covariance_port = self.DeclareVectorOutputPort(
             "covariance", _N * _N, self._calc_covariance, prerequisites_of_calc=depends)
         self._rejected_port = self.DeclareVectorOutputPort(
@@ -251,39 +254,32 @@ class PoseFilter(LeafSystem):
         x, y, psi, vx, vy, spin = context.get_discrete_state(self._mean_index).value().tolist()
         return dt, [x + dt * vx, y + dt * vy, psi + dt * spin, vx, vy, spin]
 
-    def _calc_pose(self, context, output):
-        now = self._mean_now(context)
-        output.SetFromVector([0.0, 0.0, 0.0] if now is None else now[1][:3])
-
-    def _calc_rates(self, context, output):
+    def _calc_estimate(self, context, output):
         now = self._mean_now(context)
         if now is None:
-            output.SetFromVector([0.0, 0.0, math.nan])
+            output.SetFromVector([0.0, 0.0, 0.0, 0.0, 0.0, math.nan, 0.0])
             return
         dt, mean = now
-        covariance = context.get_discrete_state(self._covariance_index)
-        spin_variance = covariance.GetAtIndex(_N * _N - 1) + self._densities[2] * dt
-        known = spin_variance <= self._params.spin_sigma_bound_rad_s ** 2
-        output.SetFromVector([mean[3], mean[4], mean[5] if known else math.nan])
+        c = context.get_discrete_state(self._covariance_index).value().tolist()
+        known = c[_N * _N - 1] + self._densities[2] * dt <= self._params.spin_sigma_bound_rad_s ** 2
+        # The predicted 2 x 2 position covariance and its largest eigenvalue.
+        grown = self._densities[0] * dt ** 3 / 3.0
+        xx = c[0] + dt * (c[3] + c[18]) + dt * dt * c[21] + grown
+        xy = c[1] + dt * (c[4] + c[19]) + dt * dt * c[22]
+        yy = c[7] + dt * (c[10] + c[25]) + dt * dt * c[28] + grown
+        largest = 0.5 * (xx + yy) + math.hypot(0.5 * (xx - yy), xy)
+        valid = largest <= self._params.position_sigma_bound_m ** 2
+        output.SetFromVector([*mean[:5], mean[5] if known else math.nan, 1.0 if valid else 0.0])
+
+    def _estimate_slice(self, start: int, size: int):
+        def calc(context, output):
+            output.SetFromVector(self._estimate_port.Eval(context)[start:start + size])
+        return calc
 
     def _calc_estimated_state(self, context, output):
         now = self._mean_now(context)
         x, y, psi = (0.0, 0.0, 0.0) if now is None else now[1][:3]
         output.SetFromVector([math.hypot(x, y), math.atan2(y, x), psi])
-
-    def _calc_valid(self, context, output):
-        dt = self._elapsed(context)
-        valid = False
-        if dt is not None:
-            # The predicted 2 x 2 position covariance and its largest eigenvalue.
-            c = context.get_discrete_state(self._covariance_index).value().tolist()
-            q = self._densities[0]
-            xx, xy, yy = (c[6 * i + j] + dt * (c[6 * i + j + 3] + c[6 * i + j + 18])
-                          + dt * dt * c[6 * i + j + 21] + (q * dt ** 3 / 3.0 if i == j else 0.0)
-                          for i, j in ((0, 0), (0, 1), (1, 1)))
-            largest = 0.5 * (xx + yy) + math.hypot(0.5 * (xx - yy), xy)
-            valid = largest <= self._params.position_sigma_bound_m ** 2
-        output.SetAtIndex(0, 1.0 if valid else 0.0)
 
     def _calc_covariance(self, context, output):
         dt = self._elapsed(context)
