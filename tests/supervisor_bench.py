@@ -48,9 +48,8 @@ class Bench:
     def set(self, r, phi, psi, valid=1.0, psidot=0.0):
         """The pose filter's estimate: the COM at (r [m], phi [rad]), psi [rad], psidot
         [rad/s] (nan: unknown); by default a still object."""
-        fix = {"pose": xy(r, phi) + [psi], "rates": [0.0, 0.0, psidot], "valid": [valid]}
-        for name, value in fix.items():
-            self.system.GetInputPort(name).FixValue(self.context, value)
+        self.system.GetInputPort("estimate").FixValue(
+            self.context, xy(r, phi) + [psi, 0.0, 0.0, psidot, valid])
 
     def shaft(self, angle):
         self.system.GetInputPort("steering_angle_measured").FixValue(self.context, [angle])

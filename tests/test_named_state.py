@@ -65,8 +65,8 @@ def test_a_cloned_context_keeps_its_own_supervisor_state():
     before a run still starts in MOVE_TO_COM after the original has failed."""
     system = Algorithm1Supervisor(ControllerParams(timeout_s=0.1, cyclic_radius_m=0.01))
     context = system.CreateDefaultContext()
-    for name, value in (("pose", [0.02, 0.0, 0.0]), ("rates", [0.0, 0.0, 0.0]),
-                        ("valid", [1.0]), ("goal", [0.02, 0.5, 1.0])):
+    for name, value in (("estimate", [0.02, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]),
+                        ("goal", [0.02, 0.5, 1.0])):
         system.GetInputPort(name).FixValue(context, value)
     clone = context.Clone()
     Simulator(system, context).AdvanceTo(0.2)

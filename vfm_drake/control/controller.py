@@ -14,9 +14,8 @@ from vfm_drake.control.steering_frame import SteeringFrame
 from vfm_drake.control.supervisor import Algorithm1Supervisor
 from vfm_drake.estimation.pose_filter import PoseFilter, PoseFilterParams, pose_filter_params
 
-# The estimator's outputs PoseFilter reads, and PoseFilter's the supervisor reads.
+# The estimator's outputs PoseFilter reads.
 _MEASURED = ("estimated_state", "measurement_valid", "measurement_time")
-_FILTERED = ("pose", "rates", "valid")
 
 
 @dc.dataclass
@@ -35,7 +34,7 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     connects them:
 
     - from ``estimator``: ``estimated_state``, ``measurement_valid`` and
-      ``measurement_time`` to the PoseFilter, whose ``pose``, ``rates`` and ``valid`` the
+      ``measurement_time`` to the PoseFilter, whose ``estimate`` (pose, rates, valid) the
       supervisor decides and steers by;
     - from ``station``: ``steering_angle_measured`` (to SteeringFrame and the
       supervisor); to ``station``: ``steering_angle_command`` (SteeringFrame's, from the
@@ -60,8 +59,7 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     goal_source = builder.AddNamedSystem("goal", ConstantVectorSource(list(goal)))
     for name in _MEASURED:
         builder.Connect(estimator.GetOutputPort(name), pose_filter.GetInputPort(name))
-    for name in _FILTERED:
-        builder.Connect(pose_filter.GetOutputPort(name), supervisor.GetInputPort(name))
+    builder.Connect(pose_filter.GetOutputPort("estimate"), supervisor.GetInputPort("estimate"))
     builder.Connect(goal_source.get_output_port(), supervisor.GetInputPort("goal"))
     builder.Connect(supervisor.GetOutputPort("steering_aim"),
                     frame.GetInputPort("steering_aim"))

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import dataclasses as dc
 import math
-import typing
 
 from pydrake.systems.framework import BasicVector, LeafSystem
 
@@ -17,6 +16,7 @@ from vfm_drake.control.pause import PauseState
 from vfm_drake.control.phases import Failure, Phase
 from vfm_drake.control.position_law import position_law_aim
 from vfm_drake.control.rotation_stop import RotationState
+from vfm_drake.control.supervisor_inputs import Readings, SupervisorInputs
 
 _ROTATION_PHASES = (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
 _TRANSLATIONS = (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM, Phase.MOVE_TO_GOAL)
@@ -51,29 +51,6 @@ class SupervisorState:
     alignment: AlignmentState = dc.field(default_factory=AlignmentState)
 
 
-class _Readings(typing.NamedTuple):
-    """One update's readings: time [s]; estimate valid; r_hat [m], phi_hat [rad]; psi_hat
-    unwrapped [rad], psidot_hat [rad/s] (nan until known); the goal (x, y) [m] in O and
-    psi_g [rad]; the COM's (x, y) [m] and (vx, vy) [m/s] in O; the translation's aim [rad]
-    by eq. 14 to the phase's target; the measured shaft angle [rad] (nan if unconnected)."""
-
-    t: float
-    valid: bool
-    r: float
-    phi: float
-    psi: float
-    psi_rate: float
-    goal_x: float
-    goal_y: float
-    psi_goal: float
-    x: float
-    y: float
-    vx: float
-    vy: float
-    aim: float
-    shaft: float
-
-
 class Algorithm1Supervisor(LeafSystem):
     """Algorithm 1 (docs/design.md, "Algorithm 1"): the position first through O, the
     orientation by the cyclic motion (then, by default, the fine alignment at O), then the
@@ -83,9 +60,7 @@ class Algorithm1Supervisor(LeafSystem):
 
         name: Algorithm1Supervisor
         input_ports:
-        - pose
-        - rates
-        - valid
+        - estimate
         - goal
         - steering_angle_measured (optional)
         output_ports:
@@ -95,15 +70,11 @@ class Algorithm1Supervisor(LeafSystem):
         - phase
         - failure
 
-    Inputs (frame O), from PoseFilter (estimation/pose_filter.py), predicted to the
-    evaluation's time:
-
-    - ``pose`` (3): (x [m], y [m], psi [rad]) of the COM, psi unwrapped: every decision
-      and every aim is taken from it.
-    - ``rates`` (3): (vx [m/s], vy [m/s], psidot [rad/s]), psidot nan until known.
-    - ``valid`` (1): 1 while the estimate is valid (its covariance within bound).
-    - ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]).
-    - ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad].
+    Inputs (frame O; supervisor_inputs.py): ``estimate`` (7), PoseFilter's pose (x [m],
+    y [m], psi [rad], psi unwrapped: every decision and every aim is taken from it), rates
+    (vx, vy [m/s], psidot [rad/s], nan until known) and valid flag, predicted to the
+    evaluation's time; ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]);
+    ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad].
 
     Outputs:
 
@@ -139,12 +110,7 @@ class Algorithm1Supervisor(LeafSystem):
                              "the object first (config.cyclic_radius.resolve_cyclic_radius)")
         self._params = params
         self._layout = StateLayout(SupervisorState)
-        vector_input = self.DeclareVectorInputPort
-        self._pose_port = vector_input("pose", 3)
-        self._rates_port = vector_input("rates", 3)
-        self._valid_port = vector_input("valid", 1)
-        self._goal_port = vector_input("goal", 3)
-        self._shaft_port = vector_input("steering_angle_measured", 1)
+        self._inputs = SupervisorInputs(self)
         initial = SupervisorState(RotationState(params.coast_deceleration_rad_s2))
         self._state_index = self.DeclareDiscreteState(BasicVector(self._layout.pack(initial)))
         self.DeclarePeriodicDiscreteUpdateEvent(params.period_s, 0.0, self._update)
@@ -154,7 +120,7 @@ class Algorithm1Supervisor(LeafSystem):
             "alignment.stage", "alignment.stage_start_s", "alignment.stroke_rad")}
         self._aim_port = self.DeclareVectorOutputPort(
             "steering_aim", 1, self._calc_aim,
-            prerequisites_of_calc=ticket | {self._pose_port.ticket(), self._goal_port.ticket()})
+            prerequisites_of_calc=ticket | self._inputs.tickets())
         for name, field, size in (("steering_deadband", "steering_deadband_rad", 1),
                                   ("motor_command", "motor.frequency_hz", 3),
                                   ("phase", "phase", 1), ("failure", "failure", 1)):
@@ -189,7 +155,7 @@ class Algorithm1Supervisor(LeafSystem):
         # A few fields read from their slots: this output is evaluated at every tick.
         vector = context.get_discrete_state(self._state_index).value()
         phase = Phase(int(vector[self._aim_slots["phase"]]))
-        x, y, psi = self._pose_port.Eval(context)
+        x, y, psi = self._inputs.pose(context)
         if phase == Phase.INITIATE_CIRCLE:
             aim = math.atan2(y, x)
         elif phase in (Phase.KICK, Phase.ROTATE):
@@ -205,26 +171,14 @@ class Algorithm1Supervisor(LeafSystem):
                     self._params)
             aim = vector[self._aim_slots["alignment.aim_rad"]] + offset
         else:
-            aim = self._translation_aim(x, y, phase, self._goal_port.Eval(context))
+            aim = self._translation_aim(x, y, phase, self._inputs.goal.Eval(context))
         output.SetAtIndex(0, aim)
-
-    def _read(self, context, s: SupervisorState) -> _Readings:
-        x, y, psi = self._pose_port.Eval(context).tolist()
-        vx, vy, psi_rate = self._rates_port.Eval(context).tolist()
-        goal = self._goal_port.Eval(context).tolist()
-        shaft = math.nan
-        if self._shaft_port.HasValue(context):
-            shaft = float(self._shaft_port.Eval(context)[0])
-        return _Readings(
-            context.get_time(), self._valid_port.Eval(context)[0] > 0.5, math.hypot(x, y),
-            math.atan2(y, x), psi, psi_rate,
-            goal[0] * math.cos(goal[1]), goal[0] * math.sin(goal[1]), goal[2], x, y, vx, vy,
-            self._translation_aim(x, y, s.phase, goal), shaft)
 
     def _update(self, context, discrete_state):
         p = self._params
         s = self._state(context)
-        now = self._read(context, s)
+        now = self._inputs.read(
+            context, lambda x, y, goal: self._translation_aim(x, y, s.phase, goal))
         s.last_valid_s = now.t if now.valid else s.last_valid_s
         s.rate_known_s = now.t if math.isfinite(now.psi_rate) else s.rate_known_s
         if s.phase in (Phase.KICK, Phase.ROTATE):
@@ -245,7 +199,7 @@ class Algorithm1Supervisor(LeafSystem):
             self._run_phase(s, now)
         discrete_state.set_value(self._state_index, self._layout.pack(s))
 
-    def _pause_over(self, s: SupervisorState, now: _Readings) -> bool:
+    def _pause_over(self, s: SupervisorState, now: Readings) -> bool:
         """One period of the pause before the current phase (pause.py), the motor off;
         whether it is over. After a rotation, the first rest also decides whether to
         rotate again, learning the coast."""
@@ -269,7 +223,7 @@ class Algorithm1Supervisor(LeafSystem):
                     s.alignment.aim_rad = now.aim
         return False
 
-    def _aim_again(self, s: SupervisorState, now: _Readings) -> bool:
+    def _aim_again(self, s: SupervisorState, now: Readings) -> bool:
         """Whether a translation's shaft, aimed in this pause, must be aimed again (at most
         max_aims_per_pause aims)."""
         if s.phase not in _TRANSLATIONS or s.pause.aims >= self._params.max_aims_per_pause:
@@ -278,16 +232,16 @@ class Algorithm1Supervisor(LeafSystem):
                                     self._params)
 
     @staticmethod
-    def _from_goal(now: _Readings) -> tuple[float, float]:
+    def _from_goal(now: Readings) -> tuple[float, float]:
         """The COM position now less the goal's, (x, y) [m] in O."""
         return now.x - now.goal_x, now.y - now.goal_y
 
-    def _distance(self, phase: Phase, now: _Readings) -> float:
+    def _distance(self, phase: Phase, now: Readings) -> float:
         """The COM's distance [m] from ``phase``'s target: from the goal (by the COM now) in
         MOVE_TO_GOAL, else from O (by r_hat)."""
         return math.hypot(*self._from_goal(now)) if phase == Phase.MOVE_TO_GOAL else now.r
 
-    def _enter(self, s: SupervisorState, phase: Phase, now: _Readings):
+    def _enter(self, s: SupervisorState, phase: Phase, now: Readings):
         """Starts the pause before ``phase``: motor off, the shaft held. At DONE and FAILED
         the shaft stays held; after ALIGN the shaft already points at the goal, so
         MOVE_TO_GOAL's aim moves it only if it would miss."""
@@ -308,7 +262,7 @@ class Algorithm1Supervisor(LeafSystem):
         pause.start(s.pause, aimed=phase in _STOPPED or phase == Phase.KICK,
                     aim_deadband_rad=aim_deadband)
 
-    def _run_phase(self, s: SupervisorState, now: _Readings):
+    def _run_phase(self, s: SupervisorState, now: Readings):
         """One period of the current phase: its exit test, else its steering and drive."""
         p = self._params
         phase = s.phase
@@ -363,7 +317,7 @@ class Algorithm1Supervisor(LeafSystem):
         else:
             s.motor = MotorCommand(p.rotation_frequency_hz, 1.0, p.pulse_period_s)
 
-    def _exit(self, s: SupervisorState, now: _Readings) -> Phase | None:
+    def _exit(self, s: SupervisorState, now: Readings) -> Phase | None:
         """The phase that Algorithm 1 goes on to now, or None to stay (ROTATE ends by
         rotation_stop, ALIGN by fine_alignment)."""
         p = self._params
@@ -385,7 +339,7 @@ class Algorithm1Supervisor(LeafSystem):
             return Phase.DONE
         return None
 
-    def _at_goal(self, now: _Readings) -> bool:
+    def _at_goal(self, now: Readings) -> bool:
         """Whether MOVE_TO_GOAL is over: the COM within eps_r of the goal and no longer
         approaching it (the filter's velocity), or within the hold radius and past it along
         the held shaft (aiming.past_target). Stopping at the first estimate within eps_r

@@ -1,0 +1,70 @@
+"""How the values Algorithm1Supervisor decides by reach it: its input ports, and one
+update's readings of them (the plumbing, apart from the decisions in supervisor.py)."""
+
+from __future__ import annotations
+
+import math
+import typing
+
+from pydrake.systems.framework import LeafSystem
+
+
+class Readings(typing.NamedTuple):
+    """One update's readings: time [s]; estimate valid; r_hat [m], phi_hat [rad]; psi_hat
+    unwrapped [rad], psidot_hat [rad/s] (nan until known); the goal (x, y) [m] in O and
+    psi_g [rad]; the COM's (x, y) [m] and (vx, vy) [m/s] in O; the translation's aim [rad]
+    by eq. 14 to the phase's target; the measured shaft angle [rad] (nan if unconnected)."""
+
+    t: float
+    valid: bool
+    r: float
+    phi: float
+    psi: float
+    psi_rate: float
+    goal_x: float
+    goal_y: float
+    psi_goal: float
+    x: float
+    y: float
+    vx: float
+    vy: float
+    aim: float
+    shaft: float
+
+
+class SupervisorInputs:
+    """Declares the supervisor's input ports on ``system`` (in frame O):
+
+    - ``estimate`` (7): the pose filter's (x [m], y [m], psi [rad], vx [m/s], vy [m/s],
+      psidot [rad/s], valid), predicted to the evaluation's time (PoseFilter's
+      ``estimate``): psi unwrapped, psidot nan until known, valid 1 while the estimate's
+      covariance is within bound. One port, so that an update evaluates the filter once.
+    - ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]).
+    - ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad].
+    """
+
+    def __init__(self, system: LeafSystem):
+        self.estimate = system.DeclareVectorInputPort("estimate", 7)
+        self.goal = system.DeclareVectorInputPort("goal", 3)
+        self.shaft = system.DeclareVectorInputPort("steering_angle_measured", 1)
+
+    def tickets(self) -> set:
+        """The dependency tickets of the pose and the goal (what the aim is computed by)."""
+        return {self.estimate.ticket(), self.goal.ticket()}
+
+    def pose(self, context) -> list:
+        """(x [m], y [m], psi [rad]) of the COM now."""
+        return self.estimate.Eval(context)[:3].tolist()
+
+    def read(self, context, translation_aim) -> Readings:
+        """The readings now; ``translation_aim(x, y, goal)`` gives eq. 14's aim [rad] from
+        the COM at (x, y) [m] by the goal (r_g, phi_g, psi_g)."""
+        x, y, psi, vx, vy, psi_rate, valid = self.estimate.Eval(context).tolist()
+        goal = self.goal.Eval(context).tolist()
+        shaft = math.nan
+        if self.shaft.HasValue(context):
+            shaft = float(self.shaft.Eval(context)[0])
+        return Readings(
+            context.get_time(), valid > 0.5, math.hypot(x, y), math.atan2(y, x), psi,
+            psi_rate, goal[0] * math.cos(goal[1]), goal[0] * math.sin(goal[1]), goal[2], x, y,
+            vx, vy, translation_aim(x, y, goal), shaft)
