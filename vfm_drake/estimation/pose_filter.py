@@ -14,11 +14,15 @@ from vfm_drake.physics.angles import wrap_to_pi
 # Filter state: (x, y, psi, vx, vy, psidot), pose first, in frame O [m, m, rad, m/s, m/s,
 # rad/s]; the measurement is the pose.
 _N = 6
-_POSE = slice(0, 3)
+# The discrete state's layout: the mean, the covariance (row-major) from _COVARIANCE, the
+# clock from _CLOCK.
+_COVARIANCE = _N
+_CLOCK = _N + _N * _N
 # The axes are independent (per-axis model, noises and start), so the covariance stays
-# block-diagonal: axis k's 2 x 2 block of (pose k, rate k) is at these row-major slots,
+# block-diagonal: axis k's 2 x 2 block of (pose k, rate k) is at these slots of the state,
 # (P_k,k, P_k,k+3, P_k+3,k, P_k+3,k+3), and the filter runs on the three blocks.
-_BLOCKS = tuple((7 * k, 7 * k + 3, 7 * k + 18, 7 * k + 21) for k in range(3))
+_BLOCKS = tuple(tuple(_COVARIANCE + 7 * k + offset for offset in (0, 3, 18, 21))
+                for k in range(3))
 
 
 @dc.dataclass
@@ -153,17 +157,18 @@ class PoseFilter(LeafSystem):
                            params.angular_acceleration_density_rad2_s3)
         self._measurement_noise = (params.position_sigma_m ** 2, params.position_sigma_m ** 2,
                                    params.orientation_sigma_rad ** 2)
-        self._initial_covariance = np.diag(np.square(
+        self._initial_covariance = tuple(np.diag(np.square(
             [params.position_sigma_m, params.position_sigma_m, params.orientation_sigma_rad,
              params.initial_speed_sigma_m_s, params.initial_speed_sigma_m_s,
-             params.initial_spin_sigma_rad_s]))
+             params.initial_spin_sigma_rad_s])).ravel().tolist())
         self._measured_port = self.DeclareVectorInputPort("estimated_state", 3)
         self._valid_in_port = self.DeclareVectorInputPort("measurement_valid", 1)
         self._time_in_port = self.DeclareVectorInputPort("measurement_time", 1)
-        self._mean_index = self.DeclareDiscreteState(BasicVector(np.zeros(_N)))
-        self._covariance_index = self.DeclareDiscreteState(BasicVector(np.zeros(_N * _N)))
-        # (capture time of the last taken frame [s], rejected in all, rejected in a row).
-        self._clock_index = self.DeclareDiscreteState(BasicVector([-math.inf, 0.0, 0.0]))
+        # One discrete state vector, read and written once per update: the mean (6), the
+        # covariance (36, row-major) from _COVARIANCE, and from _CLOCK the capture time of
+        # the last taken frame [s], the frames rejected in all and in a row.
+        self._state_index = self.DeclareDiscreteState(BasicVector(
+            [0.0] * (_N + _N * _N) + [-math.inf, 0.0, 0.0]))
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / frame_rate_hz, 0.0, self._update)
         depends = {self.time_ticket(), self.all_state_ticket()}
         self._estimate_port = self.DeclareVectorOutputPort(
@@ -177,7 +182,7 @@ class PoseFilter(LeafSystem):
             "covariance", _N * _N, self._calc_covariance, prerequisites_of_calc=depends)
         self._rejected_port = self.DeclareVectorOutputPort(
             "rejected_frames", 1, self._calc_rejected,
-            prerequisites_of_calc={self.discrete_state_ticket(self._clock_index)})
+            prerequisites_of_calc={self.discrete_state_ticket(self._state_index)})
 
     @property
     def params(self) -> PoseFilterParams:
@@ -185,8 +190,8 @@ class PoseFilter(LeafSystem):
 
     def _update(self, context, discrete_state):
         frame_time = float(self._time_in_port.Eval(context)[0])
-        last_time, rejected, in_a_row = (
-            context.get_discrete_state(self._clock_index).value().tolist())
+        state = context.get_discrete_state(self._state_index).value().tolist()
+        last_time, rejected, in_a_row = state[_CLOCK:]
         if self._valid_in_port.Eval(context)[0] < 0.5 or not frame_time > last_time:
             return
         r, phi, psi = self._measured_port.Eval(context).tolist()
@@ -194,7 +199,7 @@ class PoseFilter(LeafSystem):
         if math.isinf(last_time):
             self._restart(discrete_state, z, frame_time, rejected)
             return
-        axes = self._predict(context, frame_time - last_time)
+        axes = self._predict(state, frame_time - last_time)
         innovation = [z[k] - axes[k][0] for k in range(3)]
         innovation[2] = wrap_to_pi(innovation[2])
         s = [a + noise for (_, _, a, _, _), noise in zip(axes, self._measurement_noise)]
@@ -203,64 +208,56 @@ class PoseFilter(LeafSystem):
                 self._restart(discrete_state, (z[0], z[1], axes[2][0] + innovation[2]),
                               frame_time, rejected + 1)
             else:
-                discrete_state.set_value(self._clock_index,
-                                         [last_time, rejected + 1, in_a_row + 1])
+                discrete_state.get_mutable_value(self._state_index)[_CLOCK:] = [
+                    last_time, rejected + 1, in_a_row + 1]
             return
-        mean, covariance = [0.0] * _N, [0.0] * (_N * _N)
+        state = [0.0] * (_N + _N * _N) + [frame_time, rejected, 0.0]
         for k, ((p, v, a, b, c), e, s_k) in enumerate(zip(axes, innovation, s)):
             gain_p, gain_v = a / s_k, b / s_k  # the Kalman gain K = P H^T / s of the axis
-            mean[k], mean[k + 3] = p + gain_p * e, v + gain_v * e
+            state[k], state[k + 3] = p + gain_p * e, v + gain_v * e
             pp, pv, vp, vv = _BLOCKS[k]
-            covariance[pp] = a - gain_p * a  # P - K s K^T
-            covariance[pv] = covariance[vp] = b - gain_p * b
-            covariance[vv] = c - gain_v * b
-        discrete_state.set_value(self._mean_index, mean)
-        discrete_state.set_value(self._covariance_index, covariance)
-        discrete_state.set_value(self._clock_index, [frame_time, rejected, 0.0])
+            state[pp] = a - gain_p * a  # P - K s K^T
+            state[pv] = state[vp] = b - gain_p * b
+            state[vv] = c - gain_v * b
+        discrete_state.set_value(self._state_index, state)
 
     def _restart(self, discrete_state, pose, frame_time, rejected):
         """Starts again from one frame's pose (x, y, psi), the rates unknown."""
-        discrete_state.set_value(self._mean_index, [*pose, 0.0, 0.0, 0.0])
-        discrete_state.set_value(self._covariance_index, self._initial_covariance.ravel())
-        discrete_state.set_value(self._clock_index, [frame_time, rejected, 0.0])
+        discrete_state.set_value(self._state_index, [*pose, 0.0, 0.0, 0.0,
+                                                     *self._initial_covariance,
+                                                     frame_time, rejected, 0.0])
 
-    def _predict(self, context, dt):
-        """Each axis k of (x, y, psi) predicted over dt [s]: (position, rate, P_kk,
-        P_k,k+3, P_k+3,k+3), the constant-velocity step F P F^T + Q of its 2 x 2 block."""
-        mean = context.get_discrete_state(self._mean_index).value().tolist()
-        covariance = context.get_discrete_state(self._covariance_index).value().tolist()
+    def _predict(self, state: list, dt: float) -> list:
+        """Each axis k of (x, y, psi) predicted from ``state`` (the discrete state's list)
+        over dt [s]: (position, rate, P_kk, P_k,k+3, P_k+3,k+3), the constant-velocity
+        step F P F^T + Q of its 2 x 2 block."""
         axes = []
         for k, q in enumerate(self._densities):
             pp, pv, _, vv = _BLOCKS[k]
-            a, b, c = covariance[pp], covariance[pv], covariance[vv]
-            axes.append((mean[k] + dt * mean[k + 3], mean[k + 3],
+            a, b, c = state[pp], state[pv], state[vv]
+            axes.append((state[k] + dt * state[k + 3], state[k + 3],
                          a + dt * (2.0 * b + dt * c) + q * dt ** 3 / 3.0,
                          b + dt * c + q * dt ** 2 / 2.0, c + q * dt))
         return axes
 
-    def _elapsed(self, context):
-        """The time [s] from the last taken frame's capture to the context's, or None
-        before the first frame."""
-        last_time = context.get_discrete_state(self._clock_index).GetAtIndex(0)
-        return None if math.isinf(last_time) else context.get_time() - last_time
-
-    def _mean_now(self, context):
-        """(dt [s] since the last taken frame, the mean predicted to the context's time as
-        a list: the constant-velocity step alone, no covariance), or None before the first
-        frame."""
-        dt = self._elapsed(context)
-        if dt is None:
+    def _now(self, context):
+        """(dt [s] since the last taken frame, the discrete state as a list, the mean
+        predicted to the context's time: the constant-velocity step alone, no
+        covariance), or None before the first frame."""
+        state = context.get_discrete_state(self._state_index).value().tolist()
+        if math.isinf(state[_CLOCK]):
             return None
-        x, y, psi, vx, vy, spin = context.get_discrete_state(self._mean_index).value().tolist()
-        return dt, [x + dt * vx, y + dt * vy, psi + dt * spin, vx, vy, spin]
+        dt = context.get_time() - state[_CLOCK]
+        x, y, psi, vx, vy, spin = state[:_N]
+        return dt, state, [x + dt * vx, y + dt * vy, psi + dt * spin, vx, vy, spin]
 
     def _calc_estimate(self, context, output):
-        now = self._mean_now(context)
+        now = self._now(context)
         if now is None:
             output.SetFromVector([0.0, 0.0, 0.0, 0.0, 0.0, math.nan, 0.0])
             return
-        dt, mean = now
-        c = context.get_discrete_state(self._covariance_index).value().tolist()
+        dt, state, mean = now
+        c = state[_COVARIANCE:_CLOCK]
         known = c[_N * _N - 1] + self._densities[2] * dt <= self._params.spin_sigma_bound_rad_s ** 2
         # The predicted 2 x 2 position covariance and its largest eigenvalue.
         grown = self._densities[0] * dt ** 3 / 3.0
@@ -277,19 +274,22 @@ class PoseFilter(LeafSystem):
         return calc
 
     def _calc_estimated_state(self, context, output):
-        now = self._mean_now(context)
-        x, y, psi = (0.0, 0.0, 0.0) if now is None else now[1][:3]
+        now = self._now(context)
+        x, y, psi = (0.0, 0.0, 0.0) if now is None else now[2][:3]
         output.SetFromVector([math.hypot(x, y), math.atan2(y, x), psi])
 
     def _calc_covariance(self, context, output):
-        dt = self._elapsed(context)
-        if dt is None:
+        now = self._now(context)
+        if now is None:
             output.SetFromVector(np.diag(np.full(_N, math.inf)).ravel())
             return
+        dt, state, _ = now
         covariance = [0.0] * (_N * _N)
-        for (pp, pv, vp, vv), (_, _, a, b, c) in zip(_BLOCKS, self._predict(context, dt)):
-            covariance[pp], covariance[pv], covariance[vp], covariance[vv] = a, b, b, c
+        for (pp, pv, vp, vv), (_, _, a, b, c) in zip(_BLOCKS, self._predict(state, dt)):
+            covariance[pp - _COVARIANCE], covariance[pv - _COVARIANCE] = a, b
+            covariance[vp - _COVARIANCE], covariance[vv - _COVARIANCE] = b, c
         output.SetFromVector(covariance)
 
     def _calc_rejected(self, context, output):
-        output.SetAtIndex(0, context.get_discrete_state(self._clock_index).GetAtIndex(1))
+        output.SetAtIndex(0, context.get_discrete_state(self._state_index).GetAtIndex(
+            _CLOCK + 1))
