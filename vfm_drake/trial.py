@@ -124,20 +124,24 @@ class RunMonitor:
     on ``simulator``; ``dropped`` tells afterwards."""
 
     def __init__(self, simulator: Simulator, *, station, thin_object=None, supervisor=None):
-        # Called at every step: the ports and contexts are looked up once here.
+        # Called at every step: the ports, contexts and the status are looked up once here,
+        # into one tuple (attribute lookups and a new EventStatus at every step cost as
+        # much as the two port evaluations).
         root = simulator.get_context()
         self.dropped = False
-        self._thin_object = thin_object
         self._station = station
-        self._state = None
-        if thin_object is not None:
-            self._state = station.GetOutputPort("object_state")
-            self._station_context = station.GetMyContextFromRoot(root)
         self._supervisor = supervisor
+        state = station_context = phase = supervisor_context = None
+        if thin_object is not None:
+            state = station.GetOutputPort("object_state")
+            station_context = station.GetMyContextFromRoot(root)
         if supervisor is not None:
-            self._supervisor_context = supervisor.GetMyContextFromRoot(root)
-            self._phase_port = supervisor.GetOutputPort("phase")
+            supervisor_context = supervisor.GetMyContextFromRoot(root)
+            phase = supervisor.GetOutputPort("phase")
             self._failure_port = supervisor.GetOutputPort("failure")
+        self._phase_port, self._supervisor_context = phase, supervisor_context
+        self._bound = (thin_object, state, station_context, phase, supervisor_context,
+                       EventStatus.Succeeded())
         simulator.set_monitor(self)
 
     def phase(self) -> Phase:
@@ -147,14 +151,14 @@ class RunMonitor:
         return Failure(int(self._failure_port.Eval(self._supervisor_context)[0]))
 
     def __call__(self, root_context):
-        if self._state is not None and not object_has_contact(
-                self._thin_object, self._state.Eval(self._station_context)):
+        thin_object, state, station_context, phase, supervisor_context, succeeded = self._bound
+        if state is not None and not object_has_contact(thin_object,
+                                                        state.Eval(station_context)):
             self.dropped = True
             return EventStatus.ReachedTermination(self._station, "object dropped")
-        if self._supervisor is not None and (self._phase_port.Eval(
-                self._supervisor_context)[0] >= _DONE):
+        if phase is not None and phase.Eval(supervisor_context)[0] >= _DONE:
             return EventStatus.ReachedTermination(self._supervisor, self.phase().name)
-        return EventStatus.Succeeded()
+        return succeeded
 
 
 def advance(simulator: Simulator, end_s: float, *, chunk_s: float, progress=None,
