@@ -28,6 +28,7 @@ physical sign, see planar_body.py), whose solutions eqs. 15-17 describe.
 """
 
 
+import copy
 import dataclasses as dc
 import math
 from importlib import resources
@@ -109,14 +110,22 @@ def slip_threshold_ratio(static_friction: float, normal_force_ratio: float) -> f
     return static_friction / math.sqrt(1.0 + (normal_force_ratio * static_friction) ** 2)
 
 
+# Parsed tables by their text: the typed YAML parse takes milliseconds, and a trial loads
+# the table three times (its station, the cyclic radius's two drift fields).
+_PARSED: dict[str, AveragedCalibration] = {}
+
+
 def load_calibration(filename: str = "") -> AveragedCalibration:
-    """The shipped calibration table, or the one in ``filename``."""
+    """The shipped calibration table, or the one in ``filename`` (a copy of its own: the
+    file is read each time, and parsed once per distinct text)."""
     if filename:
         with open(filename, encoding="utf-8") as f:
             text = f.read()
     else:
         text = resources.files("vfm_drake.data").joinpath(CALIBRATION_RESOURCE).read_text()
-    return yaml_load_typed(schema=AveragedCalibration, data=text)
+    if text not in _PARSED:
+        _PARSED[text] = yaml_load_typed(schema=AveragedCalibration, data=text)
+    return copy.deepcopy(_PARSED[text])
 
 
 class AveragedParams(NamedTuple):
