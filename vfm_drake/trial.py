@@ -33,6 +33,7 @@ from vfm_drake.lcmtypes import lcmt_vfm_command
 from vfm_drake.physics.angles import wrap_to_pi
 from vfm_drake.physics.workspace import check_pose, object_has_contact
 from vfm_drake.station import HardwareConfig, make_station
+from vfm_drake.systems.fused_dynamics import FusedVfmDynamics
 from vfm_drake.visualization.outputs import publish_recording, start_recording
 
 GROUND_TRUTH = "object_state (simulation: ground truth)"
@@ -118,31 +119,56 @@ def shaft_towards_contact(initial_state: InitialState) -> InitialState:
 
 
 class RunMonitor:
-    """The simulator monitor of every run: ends it when the object has dropped (the contact
-    has left its outline; only with ``thin_object``, which needs the station's ground-truth
-    ``object_state``) or when ``supervisor`` (if given) is DONE or FAILED. Installs itself
-    on ``simulator``; ``dropped`` tells afterwards."""
+    """The end of every run: when the object has dropped (the contact has left its outline;
+    only with ``thin_object``, which needs the station's ground-truth ``object_state``) or
+    when ``supervisor`` (if given) is DONE or FAILED. ``dropped`` tells afterwards.
+
+    A simulator monitor is called after every step, which costs as much as a fused block's
+    physics. So without a supervisor, on a fused station (FusedVfmDynamics, the default)
+    from a pose in contact, the dynamics' own block update tests the drop
+    (``end_on_drop``: the run ends where and when the monitor would end it), and no
+    monitor is installed; else the monitor tests the drop and the phase after every step
+    (with a supervisor, whose decisions at the drop's tick would be applied before the
+    dynamics' update ended the run)."""
 
     def __init__(self, simulator: Simulator, *, station, thin_object=None, supervisor=None):
-        # Called at every step: the ports, contexts and the status are looked up once here,
-        # into one tuple (attribute lookups and a new EventStatus at every step cost as
-        # much as the two port evaluations).
-        root = simulator.get_context()
-        self.dropped = False
+        root = simulator.get_mutable_context()
         self._station = station
         self._supervisor = supervisor
+        self._dropped, self._thin_object = False, thin_object
         state = station_context = phase = supervisor_context = None
         if thin_object is not None:
-            state = station.GetOutputPort("object_state")
             station_context = station.GetMyContextFromRoot(root)
+            self._final_state = station.GetOutputPort("object_state"), station_context
+            dynamics = (station.GetSubsystemByName("vfm_dynamics")
+                        if station.HasSubsystemNamed("vfm_dynamics") else None)
+            if supervisor is None and isinstance(dynamics, FusedVfmDynamics) and (
+                    object_has_contact(thin_object,
+                                       self._final_state[0].Eval(station_context))):
+                dynamics.end_on_drop(dynamics.GetMyMutableContextFromRoot(root))
+            else:  # tested after every step, from the start
+                state = self._final_state[0]
         if supervisor is not None:
             supervisor_context = supervisor.GetMyContextFromRoot(root)
             phase = supervisor.GetOutputPort("phase")
             self._failure_port = supervisor.GetOutputPort("failure")
         self._phase_port, self._supervisor_context = phase, supervisor_context
+        # Called at every step: the ports, contexts and the status are looked up once here,
+        # into one tuple (attribute lookups and a new EventStatus at every step cost as
+        # much as the two port evaluations).
         self._bound = (thin_object, state, station_context, phase, supervisor_context,
                        EventStatus.Succeeded())
-        simulator.set_monitor(self)
+        if state is not None or phase is not None:
+            simulator.set_monitor(self)
+
+    @property
+    def dropped(self) -> bool:
+        """Whether the run ended by a drop: the object's last state has no contact (a run
+        ends at the first state without one)."""
+        if self._dropped:
+            return True
+        return self._thin_object is not None and not object_has_contact(
+            self._thin_object, self._final_state[0].Eval(self._final_state[1]))
 
     def phase(self) -> Phase:
         return Phase(int(self._phase_port.Eval(self._supervisor_context)[0]))
@@ -154,7 +180,7 @@ class RunMonitor:
         thin_object, state, station_context, phase, supervisor_context, succeeded = self._bound
         if state is not None and not object_has_contact(thin_object,
                                                         state.Eval(station_context)):
-            self.dropped = True
+            self._dropped = True
             return EventStatus.ReachedTermination(self._station, "object dropped")
         if phase is not None and phase.Eval(supervisor_context)[0] >= _DONE:
             return EventStatus.ReachedTermination(self._supervisor, self.phase().name)

@@ -71,7 +71,8 @@ def make_simulation_station(scenario: Scenario) -> Diagram:
     if scenario.simulation.fidelity == "multibody":
         ports = _add_multibody(builder, scenario, thin_object)
     elif scenario.simulation.fused:
-        ports = _add_fused_dynamics(builder, scenario, make_contact_law(scenario, thin_object))
+        ports = _add_fused_dynamics(builder, scenario, make_contact_law(scenario, thin_object),
+                                    thin_object)
     else:
         ports = _add_separate_systems(builder, scenario, thin_object,
                                       make_contact_law(scenario, thin_object))
@@ -90,14 +91,14 @@ def make_simulation_station(scenario: Scenario) -> Diagram:
     return diagram
 
 
-def _add_fused_dynamics(builder, scenario: Scenario, law):
-    """FusedVfmDynamics; returns its (steering, motor) inputs and (measured angle, object
-    state) outputs."""
+def _add_fused_dynamics(builder, scenario: Scenario, law, thin_object: ThinObject):
+    """FusedVfmDynamics (its outline the object's, for a run's drop test); returns its
+    (steering, motor) inputs and (measured angle, object state) outputs."""
     dynamics = builder.AddNamedSystem("vfm_dynamics", FusedVfmDynamics(
         contact_law=law, erm=scenario.erm, steering=scenario.steering,
         initial_state=scenario.initial_state,
         block_period_s=scenario.simulation.fused_block_period_s,
-        kernels=scenario.simulation.kernels))
+        kernels=scenario.simulation.kernels, outline=thin_object))
     return (dynamics.GetInputPort("steering_angle_command"),
             dynamics.GetInputPort("motor_command"),
             dynamics.GetOutputPort("steering_angle_measured"),

@@ -13,13 +13,14 @@ tests/test_station.py checks that both stations give the same trajectory.
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
 from vfm_drake.physics.erm import RotorLag, check_motor_command
 from vfm_drake.physics.fused_block import STATE_SIZE, BlockParams, run_block
 from vfm_drake.physics.jit import compile_kernel
 from vfm_drake.physics.planar_body import cartesian_state, polar_state
 from vfm_drake.physics.steering import SteeringLoop
+from vfm_drake.physics.workspace import object_has_contact
 
 KERNELS = ("compiled", "python")
 _FIDELITIES = ("cycle", "averaged")
@@ -58,10 +59,16 @@ class FusedVfmDynamics(LeafSystem):
     the other. ``kernels`` is "compiled" (numba; vfm_drake.physics.jit says what happens
     when numba cannot be used) or "python" (the same loop interpreted, the reference).
     Both outputs are discrete state, written at the end of each block.
+
+    With ``outline`` (the object's ThinObject), a context in which ``end_on_drop`` was
+    called ends the simulation (EventStatus.ReachedTermination, "object dropped") at the
+    update after the block that took the contact outside the outline, that block's state
+    kept: where and when a simulator monitor testing the drop after every step ends it
+    (trial.RunMonitor), without the monitor's cost at every step.
     """
 
     def __init__(self, *, contact_law, erm, steering, initial_state, block_period_s: float,
-                 kernels: str = "compiled"):
+                 kernels: str = "compiled", outline=None):
         LeafSystem.__init__(self)
         if contact_law.fidelity not in _FIDELITIES:
             raise ValueError(f"contact_law.fidelity = {contact_law.fidelity!r} is not "
@@ -88,6 +95,9 @@ class FusedVfmDynamics(LeafSystem):
         self._object_index = self.DeclareDiscreteState(BasicVector(polar_state(*x0[:6])))
         self._measured_index = self.DeclareDiscreteState(BasicVector(
             [loop.measured_angle(s.shaft_angle_rad)]))
+        self._outline = outline
+        # 1 where the run ends at a drop (end_on_drop), else 0.
+        self._end_on_drop_index = self.DeclareNumericParameter(BasicVector([0.0]))
         self._steering_port = self.DeclareVectorInputPort("steering_angle_command", 1)
         self._motor_port = self.DeclareVectorInputPort("motor_command", 3)
         self._entry = None
@@ -112,6 +122,19 @@ class FusedVfmDynamics(LeafSystem):
         unavailable)."""
         return "python" if self._entry is None else "compiled"
 
+    def end_on_drop(self, context) -> None:
+        """Makes the simulation of ``context`` (this system's) end at a drop (the class
+        docstring); ValueError without an outline."""
+        if self._outline is None:
+            raise ValueError("FusedVfmDynamics.end_on_drop needs the object's outline")
+        context.get_mutable_numeric_parameter(self._end_on_drop_index).SetAtIndex(0, 1.0)
+
+    def _dropped(self, context, object_state) -> bool:
+        """Whether ``context`` ends at a drop and ``object_state``, its object state (the
+        last block's end), has dropped."""
+        return (self._outline is not None and not object_has_contact(self._outline, object_state)
+                and context.get_numeric_parameter(self._end_on_drop_index).GetAtIndex(0) > 0.5)
+
     def set_object_state(self, context, state) -> None:
         """Places the object in ``context`` (this system's) at ``state`` = (x [m], y [m],
         psi [rad], vx [m/s], vy [m/s], psidot [rad/s]) in O, and its ``object_state``
@@ -124,17 +147,22 @@ class FusedVfmDynamics(LeafSystem):
             polar_state(*state))
 
     def _update_compiled(self, context, discrete_state):
-        # The next state arrives initialised to the current one: run_block updates it in
-        # place.
+        # The next state arrives initialised to the current one (the drop test reads the
+        # last block's end there): run_block updates it in place.
+        object_state = discrete_state.get_mutable_value(self._object_index)
+        if self._dropped(context, object_state):
+            return EventStatus.ReachedTermination(self, "object dropped")
         motor = self._motor_port.Eval(context)
-        if self._entry(discrete_state.get_mutable_value(self._state_index),
-                       discrete_state.get_mutable_value(self._object_index),
+        if self._entry(discrete_state.get_mutable_value(self._state_index), object_state,
                        discrete_state.get_mutable_value(self._measured_index),
                        self._steering_port.Eval(context), motor, context.get_time(),
                        self._steps, self._compiled_params, self._compiled_averaged):
             check_motor_command(*motor.tolist())
+        return None
 
     def _update_python(self, context, discrete_state):
+        if self._dropped(context, context.get_discrete_state(self._object_index).value()):
+            return EventStatus.ReachedTermination(self, "object dropped")
         # Python floats: arithmetic on numpy scalars is several times slower.
         state = context.get_discrete_state(self._state_index).value().tolist()
         object_state, measured = [0.0] * 6, [0.0]
@@ -145,3 +173,4 @@ class FusedVfmDynamics(LeafSystem):
         discrete_state.set_value(self._state_index, state)
         discrete_state.set_value(self._object_index, object_state)
         discrete_state.set_value(self._measured_index, measured)
+        return None
