@@ -16,7 +16,7 @@ from vfm_drake.control.pause import PauseState
 from vfm_drake.control.phases import Failure, Phase
 from vfm_drake.control.position_law import position_law_aim
 from vfm_drake.control.rotation_stop import RotationState
-from vfm_drake.control.supervisor_inputs import Readings, SupervisorInputs
+from vfm_drake.control.supervisor_ports import Readings, SupervisorInputs, SupervisorOutputs
 
 _ROTATION_PHASES = (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
 _TRANSLATIONS = (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM, Phase.MOVE_TO_GOAL)
@@ -70,7 +70,7 @@ class Algorithm1Supervisor(LeafSystem):
         - phase
         - failure
 
-    Inputs (frame O; supervisor_inputs.py): ``estimate`` (7), PoseFilter's pose (x [m],
+    Inputs (frame O; supervisor_ports.py): ``estimate`` (7), PoseFilter's pose (x [m],
     y [m], psi [rad], psi unwrapped: every decision and every aim is taken from it), rates
     (vx, vy [m/s], psidot [rad/s], nan until known) and valid flag, predicted to the
     evaluation's time; ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]);
@@ -111,8 +111,9 @@ class Algorithm1Supervisor(LeafSystem):
         self._params = params
         self._layout = StateLayout(SupervisorState)
         self._inputs = SupervisorInputs(self)
-        initial = SupervisorState(RotationState(params.coast_deceleration_rad_s2))
-        self._state_index = self.DeclareDiscreteState(BasicVector(self._layout.pack(initial)))
+        initial = self._layout.pack(SupervisorState(RotationState(
+            params.coast_deceleration_rad_s2)))
+        self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(params.period_s, 0.0, self._update)
         ticket = {self.discrete_state_ticket(self._state_index)}
         self._aim_slots = {name: self._layout.index(name) for name in (
@@ -121,12 +122,7 @@ class Algorithm1Supervisor(LeafSystem):
         self._aim_port = self.DeclareVectorOutputPort(
             "steering_aim", 1, self._calc_aim,
             prerequisites_of_calc=ticket | self._inputs.tickets())
-        for name, field, size in (("steering_deadband", "steering_deadband_rad", 1),
-                                  ("motor_command", "motor.frequency_hz", 3),
-                                  ("phase", "phase", 1), ("failure", "failure", 1)):
-            self.DeclareVectorOutputPort(
-                name, size, self._slots_output(self._layout.index(field), size),
-                prerequisites_of_calc=ticket)
+        self._outputs = SupervisorOutputs(self, self._layout, initial)
 
     def coast_deceleration(self, context) -> float:
         """The coast deceleration beta [rad/s^2] learnt so far (initially
@@ -135,12 +131,6 @@ class Algorithm1Supervisor(LeafSystem):
 
     def _state(self, context) -> SupervisorState:
         return self._layout.unpack(context.get_discrete_state(self._state_index).value())
-
-    def _slots_output(self, start: int, size: int):
-        def calc(context, output):
-            vector = context.get_discrete_state(self._state_index).value()
-            output.SetFromVector(vector[start:start + size])
-        return calc
 
     @staticmethod
     def _translation_aim(x: float, y: float, phase: Phase, goal) -> float:
@@ -197,7 +187,9 @@ class Algorithm1Supervisor(LeafSystem):
         elif self._pause_over(s, now):  # the phase starts now
             s.pause.paused, s.phase_start_s = False, now.t
             self._run_phase(s, now)
-        discrete_state.set_value(self._state_index, self._layout.pack(s))
+        packed = self._layout.pack(s)
+        discrete_state.set_value(self._state_index, packed)
+        self._outputs.write(discrete_state, packed)
 
     def _pause_over(self, s: SupervisorState, now: Readings) -> bool:
         """One period of the pause before the current phase (pause.py), the motor off;

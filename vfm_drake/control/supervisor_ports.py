@@ -1,12 +1,18 @@
-"""How the values Algorithm1Supervisor decides by reach it: its input ports, and one
-update's readings of them (the plumbing, apart from the decisions in supervisor.py)."""
+"""Algorithm1Supervisor's ports: how the values it decides by reach it (its input ports and
+one update's readings of them) and how the slots of its state leave it (the state output
+ports): the plumbing, apart from the decisions in supervisor.py."""
 
 from __future__ import annotations
 
 import math
 import typing
 
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+# The outputs that copy slots of the supervisor's state: (port, first slot's field, size).
+COPIED_OUTPUTS = (("steering_deadband", "steering_deadband_rad", 1),
+                  ("motor_command", "motor.frequency_hz", 3),
+                  ("phase", "phase", 1), ("failure", "failure", 1))
 
 
 class Readings(typing.NamedTuple):
@@ -68,3 +74,26 @@ class SupervisorInputs:
             context.get_time(), valid > 0.5, math.hypot(x, y), math.atan2(y, x), psi,
             psi_rate, goal[0] * math.cos(goal[1]), goal[0] * math.sin(goal[1]), goal[2], x, y,
             vx, vy, translation_aim(x, y, goal), shaft)
+
+
+class SupervisorOutputs:
+    """Declares COPIED_OUTPUTS on ``system`` as state output ports, each over a discrete
+    state group of its own holding a copy of its slots of the state vector laid out by
+    ``layout`` (starting from ``initial``), which ``write`` refreshes at every update.
+    A Python calc of each port would cost a callback whenever the state changed (the
+    station, the steering and the run's monitor read them at every step); a state output
+    port is evaluated by Drake alone, with the same values at the same times."""
+
+    def __init__(self, system: LeafSystem, layout, initial):
+        self._groups = []
+        for name, field, size in COPIED_OUTPUTS:
+            start = layout.index(field)
+            index = system.DeclareDiscreteState(BasicVector(initial[start:start + size]))
+            system.DeclareStateOutputPort(name, index)
+            self._groups.append((index, start, size))
+
+    def write(self, discrete_state, packed) -> None:
+        """Copies the slots of ``packed`` (the state vector just computed) to the output
+        groups of ``discrete_state``."""
+        for index, start, size in self._groups:
+            discrete_state.set_value(index, packed[start:start + size])
