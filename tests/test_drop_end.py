@@ -22,10 +22,11 @@ SECONDS = 2.0
 COMMAND = (240.0, 1.0, 0.1)
 
 
-def ruler_across(fidelity):
+def ruler_across(fidelity, kernels="compiled"):
     scenario = load_scenario()
     scenario.object.name = "ruler"
     scenario.simulation.fidelity = fidelity
+    scenario.simulation.kernels = kernels
     scenario.initial_state.shaft_angle_rad = math.pi / 2
     return scenario
 
@@ -54,8 +55,9 @@ def monitored_run(scenario):
 
 
 @pytest.mark.parametrize("fidelity", ["cycle", "averaged"])
-def test_the_dynamics_end_a_drop_where_a_monitor_would(fidelity):
-    scenario = ruler_across(fidelity)
+@pytest.mark.parametrize("kernels", ["compiled", "python"])
+def test_the_dynamics_end_a_drop_where_a_monitor_would(fidelity, kernels):
+    scenario = ruler_across(fidelity, kernels)
     times, states, end = monitored_run(scenario)
     result = simulate_open_loop(scenario=scenario, frequency_hz=COMMAND[0], seconds=SECONDS,
                                 alpha_rad=math.pi / 2, log_period_s=0.01)
