@@ -14,7 +14,15 @@ from vfm_drake.physics.angles import wrap_to_pi
 # Filter state: (x, y, psi, vx, vy, psidot), pose first, in frame O [m, m, rad, m/s, m/s,
 # rad/s]; the measurement is the pose.
 _N = 6
-_POSE = slice(0, 3)
+# The discrete state's layout: the mean, the covariance (row-major) from _COVARIANCE, the
+# clock from _CLOCK.
+_COVARIANCE = _N
+_CLOCK = _N + _N * _N
+# The axes are independent (per-axis model, noises and start), so the covariance stays
+# block-diagonal: axis k's 2 x 2 block of (pose k, rate k) is at these slots of the state,
+# (P_k,k, P_k,k+3, P_k+3,k, P_k+3,k+3), and the filter runs on the three blocks.
+_BLOCKS = tuple(tuple(_COVARIANCE + 7 * k + offset for offset in (0, 3, 18, 21))
+                for k in range(3))
 
 
 @dc.dataclass
@@ -101,6 +109,7 @@ class PoseFilter(LeafSystem):
         - measurement_valid
         - measurement_time
         output_ports:
+        - estimate
         - pose
         - rates
         - estimated_state
@@ -125,6 +134,9 @@ class PoseFilter(LeafSystem):
     the first frame); the pose and rates from the mean alone (x + v dt: cheap, since the
     steering evaluates them every command period):
 
+    - ``estimate`` (7): ``pose``, ``rates`` and ``valid`` in one vector, computed once
+      per time (the supervisor reads them all at every update, and its aim the pose at
+      every steering period): what the three ports below slice.
     - ``pose`` (3): (x [m], y [m], psi [rad]) now, psi unwrapped.
     - ``rates`` (3): (vx [m/s], vy [m/s], psidot [rad/s]); psidot nan while its standard
       deviation exceeds ``spin_sigma_bound_rad_s`` (zeros and nan before the first frame).
@@ -140,140 +152,144 @@ class PoseFilter(LeafSystem):
     def __init__(self, params: PoseFilterParams, frame_rate_hz: float):
         LeafSystem.__init__(self)
         self._params = params
-        self._densities = np.array([params.acceleration_density_m2_s3,
-                                    params.acceleration_density_m2_s3,
-                                    params.angular_acceleration_density_rad2_s3])
-        self._measurement_noise = np.diag(np.square(
-            [params.position_sigma_m, params.position_sigma_m, params.orientation_sigma_rad]))
-        self._initial_covariance = np.diag(np.square(
+        self._densities = (params.acceleration_density_m2_s3,
+                           params.acceleration_density_m2_s3,
+                           params.angular_acceleration_density_rad2_s3)
+        self._measurement_noise = (params.position_sigma_m ** 2, params.position_sigma_m ** 2,
+                                   params.orientation_sigma_rad ** 2)
+        self._initial_covariance = tuple(np.diag(np.square(
             [params.position_sigma_m, params.position_sigma_m, params.orientation_sigma_rad,
              params.initial_speed_sigma_m_s, params.initial_speed_sigma_m_s,
-             params.initial_spin_sigma_rad_s]))
+             params.initial_spin_sigma_rad_s])).ravel().tolist())
         self._measured_port = self.DeclareVectorInputPort("estimated_state", 3)
         self._valid_in_port = self.DeclareVectorInputPort("measurement_valid", 1)
         self._time_in_port = self.DeclareVectorInputPort("measurement_time", 1)
-        self._mean_index = self.DeclareDiscreteState(BasicVector(np.zeros(_N)))
-        self._covariance_index = self.DeclareDiscreteState(BasicVector(np.zeros(_N * _N)))
-        # (capture time of the last taken frame [s], rejected in all, rejected in a row).
-        self._clock_index = self.DeclareDiscreteState(BasicVector([-math.inf, 0.0, 0.0]))
+        # One discrete state vector, read and written once per update: the mean (6), the
+        # covariance (36, row-major) from _COVARIANCE, and from _CLOCK the capture time of
+        # the last taken frame [s], the frames rejected in all and in a row.
+        self._state_index = self.DeclareDiscreteState(BasicVector(
+            [0.0] * (_N + _N * _N) + [-math.inf, 0.0, 0.0]))
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / frame_rate_hz, 0.0, self._update)
         depends = {self.time_ticket(), self.all_state_ticket()}
-        self._pose_port = self.DeclareVectorOutputPort(
-            "pose", 3, self._calc_pose, prerequisites_of_calc=depends)
-        self._rates_port = self.DeclareVectorOutputPort(
-            "rates", 3, self._calc_rates, prerequisites_of_calc=depends)
+        self._estimate_port = self.DeclareVectorOutputPort(
+            "estimate", 7, self._calc_estimate, prerequisites_of_calc=depends)
+        for name, start, size in (("pose", 0, 3), ("rates", 3, 3), ("valid", 6, 1)):
+            self.DeclareVectorOutputPort(name, size, self._estimate_slice(start, size),
+                                         prerequisites_of_calc=depends)
         self._estimated_state_port = self.DeclareVectorOutputPort(
             "estimated_state", 3, self._calc_estimated_state, prerequisites_of_calc=depends)
-        self._valid_port = self.DeclareVectorOutputPort(
-            "valid", 1, self._calc_valid, prerequisites_of_calc=depends)
         self._covariance_port = self.DeclareVectorOutputPort(
             "covariance", _N * _N, self._calc_covariance, prerequisites_of_calc=depends)
         self._rejected_port = self.DeclareVectorOutputPort(
             "rejected_frames", 1, self._calc_rejected,
-            prerequisites_of_calc={self.discrete_state_ticket(self._clock_index)})
+            prerequisites_of_calc={self.discrete_state_ticket(self._state_index)})
 
     @property
     def params(self) -> PoseFilterParams:
         return self._params
 
     def _update(self, context, discrete_state):
-        frame_time = self._time_in_port.Eval(context)[0]
-        last_time, rejected, in_a_row = context.get_discrete_state(self._clock_index).value()
+        frame_time = float(self._time_in_port.Eval(context)[0])
+        state = context.get_discrete_state(self._state_index).value().tolist()
+        last_time, rejected, in_a_row = state[_CLOCK:]
         if self._valid_in_port.Eval(context)[0] < 0.5 or not frame_time > last_time:
             return
-        r, phi, psi = self._measured_port.Eval(context)
-        z = np.array([r * math.cos(phi), r * math.sin(phi), psi])
+        r, phi, psi = self._measured_port.Eval(context).tolist()
+        z = (r * math.cos(phi), r * math.sin(phi), psi)
         if math.isinf(last_time):
             self._restart(discrete_state, z, frame_time, rejected)
             return
-        mean = context.get_discrete_state(self._mean_index).value()
-        covariance = context.get_discrete_state(self._covariance_index).value().reshape(_N, _N)
-        mean, covariance = self._predict(mean, covariance, frame_time - last_time)
-        innovation = z - mean[_POSE]
+        axes = self._predict(state, frame_time - last_time)
+        innovation = [z[k] - axes[k][0] for k in range(3)]
         innovation[2] = wrap_to_pi(innovation[2])
-        s = covariance[_POSE, _POSE] + self._measurement_noise
-        if innovation @ np.linalg.solve(s, innovation) > self._params.gate_chi2:
+        s = [a + noise for (_, _, a, _, _), noise in zip(axes, self._measurement_noise)]
+        if sum(e * e / s_k for e, s_k in zip(innovation, s)) > self._params.gate_chi2:
             if in_a_row + 1 >= self._params.max_rejected_frames:
-                self._restart(discrete_state, np.append(z[:2], mean[2] + innovation[2]),
+                self._restart(discrete_state, (z[0], z[1], axes[2][0] + innovation[2]),
                               frame_time, rejected + 1)
             else:
-                discrete_state.set_value(self._clock_index,
-                                         [last_time, rejected + 1, in_a_row + 1])
+                discrete_state.get_mutable_value(self._state_index)[_CLOCK:] = [
+                    last_time, rejected + 1, in_a_row + 1]
             return
-        gain = np.linalg.solve(s, covariance[_POSE, :]).T
-        mean = mean + gain @ innovation
-        covariance = covariance - gain @ s @ gain.T
-        discrete_state.set_value(self._mean_index, mean)
-        discrete_state.set_value(self._covariance_index,
-                                 (0.5 * (covariance + covariance.T)).ravel())
-        discrete_state.set_value(self._clock_index, [frame_time, rejected, 0.0])
+        state = [0.0] * (_N + _N * _N) + [frame_time, rejected, 0.0]
+        for k, ((p, v, a, b, c), e, s_k) in enumerate(zip(axes, innovation, s)):
+            gain_p, gain_v = a / s_k, b / s_k  # the Kalman gain K = P H^T / s of the axis
+            state[k], state[k + 3] = p + gain_p * e, v + gain_v * e
+            pp, pv, vp, vv = _BLOCKS[k]
+            state[pp] = a - gain_p * a  # P - K s K^T
+            state[pv] = state[vp] = b - gain_p * b
+            state[vv] = c - gain_v * b
+        discrete_state.set_value(self._state_index, state)
 
     def _restart(self, discrete_state, pose, frame_time, rejected):
         """Starts again from one frame's pose (x, y, psi), the rates unknown."""
-        discrete_state.set_value(self._mean_index, np.concatenate([pose, np.zeros(3)]))
-        discrete_state.set_value(self._covariance_index, self._initial_covariance.ravel())
-        discrete_state.set_value(self._clock_index, [frame_time, rejected, 0.0])
+        discrete_state.set_value(self._state_index, [*pose, 0.0, 0.0, 0.0,
+                                                     *self._initial_covariance,
+                                                     frame_time, rejected, 0.0])
 
-    def _predict(self, mean, covariance, dt):
-        f = transition(dt)
-        return f @ mean, f @ covariance @ f.T + process_noise(dt, self._densities)
+    def _predict(self, state: list, dt: float) -> list:
+        """Each axis k of (x, y, psi) predicted from ``state`` (the discrete state's list)
+        over dt [s]: (position, rate, P_kk, P_k,k+3, P_k+3,k+3), the constant-velocity
+        step F P F^T + Q of its 2 x 2 block."""
+        axes = []
+        for k, q in enumerate(self._densities):
+            pp, pv, _, vv = _BLOCKS[k]
+            a, b, c = state[pp], state[pv], state[vv]
+            axes.append((state[k] + dt * state[k + 3], state[k + 3],
+                         a + dt * (2.0 * b + dt * c) + q * dt ** 3 / 3.0,
+                         b + dt * c + q * dt ** 2 / 2.0, c + q * dt))
+        return axes
 
-    def _elapsed(self, context):
-        """The time [s] from the last taken frame's capture to the context's, or None
-        before the first frame."""
-        last_time = context.get_discrete_state(self._clock_index).GetAtIndex(0)
-        return None if math.isinf(last_time) else context.get_time() - last_time
-
-    def _mean_now(self, context):
-        """The mean predicted to the context's time (the constant-velocity step alone, no
+    def _now(self, context):
+        """(dt [s] since the last taken frame, the discrete state as a list, the mean
+        predicted to the context's time: the constant-velocity step alone, no
         covariance), or None before the first frame."""
-        dt = self._elapsed(context)
-        if dt is None:
+        state = context.get_discrete_state(self._state_index).value().tolist()
+        if math.isinf(state[_CLOCK]):
             return None
-        mean = context.get_discrete_state(self._mean_index).value()
-        return np.concatenate([mean[_POSE] + dt * mean[3:], mean[3:]])
+        dt = context.get_time() - state[_CLOCK]
+        x, y, psi, vx, vy, spin = state[:_N]
+        return dt, state, [x + dt * vx, y + dt * vy, psi + dt * spin, vx, vy, spin]
 
-    def _calc_pose(self, context, output):
-        mean = self._mean_now(context)
-        output.SetFromVector(np.zeros(3) if mean is None else mean[_POSE])
-
-    def _calc_rates(self, context, output):
-        mean = self._mean_now(context)
-        if mean is None:
-            output.SetFromVector([0.0, 0.0, math.nan])
+    def _calc_estimate(self, context, output):
+        now = self._now(context)
+        if now is None:
+            output.SetFromVector([0.0, 0.0, 0.0, 0.0, 0.0, math.nan, 0.0])
             return
-        dt = self._elapsed(context)
-        covariance = context.get_discrete_state(self._covariance_index)
-        spin_variance = covariance.GetAtIndex(_N * _N - 1) + self._densities[2] * dt
-        known = spin_variance <= self._params.spin_sigma_bound_rad_s ** 2
-        output.SetFromVector([mean[3], mean[4], mean[5] if known else math.nan])
+        dt, state, mean = now
+        c = state[_COVARIANCE:_CLOCK]
+        known = c[_N * _N - 1] + self._densities[2] * dt <= self._params.spin_sigma_bound_rad_s ** 2
+        # The predicted 2 x 2 position covariance and its largest eigenvalue.
+        grown = self._densities[0] * dt ** 3 / 3.0
+        xx = c[0] + dt * (c[3] + c[18]) + dt * dt * c[21] + grown
+        xy = c[1] + dt * (c[4] + c[19]) + dt * dt * c[22]
+        yy = c[7] + dt * (c[10] + c[25]) + dt * dt * c[28] + grown
+        largest = 0.5 * (xx + yy) + math.hypot(0.5 * (xx - yy), xy)
+        valid = largest <= self._params.position_sigma_bound_m ** 2
+        output.SetFromVector([*mean[:5], mean[5] if known else math.nan, 1.0 if valid else 0.0])
+
+    def _estimate_slice(self, start: int, size: int):
+        def calc(context, output):
+            output.SetFromVector(self._estimate_port.Eval(context)[start:start + size])
+        return calc
 
     def _calc_estimated_state(self, context, output):
-        mean = self._mean_now(context)
-        x, y, psi = (0.0, 0.0, 0.0) if mean is None else mean[_POSE]
+        now = self._now(context)
+        x, y, psi = (0.0, 0.0, 0.0) if now is None else now[2][:3]
         output.SetFromVector([math.hypot(x, y), math.atan2(y, x), psi])
 
-    def _calc_valid(self, context, output):
-        dt = self._elapsed(context)
-        valid = False
-        if dt is not None:
-            # The predicted 2 x 2 position covariance and its largest eigenvalue.
-            c = context.get_discrete_state(self._covariance_index).value().reshape(_N, _N)
-            q = self._densities[0]
-            xx, xy, yy = (c[i, j] + dt * (c[i, j + 3] + c[i + 3, j]) + dt * dt * c[i + 3, j + 3]
-                          + (q * dt ** 3 / 3.0 if i == j else 0.0)
-                          for i, j in ((0, 0), (0, 1), (1, 1)))
-            largest = 0.5 * (xx + yy) + math.hypot(0.5 * (xx - yy), xy)
-            valid = largest <= self._params.position_sigma_bound_m ** 2
-        output.SetAtIndex(0, 1.0 if valid else 0.0)
-
     def _calc_covariance(self, context, output):
-        dt = self._elapsed(context)
-        if dt is None:
+        now = self._now(context)
+        if now is None:
             output.SetFromVector(np.diag(np.full(_N, math.inf)).ravel())
             return
-        covariance = context.get_discrete_state(self._covariance_index).value().reshape(_N, _N)
-        output.SetFromVector(self._predict(np.zeros(_N), covariance, dt)[1].ravel())
+        dt, state, _ = now
+        covariance = [0.0] * (_N * _N)
+        for (pp, pv, vp, vv), (_, _, a, b, c) in zip(_BLOCKS, self._predict(state, dt)):
+            covariance[pp - _COVARIANCE], covariance[pv - _COVARIANCE] = a, b
+            covariance[vp - _COVARIANCE], covariance[vv - _COVARIANCE] = b, c
+        output.SetFromVector(covariance)
 
     def _calc_rejected(self, context, output):
-        output.SetAtIndex(0, context.get_discrete_state(self._clock_index).GetAtIndex(1))
+        output.SetAtIndex(0, context.get_discrete_state(self._state_index).GetAtIndex(
+            _CLOCK + 1))
