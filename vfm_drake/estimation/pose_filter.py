@@ -15,6 +15,10 @@ from vfm_drake.physics.angles import wrap_to_pi
 # rad/s]; the measurement is the pose.
 _N = 6
 _POSE = slice(0, 3)
+# The axes are independent (per-axis model, noises and start), so the covariance stays
+# block-diagonal: axis k's 2 x 2 block of (pose k, rate k) is at these row-major slots,
+# (P_k,k, P_k,k+3, P_k+3,k, P_k+3,k+3), and the filter runs on the three blocks.
+_BLOCKS = tuple((7 * k, 7 * k + 3, 7 * k + 18, 7 * k + 21) for k in range(3))
 
 
 @dc.dataclass
@@ -143,8 +147,8 @@ class PoseFilter(LeafSystem):
         self._densities = np.array([params.acceleration_density_m2_s3,
                                     params.acceleration_density_m2_s3,
                                     params.angular_acceleration_density_rad2_s3])
-        self._measurement_noise = np.diag(np.square(
-            [params.position_sigma_m, params.position_sigma_m, params.orientation_sigma_rad]))
+        self._measurement_noise = (params.position_sigma_m ** 2, params.position_sigma_m ** 2,
+                                   params.orientation_sigma_rad ** 2)
         self._initial_covariance = np.diag(np.square(
             [params.position_sigma_m, params.position_sigma_m, params.orientation_sigma_rad,
              params.initial_speed_sigma_m_s, params.initial_speed_sigma_m_s,
@@ -182,41 +186,53 @@ class PoseFilter(LeafSystem):
         if self._valid_in_port.Eval(context)[0] < 0.5 or not frame_time > last_time:
             return
         r, phi, psi = self._measured_port.Eval(context)
-        z = np.array([r * math.cos(phi), r * math.sin(phi), psi])
+        z = (r * math.cos(phi), r * math.sin(phi), psi)
         if math.isinf(last_time):
             self._restart(discrete_state, z, frame_time, rejected)
             return
-        mean = context.get_discrete_state(self._mean_index).value()
-        covariance = context.get_discrete_state(self._covariance_index).value().reshape(_N, _N)
-        mean, covariance = self._predict(mean, covariance, frame_time - last_time)
-        innovation = z - mean[_POSE]
+        axes = self._predict(context, frame_time - last_time)
+        innovation = [z[k] - axes[k][0] for k in range(3)]
         innovation[2] = wrap_to_pi(innovation[2])
-        s = covariance[_POSE, _POSE] + self._measurement_noise
-        if innovation @ np.linalg.solve(s, innovation) > self._params.gate_chi2:
+        s = [a + noise for (_, _, a, _, _), noise in zip(axes, self._measurement_noise)]
+        if sum(e * e / s_k for e, s_k in zip(innovation, s)) > self._params.gate_chi2:
             if in_a_row + 1 >= self._params.max_rejected_frames:
-                self._restart(discrete_state, np.append(z[:2], mean[2] + innovation[2]),
+                self._restart(discrete_state, (z[0], z[1], axes[2][0] + innovation[2]),
                               frame_time, rejected + 1)
             else:
                 discrete_state.set_value(self._clock_index,
                                          [last_time, rejected + 1, in_a_row + 1])
             return
-        gain = np.linalg.solve(s, covariance[_POSE, :]).T
-        mean = mean + gain @ innovation
-        covariance = covariance - gain @ s @ gain.T
+        mean, covariance = [0.0] * _N, [0.0] * (_N * _N)
+        for k, ((p, v, a, b, c), e, s_k) in enumerate(zip(axes, innovation, s)):
+            gain_p, gain_v = a / s_k, b / s_k  # the Kalman gain K = P H^T / s of the axis
+            mean[k], mean[k + 3] = p + gain_p * e, v + gain_v * e
+            pp, pv, vp, vv = _BLOCKS[k]
+            covariance[pp] = a - gain_p * a  # P - K s K^T
+            covariance[pv] = covariance[vp] = b - gain_p * b
+            covariance[vv] = c - gain_v * b
         discrete_state.set_value(self._mean_index, mean)
-        discrete_state.set_value(self._covariance_index,
-                                 (0.5 * (covariance + covariance.T)).ravel())
+        discrete_state.set_value(self._covariance_index, covariance)
         discrete_state.set_value(self._clock_index, [frame_time, rejected, 0.0])
 
     def _restart(self, discrete_state, pose, frame_time, rejected):
         """Starts again from one frame's pose (x, y, psi), the rates unknown."""
-        discrete_state.set_value(self._mean_index, np.concatenate([pose, np.zeros(3)]))
+        discrete_state.set_value(self._mean_index, [*pose, 0.0, 0.0, 0.0])
         discrete_state.set_value(self._covariance_index, self._initial_covariance.ravel())
         discrete_state.set_value(self._clock_index, [frame_time, rejected, 0.0])
 
-    def _predict(self, mean, covariance, dt):
-        f = transition(dt)
-        return f @ mean, f @ covariance @ f.T + process_noise(dt, self._densities)
+    def _predict(self, context, dt):
+        """Each axis k of (x, y, psi) predicted over dt [s]: (position, rate, P_kk,
+        P_k,k+3, P_k+3,k+3), the constant-velocity step F P F^T + Q of its 2 x 2 block."""
+        mean = context.get_discrete_state(self._mean_index).value().tolist()
+        covariance = context.get_discrete_state(self._covariance_index).value().tolist()
+        axes = []
+        for k, q in enumerate(self._densities.tolist()):
+            pp, pv, _, vv = _BLOCKS[k]
+            a, b, c = covariance[pp], covariance[pv], covariance[vv]
+            axes.append((mean[k] + dt * mean[k + 3], mean[k + 3],
+                         a + dt * (2.0 * b + dt * c) + q * dt ** 3 / 3.0,
+                         b + dt * c + q * dt ** 2 / 2.0, c + q * dt))
+        return axes
 
     def _elapsed(self, context):
         """The time [s] from the last taken frame's capture to the context's, or None
@@ -272,8 +288,10 @@ class PoseFilter(LeafSystem):
         if dt is None:
             output.SetFromVector(np.diag(np.full(_N, math.inf)).ravel())
             return
-        covariance = context.get_discrete_state(self._covariance_index).value().reshape(_N, _N)
-        output.SetFromVector(self._predict(np.zeros(_N), covariance, dt)[1].ravel())
+        covariance = [0.0] * (_N * _N)
+        for (pp, pv, vp, vv), (_, _, a, b, c) in zip(_BLOCKS, self._predict(context, dt)):
+            covariance[pp], covariance[pv], covariance[vp], covariance[vv] = a, b, b, c
+        output.SetFromVector(covariance)
 
     def _calc_rejected(self, context, output):
         output.SetAtIndex(0, context.get_discrete_state(self._clock_index).GetAtIndex(1))
