@@ -123,7 +123,8 @@ def test_no_slip_at_o_is_an_error(scenario):
 def test_auto_resolves_for_the_scenarios_object_and_a_number_is_kept(scenario):
     """controller.cyclic_radius_m: auto (the default) is the kernel's r_c for the disk,
     whose circle holds at omega_o; for the card, whose drift is inward everywhere inside
-    its outline, the paper's 7.75 mm; for the ruler that capped by its outline. A number
+    its outline, the paper's 7.75 mm; for the ruler that capped by its outline less the
+    kick's excursion and eps_r (the way out may end eps_r past r_c). A number
     is used as given; where the vibration does not slip the contact at O there is no
     circle either (the paper's radius), and cyclic-radius, with no drift field to show,
     refuses it (exit 2)."""
@@ -132,6 +133,7 @@ def test_auto_resolves_for_the_scenarios_object_and_a_number_is_kept(scenario):
                                          **kernel_args(scenario, "disk"))
     ruler_cap = cyclic_radius.outline_limit_m(calibration=CALIBRATION, kick_duration_s=0.1,
                                               **kernel_args(scenario, "ruler"))
+    ruler_cap -= scenario.controller.position_tolerance_m
     assert ruler_cap < PAPER_CYCLIC_RADIUS_M
     for name, expected in (("disk", disk), ("card", PAPER_CYCLIC_RADIUS_M),
                            ("ruler", ruler_cap)):

@@ -216,7 +216,7 @@ def run_trial(*, scenario: Scenario, goal, hardware: bool = False,
     estimator = add_pose_estimator(builder, station, scenario)
     supervisor = make_controller(builder, station=station, estimator=estimator,
                                  params=scenario.controller, goal=goal,
-                                 camera=scenario.camera).supervisor
+                                 camera=scenario.camera, erm=scenario.erm).supervisor
     truth = station.HasOutputPort("object_state")
     pose_port = station.GetOutputPort("object_state") if truth else estimator.GetOutputPort(
         "estimated_state")

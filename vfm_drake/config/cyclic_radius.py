@@ -37,15 +37,31 @@ def drift_field_inputs(scenario) -> dict:
                 calibration=load_calibration(scenario.simulation.averaged_calibration_file))
 
 
+def drop_limit_m(scenario) -> float:
+    """The largest r_c [m] that keeps the contact inside the outline through the kick:
+    physics.cyclic_radius.outline_limit_m (the inradius less the kick's excursion) less
+    eps_r (``controller.position_tolerance_m``), by which the way out may end past r_c:
+    it stops once the estimate reaches r_c, the estimate good to eps_r (PoseFilter's
+    validity bound) and the rotor's spin-down carrying the drift on for tens of ms. The
+    ruler from 7.42 mm: its way out ended 0.5-1.1 mm past, and the kick and the slew to
+    theta = pi took its contact 2.6 mm further, past its 10 mm inradius."""
+    c = scenario.controller
+    return (cyclic_radius.outline_limit_m(kick_duration_s=c.kick_duration_s,
+                                          **drift_field_inputs(scenario))
+            - c.position_tolerance_m)
+
+
 def circle_radius_m(scenario) -> tuple[float, bool]:
-    """(r [m], holds): the middle of the outward band, capped by the outline
-    (physics.cyclic_radius.cyclic_radius_m), and whether the circle holds there (see the
-    module's docstring). InputError naming the field where the vibration at omega_o does
-    not slip the contact even at O (no drift field to place it in)."""
+    """(r [m], holds): the middle of the outward band, capped by drop_limit_m
+    (physics.cyclic_radius.cyclic_radius_m caps it by the outline), and whether the
+    circle holds there (see the module's docstring). InputError naming the field where
+    the vibration at omega_o does not slip the contact even at O (no drift field to
+    place it in)."""
     inputs = drift_field_inputs(scenario)
     c = scenario.controller
     try:
-        r_c = cyclic_radius.cyclic_radius_m(kick_duration_s=c.kick_duration_s, **inputs)
+        r_c = min(cyclic_radius.cyclic_radius_m(kick_duration_s=c.kick_duration_s, **inputs),
+                  drop_limit_m(scenario))
     except ValueError as e:
         raise InputError(f"{FIELD} = {AUTO!r}: {e}") from None
     holds = (cyclic_radius.radial_drift_m_s(r_m=r_c, **inputs) > 0.0
@@ -57,17 +73,15 @@ def auto_cyclic_radius_m(scenario) -> float:
     """r_c [m] for ``auto``: where the circle holds, circle_radius_m's; else (also where
     omega_o does not slip the contact even at O, or the averaged table has no reverse-drift
     zone, so that the drift under theta = pi is inward everywhere) the paper's 7.75 mm,
-    capped by the outline (the module's docstring)."""
+    capped by drop_limit_m (the module's docstring)."""
     inputs = drift_field_inputs(scenario)
-    kick_s = scenario.controller.kick_duration_s
     if cyclic_radius.has_reverse_drift_zone(inputs["calibration"]) and (
             cyclic_radius.slip_radius_m(**{k: v for k, v in inputs.items()
                                            if k != "calibration"}) > 0.0):
         r_c, holds = circle_radius_m(scenario)
         if holds:
             return r_c
-    return min(PAPER_CYCLIC_RADIUS_M,
-               cyclic_radius.outline_limit_m(kick_duration_s=kick_s, **inputs))
+    return min(PAPER_CYCLIC_RADIUS_M, drop_limit_m(scenario))
 
 
 def resolve_cyclic_radius(scenario):
@@ -81,17 +95,16 @@ def resolve_cyclic_radius(scenario):
 
 def drift_field_summary(scenario, *, points: int = 41) -> dict:
     """What ``vfm-drake cyclic-radius`` prints, SI units: r* [m], r_s [m], the outline's
-    cap [m], the circle's radius and whether it holds (circle_radius_m), r_c (auto) [m],
-    the drift there [m/s], the omega_o band [Hz] that puts r* inside the outline (from
-    r* = 0 to r* = the cap), and the drift profile: ``points`` radii from O to the
+    cap (drop_limit_m) [m], the circle's radius and whether it holds (circle_radius_m),
+    r_c (auto) [m], the drift there [m/s], the omega_o band [Hz] that puts r* inside the
+    outline (from r* = 0 to r* = the cap), and the drift profile: ``points`` radii from O to the
     inradius or 1.25 r_s, whichever is smaller, with the radial drift under theta = pi at
     rest [m/s] (positive outward)."""
     inputs = drift_field_inputs(scenario)
-    kick_s = scenario.controller.kick_duration_s
     r_c = auto_cyclic_radius_m(scenario)
     circle, holds = circle_radius_m(scenario)
     reversal = cyclic_radius.r_star(**inputs)
-    cap = cyclic_radius.outline_limit_m(kick_duration_s=kick_s, **inputs)
+    cap = drop_limit_m(scenario)
     drift_at_r_c = cyclic_radius.radial_drift_m_s(r_m=r_c, **inputs)
     band_inputs = {k: v for k, v in inputs.items() if k != "frequency_hz"}
     slip = cyclic_radius.slip_radius_m(**{k: v for k, v in inputs.items()

@@ -30,7 +30,7 @@ class Controller:
 
 
 def make_controller(builder: DiagramBuilder, *, station, estimator, params: ControllerParams,
-                    goal, camera=None) -> Controller:
+                    goal, camera=None, erm=None) -> Controller:
     """Adds a PoseFilter, the Algorithm1Supervisor and a SteeringFrame to ``builder`` and
     connects them:
 
@@ -39,11 +39,13 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
       supervisor decides and steers by;
     - from ``station``: ``steering_angle_measured`` (to SteeringFrame and the
       supervisor); to ``station``: ``steering_angle_command`` (SteeringFrame's, from the
-      supervisor's aim and deadband) and ``motor_command`` (the supervisor's).
+      supervisor's aim and deadband) and ``motor_command`` (the supervisor's, which the
+      PoseFilter also takes: the drive is its known input).
 
     ``goal`` is (r_g [m], phi_g [rad], psi_g [rad]). ``camera`` (a scenario's
     CameraParams) gives the filter its frame rate and measurement noise (``pose_noise``);
     without it the filter runs at the supervisor's period with PoseFilterParams' noise.
+    ``erm`` (a scenario's ErmParams) gives it the rotor's lag (else PoseFilterParams').
     The filter reports psidot unknown while its sigma exceeds half the settle rate.
     """
     spin_bound = 0.5 * params.settle_rate_rad_s
@@ -51,7 +53,7 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
         filter_params = PoseFilterParams(spin_sigma_bound_rad_s=spin_bound)
         rate_hz = 1.0 / params.period_s
     else:
-        filter_params = pose_filter_params(camera, spin_sigma_bound_rad_s=spin_bound)
+        filter_params = pose_filter_params(camera, erm, spin_sigma_bound_rad_s=spin_bound)
         rate_hz = camera.frame_rate_hz
     pose_filter = builder.AddNamedSystem("pose_filter", PoseFilter(filter_params, rate_hz))
     supervisor = builder.AddNamedSystem("algorithm1_supervisor", Algorithm1Supervisor(params))
@@ -72,6 +74,7 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
         builder.Connect(station.GetOutputPort("steering_angle_measured"), sink)
     builder.Connect(frame.GetOutputPort("steering_angle_command"),
                     station.GetInputPort("steering_angle_command"))
-    builder.Connect(supervisor.GetOutputPort("motor_command"),
-                    station.GetInputPort("motor_command"))
+    for sink in (station.GetInputPort("motor_command"),
+                 pose_filter.GetInputPort("motor_command")):
+        builder.Connect(supervisor.GetOutputPort("motor_command"), sink)
     return Controller(supervisor, pose_filter, frame, goal_source)

@@ -9,6 +9,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from vfm_drake.estimation import drive_gain
 from vfm_drake.physics.angles import wrap_to_pi
 
 # Filter state: (x, y, psi, vx, vy, psidot), pose first, in frame O [m, m, rad, m/s, m/s,
@@ -51,6 +52,9 @@ class PoseFilterParams:
     - ``position_sigma_bound_m``: the output is invalid once the largest standard
       deviation of the predicted COM position exceeds this: the paper's eps_r of 1 mm,
       beyond which the estimate cannot tell a reached position from a missed one.
+    - ``spin_up_time_constant_s``, ``spin_down_time_constant_s``: the ERM rotor's lag
+      (the scenario's ``erm``), for the drive gain (drive_gain.py) when the filter is given
+      the motor command.
     - ``spin_sigma_bound_rad_s``: psidot is reported unknown (nan) while its standard
       deviation exceeds this (after a start or a restart: 5.3 deg/s after 6 frames, 2.2
       after 12, 1.2 in the steady state at the defaults); the controller sets it to half
@@ -67,14 +71,20 @@ class PoseFilterParams:
     max_rejected_frames: int = 6
     position_sigma_bound_m: float = 0.001
     spin_sigma_bound_rad_s: float = math.radians(2.5)
+    spin_up_time_constant_s: float = 0.020
+    spin_down_time_constant_s: float = 0.040
 
 
-def pose_filter_params(camera_params, **changes) -> PoseFilterParams:
+def pose_filter_params(camera_params, erm_params=None, **changes) -> PoseFilterParams:
     """PoseFilterParams with the measurement noise of a scenario's ``camera`` (its
-    ``pose_noise`` sigmas), then the fields given in ``changes``."""
+    ``pose_noise`` sigmas) and the rotor lag of its ``erm`` (if given), then the fields
+    given in ``changes``."""
     noise = camera_params.pose_noise
     fields = dict(position_sigma_m=noise.position_sigma_m,
                   orientation_sigma_rad=math.radians(noise.orientation_sigma_deg))
+    if erm_params is not None:
+        fields.update(spin_up_time_constant_s=erm_params.spin_up_time_constant_s,
+                      spin_down_time_constant_s=erm_params.spin_down_time_constant_s)
     fields.update(changes)
     return PoseFilterParams(**fields)
 
@@ -94,8 +104,8 @@ def process_noise(dt: float, densities: np.ndarray) -> np.ndarray:
 
 
 class PoseFilter(LeafSystem):
-    """A constant-velocity Kalman filter over (x, y, psi) of the COM in O and their rates,
-    updated at the camera's frame rate from a pose estimator's outputs.
+    """A Kalman filter over (x, y, psi) of the COM in O and their rates, updated at the
+    camera's frame rate from a pose estimator's outputs, knowing the commanded drive.
 
     .. pydrake_system::
 
@@ -104,6 +114,7 @@ class PoseFilter(LeafSystem):
         - estimated_state
         - measurement_valid
         - measurement_time
+        - motor_command (optional)
         output_ports:
         - pose
         - rates
@@ -117,21 +128,37 @@ class PoseFilter(LeafSystem):
     - ``estimated_state`` (3): (r [m], phi [rad], psi [rad]) of the latest valid frame.
     - ``measurement_valid`` (1): 1 when the latest released frame gave an estimate.
     - ``measurement_time`` (1): that frame's capture time [s].
+    - ``motor_command`` (3, optional): the station's (frequency_hz, duty_cycle,
+      pulse_period_s), read at each update as the command held since the last one (the
+      supervisor's, updated on the same clock).
 
-    Each update (period 1 / ``frame_rate_hz``, offset 0) takes a frame it has not seen
-    yet (valid, and captured after the last one it took): it predicts its state from the
-    last frame's capture time to this one's, tests the innovation against the gate
-    (psi's wrapped to (-pi, pi], so the filter's psi is unwrapped), and either corrects or
-    counts a rejection. Frames are taken by capture time, so the camera's latency and the
-    update's own sampling cost no lag. Without new frames (marker lost) it only predicts.
+    The model. psi turns at a constant rate (white angular acceleration). The COM moves
+    by the contact's slip, which only the drive makes: over an interval it moves by
+    tau v + (dt - tau) omega_hat k x p_hat, tau the drive time (drive_gain.py: the integral
+    of the rotor's speed fraction through the duty pulses) and v the drift velocity while
+    driven (white acceleration). While the drive is off the contact sticks and the COM only
+    orbits O as the object turns about it (the second term, the spin and position
+    estimates taken as a known input); a drive started after the motor was commanded off
+    has a drift of its own (the shaft re-aimed), so v starts again unknown. Without the
+    motor command tau = dt: the constant-velocity model.
+
+    Each update (period 1 / ``frame_rate_hz``, offset 0) records the drive, then takes a
+    frame it has not seen yet (valid, and captured after the last one it took): it predicts
+    its state from the last frame's capture time to this one's, tests the innovation
+    against the gate (psi's wrapped to (-pi, pi], so the filter's psi is unwrapped), and
+    either corrects or counts a rejection. Frames are taken by capture time, so the
+    camera's latency and the update's own sampling cost no lag. Without new frames (marker
+    lost) it only predicts.
 
     Outputs, all predicted from the last taken frame to the context's time (zeros before
-    the first frame); the pose and rates from the mean alone (x + v dt: cheap, since the
-    steering evaluates them every command period):
+    the first frame); the pose and rates from the mean alone (cheap, since the steering
+    evaluates them every command period):
 
     - ``pose`` (3): (x [m], y [m], psi [rad]) now, psi unwrapped.
-    - ``rates`` (3): (vx [m/s], vy [m/s], psidot [rad/s]); psidot nan while its standard
-      deviation exceeds ``spin_sigma_bound_rad_s`` (zeros and nan before the first frame).
+    - ``rates`` (3): (vx [m/s], vy [m/s], psidot [rad/s]): the COM's velocity averaged
+      over the current command's pulses (the drift v times its duty, the orbit the rest);
+      psidot nan while its standard deviation exceeds ``spin_sigma_bound_rad_s`` (zeros
+      and nan before the first frame).
     - ``estimated_state`` (3): (r [m], phi [rad] in (-pi, pi], psi [rad] unwrapped), the
       pose in the estimator's layout.
     - ``valid`` (1): 1 once started and while the predicted position's largest standard
@@ -153,15 +180,19 @@ class PoseFilter(LeafSystem):
             [params.position_sigma_m, params.position_sigma_m, params.orientation_sigma_rad,
              params.initial_speed_sigma_m_s, params.initial_speed_sigma_m_s,
              params.initial_spin_sigma_rad_s]))
+        self._lag = (params.spin_up_time_constant_s, params.spin_down_time_constant_s)
         self._measured_port = self.DeclareVectorInputPort("estimated_state", 3)
         self._valid_in_port = self.DeclareVectorInputPort("measurement_valid", 1)
         self._time_in_port = self.DeclareVectorInputPort("measurement_time", 1)
+        self._motor_port = self.DeclareVectorInputPort("motor_command", 3)
         self._mean_index = self.DeclareDiscreteState(BasicVector(np.zeros(_N)))
         self._covariance_index = self.DeclareDiscreteState(BasicVector(np.zeros(_N * _N)))
         # (capture time of the last taken frame [s], rejected in all, rejected in a row).
         self._clock_index = self.DeclareDiscreteState(BasicVector([-math.inf, 0.0, 0.0]))
+        self._drive_index = self.DeclareDiscreteState(BasicVector(
+            np.zeros(drive_gain.RECORD_SIZE)))
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / frame_rate_hz, 0.0, self._update)
-        depends = {self.time_ticket(), self.all_state_ticket()}
+        depends = {self.time_ticket(), self.all_state_ticket(), self._motor_port.ticket()}
         self._pose_port = self.DeclareVectorOutputPort(
             "pose", 3, self._calc_pose, prerequisites_of_calc=depends)
         self._rates_port = self.DeclareVectorOutputPort(
@@ -181,23 +212,27 @@ class PoseFilter(LeafSystem):
         return self._params
 
     def _update(self, context, discrete_state):
+        drive = self._record_drive(context, discrete_state)
         frame_time = self._time_in_port.Eval(context)[0]
         last_time, rejected, in_a_row = context.get_discrete_state(self._clock_index).value()
         if self._valid_in_port.Eval(context)[0] < 0.5 or not frame_time > last_time:
             return
         r, phi, psi = self._measured_port.Eval(context)
         z = (r * math.cos(phi), r * math.sin(phi), psi)
+        frame_drive = None if drive is None else drive_gain.drive_time_at(drive, frame_time)
         if math.isinf(last_time):
-            self._restart(discrete_state, z, frame_time, rejected)
+            self._restart(discrete_state, z, frame_time, rejected, frame_drive)
             return
-        axes = self._predict(context, frame_time - last_time)
+        drive_time = (frame_time - last_time if drive is None
+                      else frame_drive - drive[drive_gain.FRAME_DRIVE_TIME])
+        axes = self._predict(discrete_state, frame_time - last_time, drive_time)
         innovation = [z[k] - axes[k][0] for k in range(3)]
         innovation[2] = wrap_to_pi(innovation[2])
         s = [a + noise for (_, _, a, _, _), noise in zip(axes, self._measurement_noise)]
         if sum(e * e / s_k for e, s_k in zip(innovation, s)) > self._params.gate_chi2:
             if in_a_row + 1 >= self._params.max_rejected_frames:
                 self._restart(discrete_state, (z[0], z[1], axes[2][0] + innovation[2]),
-                              frame_time, rejected + 1)
+                              frame_time, rejected + 1, frame_drive)
             else:
                 discrete_state.set_value(self._clock_index,
                                          [last_time, rejected + 1, in_a_row + 1])
@@ -213,41 +248,98 @@ class PoseFilter(LeafSystem):
         discrete_state.set_value(self._mean_index, mean)
         discrete_state.set_value(self._covariance_index, covariance)
         discrete_state.set_value(self._clock_index, [frame_time, rejected, 0.0])
+        self._set_frame_drive_time(discrete_state, frame_drive)
 
-    def _restart(self, discrete_state, pose, frame_time, rejected):
+    def _record_drive(self, context, discrete_state):
+        """Advances the drive's record (drive_gain.record) under the command read now, the
+        one held since the last update; on a drive started after the motor was off, the
+        drift velocity starts again unknown. Returns the record, or None without a motor
+        command."""
+        if not self._motor_port.HasValue(context):
+            return None
+        command = self._motor_port.Eval(context).tolist()
+        drive, started = drive_gain.record(
+            context.get_discrete_state(self._drive_index).value().tolist(),
+            context.get_time(), command, *self._lag)
+        if started:
+            self._forget_drift(discrete_state)
+        discrete_state.set_value(self._drive_index, drive)
+        return drive
+
+    def _set_frame_drive_time(self, discrete_state, frame_drive):
+        if frame_drive is not None:
+            discrete_state.get_mutable_vector(self._drive_index).SetAtIndex(
+                drive_gain.FRAME_DRIVE_TIME, frame_drive)
+
+    def _forget_drift(self, discrete_state):
+        """The drift velocity (vx, vy) unknown again: mean 0, the initial variance."""
+        mean = discrete_state.get_mutable_vector(self._mean_index)
+        covariance = discrete_state.get_mutable_vector(self._covariance_index)
+        for k in range(2):
+            pp, pv, vp, vv = _BLOCKS[k]
+            mean.SetAtIndex(k + 3, 0.0)
+            covariance.SetAtIndex(pv, 0.0)
+            covariance.SetAtIndex(vp, 0.0)
+            covariance.SetAtIndex(vv, self._params.initial_speed_sigma_m_s ** 2)
+
+    def _restart(self, discrete_state, pose, frame_time, rejected, frame_drive):
         """Starts again from one frame's pose (x, y, psi), the rates unknown."""
         discrete_state.set_value(self._mean_index, [*pose, 0.0, 0.0, 0.0])
         discrete_state.set_value(self._covariance_index, self._initial_covariance.ravel())
         discrete_state.set_value(self._clock_index, [frame_time, rejected, 0.0])
+        self._set_frame_drive_time(discrete_state, frame_drive)
 
-    def _predict(self, context, dt):
-        """Each axis k of (x, y, psi) predicted over dt [s]: (position, rate, P_kk,
-        P_k,k+3, P_k+3,k+3), the constant-velocity step F P F^T + Q of its 2 x 2 block."""
-        mean = context.get_discrete_state(self._mean_index).value().tolist()
-        covariance = context.get_discrete_state(self._covariance_index).value().tolist()
+    def _predict(self, state, dt, drive_time):
+        """Each axis k of (x, y, psi) predicted over dt [s] from ``state`` (a context's or
+        an update's discrete state), the drive time ``drive_time`` [s] of it (x and y):
+        (position, rate, P_kk, P_k,k+3, P_k+3,k+3), the step F P F^T + Q of its 2 x 2 block
+        (for x and y F's coupling is the drive time, and the orbit's input adds its spin
+        variance)."""
+        mean = state.get_vector(self._mean_index).value().tolist()
+        covariance = state.get_vector(self._covariance_index).value().tolist()
+        stuck = dt - drive_time
+        orbit = (-mean[1] * mean[5], mean[0] * mean[5])  # omega k x p [m/s]
+        spin_variance = covariance[_N * _N - 1]
         axes = []
         for k, q in enumerate(self._densities.tolist()):
             pp, pv, _, vv = _BLOCKS[k]
             a, b, c = covariance[pp], covariance[pv], covariance[vv]
-            axes.append((mean[k] + dt * mean[k + 3], mean[k + 3],
-                         a + dt * (2.0 * b + dt * c) + q * dt ** 3 / 3.0,
-                         b + dt * c + q * dt ** 2 / 2.0, c + q * dt))
+            if k == 2:
+                axes.append((mean[k] + dt * mean[k + 3], mean[k + 3],
+                             a + dt * (2.0 * b + dt * c) + q * dt ** 3 / 3.0,
+                             b + dt * c + q * dt ** 2 / 2.0, c + q * dt))
+                continue
+            tau, lever = drive_time, stuck * mean[1 - k]
+            axes.append((mean[k] + tau * mean[k + 3] + stuck * orbit[k], mean[k + 3],
+                         a + tau * (2.0 * b + tau * c) + q * tau ** 3 / 3.0
+                         + lever * lever * spin_variance,
+                         b + tau * c + q * tau ** 2 / 2.0, c + q * dt))
         return axes
 
     def _elapsed(self, context):
-        """The time [s] from the last taken frame's capture to the context's, or None
-        before the first frame."""
+        """(the time [s], the drive time [s]) from the last taken frame's capture to the
+        context's, or None before the first frame."""
         last_time = context.get_discrete_state(self._clock_index).GetAtIndex(0)
-        return None if math.isinf(last_time) else context.get_time() - last_time
+        if math.isinf(last_time):
+            return None
+        dt = context.get_time() - last_time
+        if not self._motor_port.HasValue(context):
+            return dt, dt
+        drive = context.get_discrete_state(self._drive_index).value()
+        return dt, drive_gain.drive_time_since_frame(
+            drive, context.get_time(), self._motor_port.Eval(context).tolist(), *self._lag)
 
     def _mean_now(self, context):
-        """The mean predicted to the context's time (the constant-velocity step alone, no
+        """The mean predicted to the context's time (the model's step alone, no
         covariance), or None before the first frame."""
-        dt = self._elapsed(context)
-        if dt is None:
+        elapsed = self._elapsed(context)
+        if elapsed is None:
             return None
-        mean = context.get_discrete_state(self._mean_index).value()
-        return np.concatenate([mean[_POSE] + dt * mean[3:], mean[3:]])
+        dt, tau = elapsed
+        x, y, psi, vx, vy, spin = context.get_discrete_state(self._mean_index).value()
+        stuck = dt - tau
+        return np.array([x + tau * vx - stuck * spin * y, y + tau * vy + stuck * spin * x,
+                         psi + dt * spin, vx, vy, spin])
 
     def _calc_pose(self, context, output):
         mean = self._mean_now(context)
@@ -258,11 +350,16 @@ class PoseFilter(LeafSystem):
         if mean is None:
             output.SetFromVector([0.0, 0.0, math.nan])
             return
-        dt = self._elapsed(context)
+        dt, _ = self._elapsed(context)
         covariance = context.get_discrete_state(self._covariance_index)
         spin_variance = covariance.GetAtIndex(_N * _N - 1) + self._densities[2] * dt
         known = spin_variance <= self._params.spin_sigma_bound_rad_s ** 2
-        output.SetFromVector([mean[3], mean[4], mean[5] if known else math.nan])
+        driven = (drive_gain.mean_gain(self._motor_port.Eval(context))
+                  if self._motor_port.HasValue(context) else 1.0)
+        x, y, _, vx, vy, spin = mean
+        output.SetFromVector([driven * vx - (1.0 - driven) * spin * y,
+                              driven * vy + (1.0 - driven) * spin * x,
+                              spin if known else math.nan])
 
     def _calc_estimated_state(self, context, output):
         mean = self._mean_now(context)
@@ -270,26 +367,23 @@ class PoseFilter(LeafSystem):
         output.SetFromVector([math.hypot(x, y), math.atan2(y, x), psi])
 
     def _calc_valid(self, context, output):
-        dt = self._elapsed(context)
+        elapsed = self._elapsed(context)
         valid = False
-        if dt is not None:
-            # The predicted 2 x 2 position covariance and its largest eigenvalue.
-            c = context.get_discrete_state(self._covariance_index).value().reshape(_N, _N)
-            q = self._densities[0]
-            xx, xy, yy = (c[i, j] + dt * (c[i, j + 3] + c[i + 3, j]) + dt * dt * c[i + 3, j + 3]
-                          + (q * dt ** 3 / 3.0 if i == j else 0.0)
-                          for i, j in ((0, 0), (0, 1), (1, 1)))
-            largest = 0.5 * (xx + yy) + math.hypot(0.5 * (xx - yy), xy)
-            valid = largest <= self._params.position_sigma_bound_m ** 2
+        if elapsed is not None:
+            # The predicted 2 x 2 position covariance (block-diagonal: no xy term) and its
+            # largest eigenvalue.
+            axes = self._predict(context.get_discrete_state(), *elapsed)
+            valid = max(axes[0][2], axes[1][2]) <= self._params.position_sigma_bound_m ** 2
         output.SetAtIndex(0, 1.0 if valid else 0.0)
 
     def _calc_covariance(self, context, output):
-        dt = self._elapsed(context)
-        if dt is None:
+        elapsed = self._elapsed(context)
+        if elapsed is None:
             output.SetFromVector(np.diag(np.full(_N, math.inf)).ravel())
             return
         covariance = [0.0] * (_N * _N)
-        for (pp, pv, vp, vv), (_, _, a, b, c) in zip(_BLOCKS, self._predict(context, dt)):
+        for (pp, pv, vp, vv), (_, _, a, b, c) in zip(
+                _BLOCKS, self._predict(context.get_discrete_state(), *elapsed)):
             covariance[pp], covariance[pv], covariance[vp], covariance[vv] = a, b, b, c
         output.SetFromVector(covariance)
 
