@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
 
 from vfm_drake.estimation.pose_filter import PoseFilter, PoseFilterParams
 from vfm_drake.estimation.sampled_pose_estimator import SampledPoseEstimator, frame_rng
@@ -55,16 +56,20 @@ def wrap(angle):
     return math.atan2(math.sin(angle), math.cos(angle))
 
 
-def run(track, seconds, *, seed=0, hidden=None, outliers=None):
-    """Runs estimator -> PoseFilter; at the middle of every frame period returns rows of
-    the time, the truth then, the filter's pose, its valid flag, its covariance, its
-    rejection count, the raw frame (x, y, psi) and that frame's capture time."""
+def run(track, seconds, *, seed=0, hidden=None, outliers=None, motor_command=None):
+    """Runs estimator -> PoseFilter (given ``motor_command``, a constant one, if not None);
+    at the middle of every frame period returns rows of the time, the truth then, the
+    filter's pose, its valid flag, its covariance, its rejection count, the raw frame
+    (x, y, psi) and that frame's capture time."""
     builder = DiagramBuilder()
     estimator = builder.AddSystem(ScriptedEstimator(track, seed=seed, hidden=hidden,
                                                     outliers=outliers))
     pose_filter = builder.AddSystem(PoseFilter(PARAMS, RATE_HZ))
     for name in ("estimated_state", "measurement_valid", "measurement_time"):
         builder.Connect(estimator.GetOutputPort(name), pose_filter.GetInputPort(name))
+    if motor_command is not None:
+        source = builder.AddSystem(ConstantVectorSource(list(motor_command)))
+        builder.Connect(source.get_output_port(), pose_filter.GetInputPort("motor_command"))
     diagram = builder.Build()
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
@@ -241,3 +246,66 @@ def test_a_real_jump_is_followed_after_the_rejections():
     assert rows[-1]["rejected"] == PARAMS.max_rejected_frames
     later = [row for row in rows if row["t"] >= jump_s + 0.3]
     assert max(np.linalg.norm((row["pose"] - row["truth"])[:2]) for row in later) < 1e-3
+
+
+# The translation drive: 240 Hz in 50 % pulses of 0.1 s, counted from t = 0 (the station's).
+DUTY_DRIVE = (240.0, 0.5, 0.1)
+PULSE_SPEED = 0.036  # the drift while the rotor is at speed [m/s]: the ruler's, 1.8 mm a pulse
+
+
+def pulsed_drift(seconds, h=2e-4):
+    """(times [s], distance drifted [m]) of the pulsed translation along a fixed shaft,
+    every h: the COM drifts only while the rotor is above the slip threshold, its drive
+    rising as the rotor's speed squared (m l w^2): speed PULSE_SPEED * clip((w^2 - w_s^2)
+    / (1 - w_s^2), 0, 1) with w the rotor's speed fraction (spin-up 20 ms, spin-down 40
+    ms) and w_s = 0.5. Not the filter's model (which takes the drift proportional to w),
+    so the test sees its mismatch."""
+    times = np.arange(0.0, seconds, h)
+    w, x, drifted = 0.0, 0.0, np.empty_like(times)
+    for k, t in enumerate(times):
+        drifted[k] = x
+        on = math.fmod(t, DUTY_DRIVE[2]) < DUTY_DRIVE[1] * DUTY_DRIVE[2]
+        w += h * ((1.0 if on else 0.0) - w) / (0.020 if on else 0.040)
+        x += h * PULSE_SPEED * min(1.0, max(0.0, (w * w - 0.25) / 0.75))
+    return times, drifted
+
+
+@pytest.fixture(scope="module")
+def pulsed():
+    """20 s of the pulsed track (x, y along (0.8, 0.6), psi still), the filter with and
+    without the motor command."""
+    times, drifted = pulsed_drift(21.0)
+
+    def track(t):
+        x = float(np.interp(t, times, drifted))
+        return np.array([-0.05 + 0.8 * x, 0.01 + 0.6 * x, 0.4])
+
+    return {name: errors(run(track, 20.0, seed=7, motor_command=command), track)
+            for name, command in (("drive", DUTY_DRIVE), ("constant velocity", None))}
+
+
+def test_the_drive_aware_filter_halves_the_error_of_a_pulsed_translation(pulsed):
+    """Issue 12's standard on the pulsed translation, the motor command given: the
+    filtered position at least twice as close to the truth as a raw frame (RMS), and no
+    further behind along the motion than the raw frames (the mean, three standard
+    errors). Without the command the constant-velocity filter sees only the mean speed and
+    misses the pulses' steps: its error is larger (0.32 against 0.26 mm RMS, the frames
+    0.78; its lag in the trials is at each translation's start and stop, where its
+    velocity must be learnt and unlearnt)."""
+    filtered, raw, _ = pulsed["drive"]
+    assert rms_position(filtered) <= 0.5 * rms_position(raw)
+    along = np.array([0.8, 0.6])
+    lead, lead_raw = filtered[:, :2] @ along, raw[:, :2] @ along
+    allowance = 3 * math.hypot(batch_standard_error(lead), batch_standard_error(lead_raw))
+    assert np.mean(lead) >= np.mean(lead_raw) - allowance
+    constant_velocity, _, _ = pulsed["constant velocity"]
+    assert rms_position(constant_velocity) > rms_position(filtered)
+
+
+def test_with_the_motor_off_the_estimate_stays_where_the_object_stopped():
+    """The motor commanded off: a still object's estimate does not drift (the filter's
+    velocity multiplies the drive time, 0), where a constant-velocity filter would carry
+    on a velocity estimated from noise."""
+    still = lambda t: np.array([0.006, -0.002, 0.2])  # noqa: E731
+    filtered, raw, _ = errors(run(still, 10.0, seed=8, motor_command=(0.0, 0.5, 0.1)), still)
+    assert rms_position(filtered) <= 0.25 * rms_position(raw)
