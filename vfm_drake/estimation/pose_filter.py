@@ -298,8 +298,11 @@ class PoseFilter(LeafSystem):
         mean = state.get_vector(self._mean_index).value().tolist()
         covariance = state.get_vector(self._covariance_index).value().tolist()
         stuck = dt - drive_time
-        orbit = (-mean[1] * mean[5], mean[0] * mean[5])  # omega k x p [m/s]
-        spin_variance = covariance[_N * _N - 1]
+        # The orbit's psidot only once known: after a restart it is noise, which the orbit
+        # multiplies by r (far out, 0.5 rad/s ran the rectangle's estimate 4 mm off).
+        known = covariance[_N * _N - 1] <= self._params.spin_sigma_bound_rad_s ** 2
+        spin, spin_variance = (mean[5], covariance[_N * _N - 1]) if known else (0.0, 0.0)
+        orbit = (-mean[1] * spin, mean[0] * spin)  # omega k x p [m/s]
         axes = []
         for k, q in enumerate(self._densities.tolist()):
             pp, pv, _, vv = _BLOCKS[k]
@@ -337,8 +340,11 @@ class PoseFilter(LeafSystem):
             return None
         dt, tau = elapsed
         x, y, psi, vx, vy, spin = context.get_discrete_state(self._mean_index).value()
+        known = (context.get_discrete_state(self._covariance_index).GetAtIndex(_N * _N - 1)
+                 <= self._params.spin_sigma_bound_rad_s ** 2)
+        orbit = spin if known else 0.0
         stuck = dt - tau
-        return np.array([x + tau * vx - stuck * spin * y, y + tau * vy + stuck * spin * x,
+        return np.array([x + tau * vx - stuck * orbit * y, y + tau * vy + stuck * orbit * x,
                          psi + dt * spin, vx, vy, spin])
 
     def _calc_pose(self, context, output):
@@ -357,8 +363,9 @@ class PoseFilter(LeafSystem):
         driven = (drive_gain.mean_gain(self._motor_port.Eval(context))
                   if self._motor_port.HasValue(context) else 1.0)
         x, y, _, vx, vy, spin = mean
-        output.SetFromVector([driven * vx - (1.0 - driven) * spin * y,
-                              driven * vy + (1.0 - driven) * spin * x,
+        orbit = spin if known else 0.0
+        output.SetFromVector([driven * vx - (1.0 - driven) * orbit * y,
+                              driven * vy + (1.0 - driven) * orbit * x,
                               spin if known else math.nan])
 
     def _calc_estimated_state(self, context, output):
