@@ -96,12 +96,17 @@ class ControllerParams:
     # -- Fine alignment (fine_alignment.py; False = Algorithm 1 as printed) -------------
     # The rotation need only bring psi within alignment_range_rad of psi_g; then strokes of
     # the shaft (each at most alignment_stroke_rad, turned at alignment_rate_rad_s: the
-    # disk sticks to the patch below about 1 rad/s) finish it, up to max_alignment_strokes.
+    # disk sticks to the patch below about 1 rad/s) finish it, up to max_alignment_strokes:
+    # after max_rotations ALIGN may start up to half a turn off (where no circle holds the
+    # rotation is a transient: the card started ALIGN 83-172 deg off in 9 of 10 Table II
+    # trials, and 12 strokes left it 3.6-17 deg off in 3), which takes 12 strokes at the
+    # rectangle's 76 % a stroke, then 3 to finish (each leaves a quarter: 20 -> 0.3 deg)
+    # and one for an aim's drag.
     fine_alignment: bool = True
     alignment_range_rad: float = math.radians(20.0)
     alignment_stroke_rad: float = math.radians(20.0)
     alignment_rate_rad_s: float = 0.3
-    max_alignment_strokes: int = 12
+    max_alignment_strokes: int = 16
     # -- Failures ----------------------------------------------------------------------
     # A trial fails (motor off, reason reported) after timeout_s [s], or when the marker
     # has been lost for longer than max_estimate_loss_s [s].
