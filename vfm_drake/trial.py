@@ -24,7 +24,7 @@ from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import LogVectorOutput
 
 from vfm_drake.config import InitialState, Scenario
-from vfm_drake.config.cyclic_radius import resolve_cyclic_radius
+from vfm_drake.config.cyclic_radius import resolve_cyclic_radius, shaft_drift_speed
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.control.controller import make_controller
 from vfm_drake.control.phases import Failure, Phase
@@ -216,7 +216,8 @@ def run_trial(*, scenario: Scenario, goal, hardware: bool = False,
     estimator = add_pose_estimator(builder, station, scenario)
     supervisor = make_controller(builder, station=station, estimator=estimator,
                                  params=scenario.controller, goal=goal,
-                                 camera=scenario.camera, erm=scenario.erm).supervisor
+                                 camera=scenario.camera, erm=scenario.erm,
+                                 drift_speed=shaft_drift_speed(scenario)).supervisor
     truth = station.HasOutputPort("object_state")
     pose_port = station.GetOutputPort("object_state") if truth else estimator.GetOutputPort(
         "estimated_state")

@@ -37,6 +37,20 @@ def drift_field_inputs(scenario) -> dict:
                 calibration=load_calibration(scenario.simulation.averaged_calibration_file))
 
 
+def shaft_drift_speed(scenario):
+    """The function (frequency_hz, r_m) -> the averaged law's drift speed [m/s] along the
+    shaft of the scenario's object at rest with its COM r_m from O, the motor at
+    frequency_hz (negative in the reverse-drift zone): PoseFilter's prior for a drive's
+    drift velocity."""
+    inputs = drift_field_inputs(scenario)
+
+    def speed(frequency_hz: float, r_m: float) -> float:
+        # Under theta = pi the shaft points along -r-hat: the drift along it is -rdot.
+        return -cyclic_radius.radial_drift_m_s(
+            r_m=r_m, **{**inputs, "frequency_hz": frequency_hz})
+    return speed
+
+
 def drop_limit_m(scenario) -> float:
     """The largest r_c [m] that keeps the contact inside the outline through the kick:
     physics.cyclic_radius.outline_limit_m (the inradius less the kick's excursion) less

@@ -30,7 +30,7 @@ class Controller:
 
 
 def make_controller(builder: DiagramBuilder, *, station, estimator, params: ControllerParams,
-                    goal, camera=None, erm=None) -> Controller:
+                    goal, camera=None, erm=None, drift_speed=None) -> Controller:
     """Adds a PoseFilter, the Algorithm1Supervisor and a SteeringFrame to ``builder`` and
     connects them:
 
@@ -45,7 +45,8 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     ``goal`` is (r_g [m], phi_g [rad], psi_g [rad]). ``camera`` (a scenario's
     CameraParams) gives the filter its frame rate and measurement noise (``pose_noise``);
     without it the filter runs at the supervisor's period with PoseFilterParams' noise.
-    ``erm`` (a scenario's ErmParams) gives it the rotor's lag (else PoseFilterParams').
+    ``erm`` (a scenario's ErmParams) gives it the rotor's lag (else PoseFilterParams'),
+    ``drift_speed`` (config.cyclic_radius.shaft_drift_speed) its prior for a drive's drift.
     The filter reports psidot unknown while its sigma exceeds half the settle rate.
     """
     spin_bound = 0.5 * params.settle_rate_rad_s
@@ -55,7 +56,8 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     else:
         filter_params = pose_filter_params(camera, erm, spin_sigma_bound_rad_s=spin_bound)
         rate_hz = camera.frame_rate_hz
-    pose_filter = builder.AddNamedSystem("pose_filter", PoseFilter(filter_params, rate_hz))
+    pose_filter = builder.AddNamedSystem("pose_filter",
+                                         PoseFilter(filter_params, rate_hz, drift_speed))
     supervisor = builder.AddNamedSystem("algorithm1_supervisor", Algorithm1Supervisor(params))
     frame = builder.AddNamedSystem("steering_frame", SteeringFrame(
         params.steering_period_s, params.steering_max_lead_rad))
@@ -70,7 +72,8 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     builder.Connect(supervisor.GetOutputPort("steering_deadband"),
                     frame.GetInputPort("deadband"))
     for sink in (frame.GetInputPort("steering_angle_measured"),
-                 supervisor.GetInputPort("steering_angle_measured")):
+                 supervisor.GetInputPort("steering_angle_measured"),
+                 pose_filter.GetInputPort("steering_angle_measured")):
         builder.Connect(station.GetOutputPort("steering_angle_measured"), sink)
     builder.Connect(frame.GetOutputPort("steering_angle_command"),
                     station.GetInputPort("steering_angle_command"))

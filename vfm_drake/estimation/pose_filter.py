@@ -3,14 +3,17 @@ controller side of either station, behind the pose estimator."""
 
 from __future__ import annotations
 
-import dataclasses as dc
 import math
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from vfm_drake.estimation import drive_gain
+from vfm_drake.estimation.pose_filter_params import PoseFilterParams, pose_filter_params
 from vfm_drake.physics.angles import wrap_to_pi
+
+__all__ = ["PoseFilter", "PoseFilterParams", "pose_filter_params", "process_noise",
+           "transition"]
 
 # Filter state: (x, y, psi, vx, vy, psidot), pose first, in frame O [m, m, rad, m/s, m/s,
 # rad/s]; the measurement is the pose.
@@ -20,73 +23,6 @@ _POSE = slice(0, 3)
 # block-diagonal: axis k's 2 x 2 block of (pose k, rate k) is at these row-major slots,
 # (P_k,k, P_k,k+3, P_k+3,k, P_k+3,k+3), and the filter runs on the three blocks.
 _BLOCKS = tuple((7 * k, 7 * k + 3, 7 * k + 18, 7 * k + 21) for k in range(3))
-
-
-@dc.dataclass
-class PoseFilterParams:
-    """Noise model, gate and validity bound of PoseFilter (SI units; angles in rad).
-
-    - ``position_sigma_m``, ``orientation_sigma_rad``: standard deviation of one frame's
-      error on the COM's x and y in O and on psi; the scenario's
-      ``camera.pose_noise`` (0.56 mm, 0.47 deg: the rendered estimator's measured error
-      with the default image degradation; see ``pose_filter_params``).
-    - ``acceleration_density_m2_s3``, ``angular_acceleration_density_rad2_s3``: spectral
-      densities q of the white acceleration that drives the constant-velocity model, per
-      axis. Each balances the filter's steady bias under the manoeuvre the controller
-      steers from, the cyclic motion, against its noise: for a constant acceleration A
-      and a frame noise sigma at frame period T the continuous-time filter's bias
-      A sqrt(sigma^2 T / q) equals its noise (sqrt(2) q^(1/4) (sigma^2 T)^(3/4))^(1/2)
-      at q = (A^2 / sqrt(2))^(4/5) (sigma^2 T)^(1/5). The COM on the circle of r_c = 11 mm
-      at 40 deg/s has A = r_c psidot^2 = 5 mm/s^2: 3.5e-6 m^2/s^3 at 60 Hz; the spin
-      changes by about 0.15 rad/s^2 while rotating (in 2-3 s it goes from 40 to 55 deg/s):
-      2e-3 rad^2/s^3.
-    - ``initial_speed_sigma_m_s``, ``initial_spin_sigma_rad_s``: the rates' standard
-      deviation when the filter starts from one frame: the fastest drift of a translation
-      (tens of mm/s at 240 Hz) and the rotation's spin (up to about 90 deg/s).
-    - ``gate_chi2``: a frame whose innovation has a squared Mahalanobis distance above
-      this is rejected as an outlier; 16.27 is the chi-square quantile of 3 degrees of
-      freedom at 99.9 %, so one good frame in a thousand is lost.
-    - ``max_rejected_frames``: after this many consecutive rejections the object has
-      really moved where the model did not follow (a kick, a slew's drag), and the filter
-      restarts from the frame; 6 frames at 60 Hz is the kick's 0.1 s.
-    - ``position_sigma_bound_m``: the output is invalid once the largest standard
-      deviation of the predicted COM position exceeds this: the paper's eps_r of 1 mm,
-      beyond which the estimate cannot tell a reached position from a missed one.
-    - ``spin_up_time_constant_s``, ``spin_down_time_constant_s``: the ERM rotor's lag
-      (the scenario's ``erm``), for the drive gain (drive_gain.py) when the filter is given
-      the motor command.
-    - ``spin_sigma_bound_rad_s``: psidot is reported unknown (nan) while its standard
-      deviation exceeds this (after a start or a restart: 5.3 deg/s after 6 frames, 2.2
-      after 12, 1.2 in the steady state at the defaults); the controller sets it to half
-      its settle rate, so that a still object is told from a turning one at two sigma.
-    """
-
-    position_sigma_m: float = 0.00056
-    orientation_sigma_rad: float = math.radians(0.47)
-    acceleration_density_m2_s3: float = 3.5e-6
-    angular_acceleration_density_rad2_s3: float = 2.0e-3
-    initial_speed_sigma_m_s: float = 0.03
-    initial_spin_sigma_rad_s: float = 1.5
-    gate_chi2: float = 16.27
-    max_rejected_frames: int = 6
-    position_sigma_bound_m: float = 0.001
-    spin_sigma_bound_rad_s: float = math.radians(2.5)
-    spin_up_time_constant_s: float = 0.020
-    spin_down_time_constant_s: float = 0.040
-
-
-def pose_filter_params(camera_params, erm_params=None, **changes) -> PoseFilterParams:
-    """PoseFilterParams with the measurement noise of a scenario's ``camera`` (its
-    ``pose_noise`` sigmas) and the rotor lag of its ``erm`` (if given), then the fields
-    given in ``changes``."""
-    noise = camera_params.pose_noise
-    fields = dict(position_sigma_m=noise.position_sigma_m,
-                  orientation_sigma_rad=math.radians(noise.orientation_sigma_deg))
-    if erm_params is not None:
-        fields.update(spin_up_time_constant_s=erm_params.spin_up_time_constant_s,
-                      spin_down_time_constant_s=erm_params.spin_down_time_constant_s)
-    fields.update(changes)
-    return PoseFilterParams(**fields)
 
 
 def transition(dt: float) -> np.ndarray:
@@ -168,9 +104,10 @@ class PoseFilter(LeafSystem):
     - ``rejected_frames`` (1): frames rejected by the gate so far.
     """
 
-    def __init__(self, params: PoseFilterParams, frame_rate_hz: float):
+    def __init__(self, params: PoseFilterParams, frame_rate_hz: float, drift_speed=None):
         LeafSystem.__init__(self)
         self._params = params
+        self._drift_speed = drift_speed
         self._densities = np.array([params.acceleration_density_m2_s3,
                                     params.acceleration_density_m2_s3,
                                     params.angular_acceleration_density_rad2_s3])
@@ -185,6 +122,7 @@ class PoseFilter(LeafSystem):
         self._valid_in_port = self.DeclareVectorInputPort("measurement_valid", 1)
         self._time_in_port = self.DeclareVectorInputPort("measurement_time", 1)
         self._motor_port = self.DeclareVectorInputPort("motor_command", 3)
+        self._shaft_port = self.DeclareVectorInputPort("steering_angle_measured", 1)
         self._mean_index = self.DeclareDiscreteState(BasicVector(np.zeros(_N)))
         self._covariance_index = self.DeclareDiscreteState(BasicVector(np.zeros(_N * _N)))
         # (capture time of the last taken frame [s], rejected in all, rejected in a row).
@@ -262,7 +200,7 @@ class PoseFilter(LeafSystem):
             context.get_discrete_state(self._drive_index).value().tolist(),
             context.get_time(), command, *self._lag)
         if started:
-            self._forget_drift(discrete_state)
+            self._start_drift(context, discrete_state, command[0])
         discrete_state.set_value(self._drive_index, drive)
         return drive
 
@@ -271,16 +209,26 @@ class PoseFilter(LeafSystem):
             discrete_state.get_mutable_vector(self._drive_index).SetAtIndex(
                 drive_gain.FRAME_DRIVE_TIME, frame_drive)
 
-    def _forget_drift(self, discrete_state):
-        """The drift velocity (vx, vy) unknown again: mean 0, the initial variance."""
+    def _start_drift(self, context, discrete_state, frequency_hz):
+        """The drift velocity (vx, vy) of a drive just started: with a drift-speed model and
+        the shaft's angle, the model's speed at r_hat along the shaft, each component's
+        sigma drift_prior_fraction of it; else unknown (mean 0, the initial variance)."""
         mean = discrete_state.get_mutable_vector(self._mean_index)
         covariance = discrete_state.get_mutable_vector(self._covariance_index)
+        drift, sigma = (0.0, 0.0), self._params.initial_speed_sigma_m_s
+        if self._drift_speed is not None and self._shaft_port.HasValue(context):
+            shaft = self._shaft_port.Eval(context)[0]
+            speed = self._drift_speed(frequency_hz,
+                                      math.hypot(mean.GetAtIndex(0), mean.GetAtIndex(1)))
+            drift = (speed * math.cos(shaft), speed * math.sin(shaft))
+            # At least 1 mm/s: the drift of a vibration just above the slip threshold.
+            sigma = max(self._params.drift_prior_fraction * abs(speed), 0.001)
         for k in range(2):
             pp, pv, vp, vv = _BLOCKS[k]
-            mean.SetAtIndex(k + 3, 0.0)
+            mean.SetAtIndex(k + 3, drift[k])
             covariance.SetAtIndex(pv, 0.0)
             covariance.SetAtIndex(vp, 0.0)
-            covariance.SetAtIndex(vv, self._params.initial_speed_sigma_m_s ** 2)
+            covariance.SetAtIndex(vv, sigma ** 2)
 
     def _restart(self, discrete_state, pose, frame_time, rejected, frame_drive):
         """Starts again from one frame's pose (x, y, psi), the rates unknown."""
@@ -293,8 +241,8 @@ class PoseFilter(LeafSystem):
         """Each axis k of (x, y, psi) predicted over dt [s] from ``state`` (a context's or
         an update's discrete state), the drive time ``drive_time`` [s] of it (x and y):
         (position, rate, P_kk, P_k,k+3, P_k+3,k+3), the step F P F^T + Q of its 2 x 2 block
-        (for x and y F's coupling is the drive time, and the orbit's input adds its spin
-        variance)."""
+        (for x and y F's coupling is the drive time, the white acceleration's Q that of the
+        whole dt, and the orbit's input adds its spin variance)."""
         mean = state.get_vector(self._mean_index).value().tolist()
         covariance = state.get_vector(self._covariance_index).value().tolist()
         stuck = dt - drive_time
@@ -314,9 +262,9 @@ class PoseFilter(LeafSystem):
                 continue
             tau, lever = drive_time, stuck * mean[1 - k]
             axes.append((mean[k] + tau * mean[k + 3] + stuck * orbit[k], mean[k + 3],
-                         a + tau * (2.0 * b + tau * c) + q * tau ** 3 / 3.0
+                         a + tau * (2.0 * b + tau * c) + q * dt ** 3 / 3.0
                          + lever * lever * spin_variance,
-                         b + tau * c + q * tau ** 2 / 2.0, c + q * dt))
+                         b + tau * c + q * dt ** 2 / 2.0, c + q * dt))
         return axes
 
     def _elapsed(self, context):
