@@ -124,7 +124,8 @@ def test_auto_resolves_for_the_scenarios_object_and_a_number_is_kept(scenario):
     """controller.cyclic_radius_m: auto (the default) is the kernel's r_c for the disk,
     whose circle holds at omega_o; for the card, whose drift is inward everywhere inside
     its outline, the paper's 7.75 mm; for the ruler that capped by its outline less the
-    kick's excursion and eps_r (the way out may end eps_r past r_c). A number
+    drift at O over the kick and over the slew's quarter turn to theta = pi / 2 at the
+    shaft's no-load speed, and less eps_r (the way out may end eps_r past r_c). A number
     is used as given; where the vibration does not slip the contact at O there is no
     circle either (the paper's radius), and cyclic-radius, with no drift field to show,
     refuses it (exit 2)."""
@@ -133,12 +134,17 @@ def test_auto_resolves_for_the_scenarios_object_and_a_number_is_kept(scenario):
                                          **kernel_args(scenario, "disk"))
     ruler_cap = cyclic_radius.outline_limit_m(calibration=CALIBRATION, kick_duration_s=0.1,
                                               **kernel_args(scenario, "ruler"))
-    ruler_cap -= scenario.controller.position_tolerance_m
+    drift_at_o = -cyclic_radius.radial_drift_m_s(calibration=CALIBRATION, r_m=0.0,
+                                                 **kernel_args(scenario, "ruler"))
+    quarter_turn_s = ((math.pi / 2 - scenario.controller.kick_angle_rad)
+                      / scenario.steering.no_load_speed_rad_s)
+    ruler_cap -= drift_at_o * quarter_turn_s + scenario.controller.position_tolerance_m
     assert ruler_cap < PAPER_CYCLIC_RADIUS_M
     for name, expected in (("disk", disk), ("card", PAPER_CYCLIC_RADIUS_M),
                            ("ruler", ruler_cap)):
         scenario.object.name = name
-        assert resolve_cyclic_radius(scenario).controller.cyclic_radius_m == expected
+        assert resolve_cyclic_radius(scenario).controller.cyclic_radius_m == pytest.approx(
+            expected, rel=1e-12)
     scenario.controller.cyclic_radius_m = 0.009
     assert resolve_cyclic_radius(scenario).controller.cyclic_radius_m == 0.009
     scenario.controller.cyclic_radius_m = AUTO

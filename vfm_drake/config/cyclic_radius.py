@@ -16,6 +16,7 @@ rectangle from 38 mm turned 195 degrees on its way back)."""
 from __future__ import annotations
 
 import dataclasses as dc
+import math
 
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.errors import InputError
@@ -53,16 +54,20 @@ def shaft_drift_speed(scenario):
 
 def drop_limit_m(scenario) -> float:
     """The largest r_c [m] that keeps the contact inside the outline through the kick:
-    physics.cyclic_radius.outline_limit_m (the inradius less the kick's excursion) less
-    eps_r (``controller.position_tolerance_m``), by which the way out may end past r_c:
-    it stops once the estimate reaches r_c, the estimate good to eps_r (PoseFilter's
-    validity bound) and the rotor's spin-down carrying the drift on for tens of ms. The
-    ruler from 7.42 mm: its way out ended 0.5-1.1 mm past, and the kick and the slew to
-    theta = pi took its contact 2.6 mm further, past its 10 mm inradius."""
-    c = scenario.controller
-    return (cyclic_radius.outline_limit_m(kick_duration_s=c.kick_duration_s,
-                                          **drift_field_inputs(scenario))
-            - c.position_tolerance_m)
+    physics.cyclic_radius.outline_limit_m (the inradius less the drift at O over the
+    kick's Delta_t) less the drift at O over the slew's first quarter turn, from theta_dt
+    to pi / 2 at the shaft's no-load speed (the shaft still points outward; the kick runs
+    into ROTATE with the motor on), less eps_r (``controller.position_tolerance_m``), by
+    which the way out may end past r_c: it stops once the estimate reaches r_c, the
+    estimate good to eps_r (PoseFilter's validity bound). The ruler: from 7.42 mm its way
+    out ended up to 1.4 mm past, and the kick and the slew took its COM 2.3-3.6 mm
+    further (1.3-1.9 mm in the kick), past its 10 mm inradius (tasks --trials 30: 60 %
+    with the cap less eps_r alone, 77 % with the slew's quarter turn too)."""
+    c, inputs = scenario.controller, drift_field_inputs(scenario)
+    inward_at_o = max(0.0, -cyclic_radius.radial_drift_m_s(r_m=0.0, **inputs))
+    quarter_turn_s = (0.5 * math.pi - abs(c.kick_angle_rad)) / scenario.steering.no_load_speed_rad_s
+    return (cyclic_radius.outline_limit_m(kick_duration_s=c.kick_duration_s, **inputs)
+            - inward_at_o * max(0.0, quarter_turn_s) - c.position_tolerance_m)
 
 
 def circle_radius_m(scenario) -> tuple[float, bool]:
