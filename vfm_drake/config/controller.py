@@ -99,14 +99,14 @@ class ControllerParams:
     # disk sticks to the patch below about 1 rad/s) finish it, up to max_alignment_strokes:
     # after max_rotations ALIGN may start up to half a turn off (where no circle holds the
     # rotation is a transient: the card started ALIGN 83-172 deg off in 9 of 10 Table II
-    # trials, and 12 strokes left it 3.6-17 deg off in 3), which takes 12 strokes at the
-    # rectangle's 76 % a stroke, then 3 to finish (each leaves a quarter: 20 -> 0.3 deg)
-    # and one for an aim's drag.
+    # trials; 12 strokes left it 3.6-17 deg off in 3, 16 turned it 160 deg, 10 a stroke),
+    # which takes 18 strokes at the card's 50 % a stroke, then 3 to finish (each leaves
+    # half: 10 -> 1.2 deg) and one for an aim's drag.
     fine_alignment: bool = True
     alignment_range_rad: float = math.radians(20.0)
     alignment_stroke_rad: float = math.radians(20.0)
     alignment_rate_rad_s: float = 0.3
-    max_alignment_strokes: int = 16
+    max_alignment_strokes: int = 22
     # -- Failures ----------------------------------------------------------------------
     # A trial fails (motor off, reason reported) after timeout_s [s], or when the marker
     # has been lost for longer than max_estimate_loss_s [s].
