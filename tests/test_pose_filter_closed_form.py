@@ -102,7 +102,8 @@ def test_closed_form_matches_the_matrix_filter():
         np.testing.assert_allclose(out["pose"].Eval(context), mean[:3], rtol=1e-12, atol=1e-15)
         rates = out["rates"].Eval(context)
         np.testing.assert_allclose(rates[:2], mean[3:5], rtol=1e-12, atol=1e-15)
-        spin_known = cov[5, 5] <= PARAMS.spin_sigma_bound_rad_s ** 2
+        spin_known = (cov[5, 5] <= PARAMS.spin_sigma_bound_rad_s ** 2
+                      and reference.in_a_row == 0)  # unknown while rejecting frames
         assert math.isnan(rates[2]) != spin_known
         np.testing.assert_allclose(out["covariance"].Eval(context).reshape(6, 6), cov,
                                    rtol=1e-12, atol=1e-24)

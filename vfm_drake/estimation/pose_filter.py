@@ -93,8 +93,8 @@ class PoseFilter(LeafSystem):
     - ``pose`` (3): (x [m], y [m], psi [rad]) now, psi unwrapped.
     - ``rates`` (3): (vx [m/s], vy [m/s], psidot [rad/s]): the COM's velocity averaged
       over the current command's pulses (the drift v times its duty, the orbit the rest);
-      psidot nan while its standard deviation exceeds ``spin_sigma_bound_rad_s`` (zeros
-      and nan before the first frame).
+      psidot nan while its standard deviation exceeds ``spin_sigma_bound_rad_s`` or the
+      last frame was rejected (zeros and nan before the first frame).
     - ``estimated_state`` (3): (r [m], phi [rad] in (-pi, pi], psi [rad] unwrapped), the
       pose in the estimator's layout.
     - ``valid`` (1): 1 once started and while the predicted position's largest standard
@@ -307,7 +307,11 @@ class PoseFilter(LeafSystem):
         dt, _ = self._elapsed(context)
         covariance = context.get_discrete_state(self._covariance_index)
         spin_variance = covariance.GetAtIndex(_N * _N - 1) + self._densities[2] * dt
-        known = spin_variance <= self._params.spin_sigma_bound_rad_s ** 2
+        # Not known either while the gate rejects frames: the object moves where the model
+        # does not follow (an ALIGN stroke's slew back dragged the ruler 2.9 deg while the
+        # rejecting filter held psi_hat, and its rate, still).
+        tracking = context.get_discrete_state(self._clock_index).GetAtIndex(2) == 0.0
+        known = tracking and spin_variance <= self._params.spin_sigma_bound_rad_s ** 2
         driven = (drive_gain.mean_gain(self._motor_port.Eval(context))
                   if self._motor_port.HasValue(context) else 1.0)
         x, y, _, vx, vy, spin = mean
