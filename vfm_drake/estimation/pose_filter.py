@@ -3,84 +3,26 @@ controller side of either station, behind the pose estimator."""
 
 from __future__ import annotations
 
-import dataclasses as dc
 import math
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from vfm_drake.estimation import drive_gain
+from vfm_drake.estimation.pose_filter_params import PoseFilterParams, pose_filter_params
 from vfm_drake.physics.angles import wrap_to_pi
+
+__all__ = ["PoseFilter", "PoseFilterParams", "pose_filter_params", "process_noise",
+           "transition"]
 
 # Filter state: (x, y, psi, vx, vy, psidot), pose first, in frame O [m, m, rad, m/s, m/s,
 # rad/s]; the measurement is the pose.
 _N = 6
-# The discrete state's layout: the mean, the covariance (row-major) from _COVARIANCE, the
-# clock from _CLOCK.
-_COVARIANCE = _N
-_CLOCK = _N + _N * _N
+_POSE = slice(0, 3)
 # The axes are independent (per-axis model, noises and start), so the covariance stays
-# block-diagonal: axis k's 2 x 2 block of (pose k, rate k) is at these slots of the state,
+# block-diagonal: axis k's 2 x 2 block of (pose k, rate k) is at these row-major slots,
 # (P_k,k, P_k,k+3, P_k+3,k, P_k+3,k+3), and the filter runs on the three blocks.
-_BLOCKS = tuple(tuple(_COVARIANCE + 7 * k + offset for offset in (0, 3, 18, 21))
-                for k in range(3))
-
-
-@dc.dataclass
-class PoseFilterParams:
-    """Noise model, gate and validity bound of PoseFilter (SI units; angles in rad).
-
-    - ``position_sigma_m``, ``orientation_sigma_rad``: standard deviation of one frame's
-      error on the COM's x and y in O and on psi; the scenario's
-      ``camera.pose_noise`` (0.56 mm, 0.47 deg: the rendered estimator's measured error
-      with the default image degradation; see ``pose_filter_params``).
-    - ``acceleration_density_m2_s3``, ``angular_acceleration_density_rad2_s3``: spectral
-      densities q of the white acceleration that drives the constant-velocity model, per
-      axis. Each balances the filter's steady bias under the manoeuvre the controller
-      steers from, the cyclic motion, against its noise: for a constant acceleration A
-      and a frame noise sigma at frame period T the continuous-time filter's bias
-      A sqrt(sigma^2 T / q) equals its noise (sqrt(2) q^(1/4) (sigma^2 T)^(3/4))^(1/2)
-      at q = (A^2 / sqrt(2))^(4/5) (sigma^2 T)^(1/5). The COM on the circle of r_c = 11 mm
-      at 40 deg/s has A = r_c psidot^2 = 5 mm/s^2: 3.5e-6 m^2/s^3 at 60 Hz; the spin
-      changes by about 0.15 rad/s^2 while rotating (in 2-3 s it goes from 40 to 55 deg/s):
-      2e-3 rad^2/s^3.
-    - ``initial_speed_sigma_m_s``, ``initial_spin_sigma_rad_s``: the rates' standard
-      deviation when the filter starts from one frame: the fastest drift of a translation
-      (tens of mm/s at 240 Hz) and the rotation's spin (up to about 90 deg/s).
-    - ``gate_chi2``: a frame whose innovation has a squared Mahalanobis distance above
-      this is rejected as an outlier; 16.27 is the chi-square quantile of 3 degrees of
-      freedom at 99.9 %, so one good frame in a thousand is lost.
-    - ``max_rejected_frames``: after this many consecutive rejections the object has
-      really moved where the model did not follow (a kick, a slew's drag), and the filter
-      restarts from the frame; 6 frames at 60 Hz is the kick's 0.1 s.
-    - ``position_sigma_bound_m``: the output is invalid once the largest standard
-      deviation of the predicted COM position exceeds this: the paper's eps_r of 1 mm,
-      beyond which the estimate cannot tell a reached position from a missed one.
-    - ``spin_sigma_bound_rad_s``: psidot is reported unknown (nan) while its standard
-      deviation exceeds this (after a start or a restart: 5.3 deg/s after 6 frames, 2.2
-      after 12, 1.2 in the steady state at the defaults); the controller sets it to half
-      its settle rate, so that a still object is told from a turning one at two sigma.
-    """
-
-    position_sigma_m: float = 0.00056
-    orientation_sigma_rad: float = math.radians(0.47)
-    acceleration_density_m2_s3: float = 3.5e-6
-    angular_acceleration_density_rad2_s3: float = 2.0e-3
-    initial_speed_sigma_m_s: float = 0.03
-    initial_spin_sigma_rad_s: float = 1.5
-    gate_chi2: float = 16.27
-    max_rejected_frames: int = 6
-    position_sigma_bound_m: float = 0.001
-    spin_sigma_bound_rad_s: float = math.radians(2.5)
-
-
-def pose_filter_params(camera_params, **changes) -> PoseFilterParams:
-    """PoseFilterParams with the measurement noise of a scenario's ``camera`` (its
-    ``pose_noise`` sigmas), then the fields given in ``changes``."""
-    noise = camera_params.pose_noise
-    fields = dict(position_sigma_m=noise.position_sigma_m,
-                  orientation_sigma_rad=math.radians(noise.orientation_sigma_deg))
-    fields.update(changes)
-    return PoseFilterParams(**fields)
+_BLOCKS = tuple((7 * k, 7 * k + 3, 7 * k + 18, 7 * k + 21) for k in range(3))
 
 
 def transition(dt: float) -> np.ndarray:
@@ -98,8 +40,8 @@ def process_noise(dt: float, densities: np.ndarray) -> np.ndarray:
 
 
 class PoseFilter(LeafSystem):
-    """A constant-velocity Kalman filter over (x, y, psi) of the COM in O and their rates,
-    updated at the camera's frame rate from a pose estimator's outputs.
+    """A Kalman filter over (x, y, psi) of the COM in O and their rates, updated at the
+    camera's frame rate from a pose estimator's outputs, knowing the commanded drive.
 
     .. pydrake_system::
 
@@ -108,6 +50,7 @@ class PoseFilter(LeafSystem):
         - estimated_state
         - measurement_valid
         - measurement_time
+        - motor_command (optional)
         output_ports:
         - estimate
         - pose
@@ -122,24 +65,40 @@ class PoseFilter(LeafSystem):
     - ``estimated_state`` (3): (r [m], phi [rad], psi [rad]) of the latest valid frame.
     - ``measurement_valid`` (1): 1 when the latest released frame gave an estimate.
     - ``measurement_time`` (1): that frame's capture time [s].
+    - ``motor_command`` (3, optional): the station's (frequency_hz, duty_cycle,
+      pulse_period_s), read at each update as the command held since the last one (the
+      supervisor's, updated on the same clock).
 
-    Each update (period 1 / ``frame_rate_hz``, offset 0) takes a frame it has not seen
-    yet (valid, and captured after the last one it took): it predicts its state from the
-    last frame's capture time to this one's, tests the innovation against the gate
-    (psi's wrapped to (-pi, pi], so the filter's psi is unwrapped), and either corrects or
-    counts a rejection. Frames are taken by capture time, so the camera's latency and the
-    update's own sampling cost no lag. Without new frames (marker lost) it only predicts.
+    The model. psi turns at a constant rate (white angular acceleration). The COM moves
+    by the contact's slip, which only the drive makes: over an interval it moves by
+    tau v + (dt - tau) omega_hat k x p_hat, tau the drive time (drive_gain.py: the integral
+    of the rotor's speed fraction through the duty pulses) and v the drift velocity while
+    driven (white acceleration). While the drive is off the contact sticks and the COM only
+    orbits O as the object turns about it (the second term, the spin and position
+    estimates taken as a known input); a drive started after the motor was commanded off
+    has a drift of its own (the shaft re-aimed), so v starts again unknown. Without the
+    motor command tau = dt: the constant-velocity model.
+
+    Each update (period 1 / ``frame_rate_hz``, offset 0) records the drive, then takes a
+    frame it has not seen yet (valid, and captured after the last one it took): it predicts
+    its state from the last frame's capture time to this one's, tests the innovation
+    against the gate (psi's wrapped to (-pi, pi], so the filter's psi is unwrapped), and
+    either corrects or counts a rejection. Frames are taken by capture time, so the
+    camera's latency and the update's own sampling cost no lag. Without new frames (marker
+    lost) it only predicts.
 
     Outputs, all predicted from the last taken frame to the context's time (zeros before
-    the first frame); the pose and rates from the mean alone (x + v dt: cheap, since the
-    steering evaluates them every command period):
+    the first frame); the pose and rates from the mean alone (cheap, since the steering
+    evaluates them every command period):
 
     - ``estimate`` (7): ``pose``, ``rates`` and ``valid`` in one vector, computed once
       per time (the supervisor reads them all at every update, and its aim the pose at
       every steering period): what the three ports below slice.
     - ``pose`` (3): (x [m], y [m], psi [rad]) now, psi unwrapped.
-    - ``rates`` (3): (vx [m/s], vy [m/s], psidot [rad/s]); psidot nan while its standard
-      deviation exceeds ``spin_sigma_bound_rad_s`` (zeros and nan before the first frame).
+    - ``rates`` (3): (vx [m/s], vy [m/s], psidot [rad/s]): the COM's velocity averaged
+      over the current command's pulses (the drift v times its duty, the orbit the rest);
+      psidot nan while its standard deviation exceeds ``spin_sigma_bound_rad_s`` or the
+      last frame was rejected (zeros and nan before the first frame).
     - ``estimated_state`` (3): (r [m], phi [rad] in (-pi, pi], psi [rad] unwrapped), the
       pose in the estimator's layout.
     - ``valid`` (1): 1 once started and while the predicted position's largest standard
@@ -149,28 +108,33 @@ class PoseFilter(LeafSystem):
     - ``rejected_frames`` (1): frames rejected by the gate so far.
     """
 
-    def __init__(self, params: PoseFilterParams, frame_rate_hz: float):
+    def __init__(self, params: PoseFilterParams, frame_rate_hz: float, drift_speed=None):
         LeafSystem.__init__(self)
         self._params = params
-        self._densities = (params.acceleration_density_m2_s3,
-                           params.acceleration_density_m2_s3,
-                           params.angular_acceleration_density_rad2_s3)
+        self._drift_speed = drift_speed
+        self._densities = np.array([params.acceleration_density_m2_s3,
+                                    params.acceleration_density_m2_s3,
+                                    params.angular_acceleration_density_rad2_s3])
         self._measurement_noise = (params.position_sigma_m ** 2, params.position_sigma_m ** 2,
                                    params.orientation_sigma_rad ** 2)
-        self._initial_covariance = tuple(np.diag(np.square(
+        self._initial_covariance = np.diag(np.square(
             [params.position_sigma_m, params.position_sigma_m, params.orientation_sigma_rad,
              params.initial_speed_sigma_m_s, params.initial_speed_sigma_m_s,
-             params.initial_spin_sigma_rad_s])).ravel().tolist())
+             params.initial_spin_sigma_rad_s]))
+        self._lag = (params.spin_up_time_constant_s, params.spin_down_time_constant_s)
         self._measured_port = self.DeclareVectorInputPort("estimated_state", 3)
         self._valid_in_port = self.DeclareVectorInputPort("measurement_valid", 1)
         self._time_in_port = self.DeclareVectorInputPort("measurement_time", 1)
-        # One discrete state vector, read and written once per update: the mean (6), the
-        # covariance (36, row-major) from _COVARIANCE, and from _CLOCK the capture time of
-        # the last taken frame [s], the frames rejected in all and in a row.
-        self._state_index = self.DeclareDiscreteState(BasicVector(
-            [0.0] * (_N + _N * _N) + [-math.inf, 0.0, 0.0]))
+        self._motor_port = self.DeclareVectorInputPort("motor_command", 3)
+        self._shaft_port = self.DeclareVectorInputPort("steering_angle_measured", 1)
+        self._mean_index = self.DeclareDiscreteState(BasicVector(np.zeros(_N)))
+        self._covariance_index = self.DeclareDiscreteState(BasicVector(np.zeros(_N * _N)))
+        # (capture time of the last taken frame [s], rejected in all, rejected in a row).
+        self._clock_index = self.DeclareDiscreteState(BasicVector([-math.inf, 0.0, 0.0]))
+        self._drive_index = self.DeclareDiscreteState(BasicVector(
+            np.zeros(drive_gain.RECORD_SIZE)))
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / frame_rate_hz, 0.0, self._update)
-        depends = {self.time_ticket(), self.all_state_ticket()}
+        depends = {self.time_ticket(), self.all_state_ticket(), self._motor_port.ticket()}
         self._estimate_port = self.DeclareVectorOutputPort(
             "estimate", 7, self._calc_estimate, prerequisites_of_calc=depends)
         for name, start, size in (("pose", 0, 3), ("rates", 3, 3), ("valid", 6, 1)):
@@ -182,91 +146,184 @@ class PoseFilter(LeafSystem):
             "covariance", _N * _N, self._calc_covariance, prerequisites_of_calc=depends)
         self._rejected_port = self.DeclareVectorOutputPort(
             "rejected_frames", 1, self._calc_rejected,
-            prerequisites_of_calc={self.discrete_state_ticket(self._state_index)})
+            prerequisites_of_calc={self.discrete_state_ticket(self._clock_index)})
 
     @property
     def params(self) -> PoseFilterParams:
         return self._params
 
     def _update(self, context, discrete_state):
-        frame_time = float(self._time_in_port.Eval(context)[0])
-        state = context.get_discrete_state(self._state_index).value().tolist()
-        last_time, rejected, in_a_row = state[_CLOCK:]
+        drive = self._record_drive(context, discrete_state)
+        frame_time = self._time_in_port.Eval(context)[0]
+        last_time, rejected, in_a_row = context.get_discrete_state(self._clock_index).value()
         if self._valid_in_port.Eval(context)[0] < 0.5 or not frame_time > last_time:
             return
-        r, phi, psi = self._measured_port.Eval(context).tolist()
+        r, phi, psi = self._measured_port.Eval(context)
         z = (r * math.cos(phi), r * math.sin(phi), psi)
+        frame_drive = None if drive is None else drive_gain.drive_time_at(drive, frame_time)
         if math.isinf(last_time):
-            self._restart(discrete_state, z, frame_time, rejected)
+            self._restart(discrete_state, z, frame_time, rejected, frame_drive)
             return
-        axes = self._predict(state, frame_time - last_time)
+        drive_time = (frame_time - last_time if drive is None
+                      else frame_drive - drive[drive_gain.FRAME_DRIVE_TIME])
+        axes = self._predict(discrete_state, frame_time - last_time, drive_time)
         innovation = [z[k] - axes[k][0] for k in range(3)]
         innovation[2] = wrap_to_pi(innovation[2])
         s = [a + noise for (_, _, a, _, _), noise in zip(axes, self._measurement_noise)]
         if sum(e * e / s_k for e, s_k in zip(innovation, s)) > self._params.gate_chi2:
             if in_a_row + 1 >= self._params.max_rejected_frames:
                 self._restart(discrete_state, (z[0], z[1], axes[2][0] + innovation[2]),
-                              frame_time, rejected + 1)
+                              frame_time, rejected + 1, frame_drive)
             else:
-                discrete_state.get_mutable_value(self._state_index)[_CLOCK:] = [
-                    last_time, rejected + 1, in_a_row + 1]
+                discrete_state.set_value(self._clock_index,
+                                         [last_time, rejected + 1, in_a_row + 1])
             return
-        state = [0.0] * (_N + _N * _N) + [frame_time, rejected, 0.0]
+        mean, covariance = [0.0] * _N, [0.0] * (_N * _N)
         for k, ((p, v, a, b, c), e, s_k) in enumerate(zip(axes, innovation, s)):
             gain_p, gain_v = a / s_k, b / s_k  # the Kalman gain K = P H^T / s of the axis
-            state[k], state[k + 3] = p + gain_p * e, v + gain_v * e
+            mean[k], mean[k + 3] = p + gain_p * e, v + gain_v * e
             pp, pv, vp, vv = _BLOCKS[k]
-            state[pp] = a - gain_p * a  # P - K s K^T
-            state[pv] = state[vp] = b - gain_p * b
-            state[vv] = c - gain_v * b
-        discrete_state.set_value(self._state_index, state)
+            covariance[pp] = a - gain_p * a  # P - K s K^T
+            covariance[pv] = covariance[vp] = b - gain_p * b
+            covariance[vv] = c - gain_v * b
+        discrete_state.set_value(self._mean_index, mean)
+        discrete_state.set_value(self._covariance_index, covariance)
+        discrete_state.set_value(self._clock_index, [frame_time, rejected, 0.0])
+        self._set_frame_drive_time(discrete_state, frame_drive)
 
-    def _restart(self, discrete_state, pose, frame_time, rejected):
+    def _record_drive(self, context, discrete_state):
+        """Advances the drive's record (drive_gain.record) under the command read now, the
+        one held since the last update; on a drive started after the motor was off, the
+        drift velocity starts again unknown. Returns the record, or None without a motor
+        command."""
+        if not self._motor_port.HasValue(context):
+            return None
+        command = self._motor_port.Eval(context).tolist()
+        drive, started = drive_gain.record(
+            context.get_discrete_state(self._drive_index).value().tolist(),
+            context.get_time(), command, *self._lag)
+        if started:
+            self._start_drift(context, discrete_state, command[0])
+        discrete_state.set_value(self._drive_index, drive)
+        return drive
+
+    def _set_frame_drive_time(self, discrete_state, frame_drive):
+        if frame_drive is not None:
+            discrete_state.get_mutable_vector(self._drive_index).SetAtIndex(
+                drive_gain.FRAME_DRIVE_TIME, frame_drive)
+
+    def _start_drift(self, context, discrete_state, frequency_hz):
+        """The drift velocity (vx, vy) of a drive just started: with a drift-speed model and
+        the shaft's angle, the model's speed at r_hat along the shaft, each component's
+        sigma drift_prior_fraction of it; else unknown (mean 0, the initial variance)."""
+        mean = discrete_state.get_mutable_vector(self._mean_index)
+        covariance = discrete_state.get_mutable_vector(self._covariance_index)
+        drift, sigma = (0.0, 0.0), self._params.initial_speed_sigma_m_s
+        if self._drift_speed is not None and self._shaft_port.HasValue(context):
+            shaft = self._shaft_port.Eval(context)[0]
+            speed = self._drift_speed(frequency_hz,
+                                      math.hypot(mean.GetAtIndex(0), mean.GetAtIndex(1)))
+            drift = (speed * math.cos(shaft), speed * math.sin(shaft))
+            # At least 1 mm/s: the drift of a vibration just above the slip threshold.
+            sigma = max(self._params.drift_prior_fraction * abs(speed), 0.001)
+        for k in range(2):
+            pp, pv, vp, vv = _BLOCKS[k]
+            mean.SetAtIndex(k + 3, drift[k])
+            covariance.SetAtIndex(pv, 0.0)
+            covariance.SetAtIndex(vp, 0.0)
+            covariance.SetAtIndex(vv, sigma ** 2)
+
+    def _restart(self, discrete_state, pose, frame_time, rejected, frame_drive):
         """Starts again from one frame's pose (x, y, psi), the rates unknown."""
-        discrete_state.set_value(self._state_index, [*pose, 0.0, 0.0, 0.0,
-                                                     *self._initial_covariance,
-                                                     frame_time, rejected, 0.0])
+        discrete_state.set_value(self._mean_index, [*pose, 0.0, 0.0, 0.0])
+        discrete_state.set_value(self._covariance_index, self._initial_covariance.ravel())
+        discrete_state.set_value(self._clock_index, [frame_time, rejected, 0.0])
+        self._set_frame_drive_time(discrete_state, frame_drive)
 
-    def _predict(self, state: list, dt: float) -> list:
-        """Each axis k of (x, y, psi) predicted from ``state`` (the discrete state's list)
-        over dt [s]: (position, rate, P_kk, P_k,k+3, P_k+3,k+3), the constant-velocity
-        step F P F^T + Q of its 2 x 2 block."""
+    def _predict(self, state, dt, drive_time):
+        """Each axis k of (x, y, psi) predicted over dt [s] from ``state`` (a context's or
+        an update's discrete state), the drive time ``drive_time`` [s] of it (x and y):
+        (position, rate, P_kk, P_k,k+3, P_k+3,k+3), the step F P F^T + Q of its 2 x 2 block
+        (for x and y F's coupling is the drive time, the white acceleration's Q that of the
+        whole dt, and the orbit's input adds its spin variance)."""
+        mean = state.get_vector(self._mean_index).value().tolist()
+        covariance = state.get_vector(self._covariance_index).value().tolist()
+        stuck = dt - drive_time
+        # The orbit's psidot only once known: after a restart it is noise, which the orbit
+        # multiplies by r (far out, 0.5 rad/s ran the rectangle's estimate 4 mm off).
+        known = covariance[_N * _N - 1] <= self._params.spin_sigma_bound_rad_s ** 2
+        spin, spin_variance = (mean[5], covariance[_N * _N - 1]) if known else (0.0, 0.0)
+        orbit = (-mean[1] * spin, mean[0] * spin)  # omega k x p [m/s]
         axes = []
-        for k, q in enumerate(self._densities):
+        for k, q in enumerate(self._densities.tolist()):
             pp, pv, _, vv = _BLOCKS[k]
-            a, b, c = state[pp], state[pv], state[vv]
-            axes.append((state[k] + dt * state[k + 3], state[k + 3],
-                         a + dt * (2.0 * b + dt * c) + q * dt ** 3 / 3.0,
-                         b + dt * c + q * dt ** 2 / 2.0, c + q * dt))
+            a, b, c = covariance[pp], covariance[pv], covariance[vv]
+            if k == 2:
+                axes.append((mean[k] + dt * mean[k + 3], mean[k + 3],
+                             a + dt * (2.0 * b + dt * c) + q * dt ** 3 / 3.0,
+                             b + dt * c + q * dt ** 2 / 2.0, c + q * dt))
+                continue
+            tau, lever = drive_time, stuck * mean[1 - k]
+            axes.append((mean[k] + tau * mean[k + 3] + stuck * orbit[k], mean[k + 3],
+                         a + tau * (2.0 * b + tau * c) + q * dt ** 3 / 3.0
+                         + lever * lever * spin_variance,
+                         b + tau * c + q * dt ** 2 / 2.0, c + q * dt))
         return axes
 
-    def _now(self, context):
-        """(dt [s] since the last taken frame, the discrete state as a list, the mean
-        predicted to the context's time: the constant-velocity step alone, no
-        covariance), or None before the first frame."""
-        state = context.get_discrete_state(self._state_index).value().tolist()
-        if math.isinf(state[_CLOCK]):
+    def _elapsed(self, context):
+        """(the time [s], the drive time [s]) from the last taken frame's capture to the
+        context's, or None before the first frame."""
+        last_time = context.get_discrete_state(self._clock_index).GetAtIndex(0)
+        if math.isinf(last_time):
             return None
-        dt = context.get_time() - state[_CLOCK]
-        x, y, psi, vx, vy, spin = state[:_N]
-        return dt, state, [x + dt * vx, y + dt * vy, psi + dt * spin, vx, vy, spin]
+        dt = context.get_time() - last_time
+        if not self._motor_port.HasValue(context):
+            return dt, dt
+        drive = context.get_discrete_state(self._drive_index).value()
+        return dt, drive_gain.drive_time_since_frame(
+            drive, context.get_time(), self._motor_port.Eval(context).tolist(), *self._lag)
+
+    def _mean_now(self, context):
+        """The mean predicted to the context's time (the model's step alone, no
+        covariance), or None before the first frame."""
+        elapsed = self._elapsed(context)
+        if elapsed is None:
+            return None
+        dt, tau = elapsed
+        x, y, psi, vx, vy, spin = context.get_discrete_state(self._mean_index).value()
+        known = (context.get_discrete_state(self._covariance_index).GetAtIndex(_N * _N - 1)
+                 <= self._params.spin_sigma_bound_rad_s ** 2)
+        orbit = spin if known else 0.0
+        stuck = dt - tau
+        return np.array([x + tau * vx - stuck * orbit * y, y + tau * vy + stuck * orbit * x,
+                         psi + dt * spin, vx, vy, spin])
 
     def _calc_estimate(self, context, output):
-        now = self._now(context)
-        if now is None:
+        mean = self._mean_now(context)
+        if mean is None:
             output.SetFromVector([0.0, 0.0, 0.0, 0.0, 0.0, math.nan, 0.0])
             return
-        dt, state, mean = now
-        c = state[_COVARIANCE:_CLOCK]
-        known = c[_N * _N - 1] + self._densities[2] * dt <= self._params.spin_sigma_bound_rad_s ** 2
-        # The predicted 2 x 2 position covariance and its largest eigenvalue.
-        grown = self._densities[0] * dt ** 3 / 3.0
-        xx = c[0] + dt * (c[3] + c[18]) + dt * dt * c[21] + grown
-        xy = c[1] + dt * (c[4] + c[19]) + dt * dt * c[22]
-        yy = c[7] + dt * (c[10] + c[25]) + dt * dt * c[28] + grown
-        largest = 0.5 * (xx + yy) + math.hypot(0.5 * (xx - yy), xy)
-        valid = largest <= self._params.position_sigma_bound_m ** 2
-        output.SetFromVector([*mean[:5], mean[5] if known else math.nan, 1.0 if valid else 0.0])
+        elapsed = self._elapsed(context)
+        dt = elapsed[0]
+        covariance = context.get_discrete_state(self._covariance_index)
+        spin_variance = covariance.GetAtIndex(_N * _N - 1) + self._densities[2] * dt
+        # Not known either while the gate rejects frames: the object moves where the model
+        # does not follow (an ALIGN stroke's slew back dragged the ruler 2.9 deg while the
+        # rejecting filter held psi_hat, and its rate, still).
+        tracking = context.get_discrete_state(self._clock_index).GetAtIndex(2) == 0.0
+        known = tracking and spin_variance <= self._params.spin_sigma_bound_rad_s ** 2
+        driven = (drive_gain.mean_gain(self._motor_port.Eval(context))
+                  if self._motor_port.HasValue(context) else 1.0)
+        x, y, psi, vx, vy, spin = mean
+        orbit = spin if known else 0.0
+        # The predicted 2 x 2 position covariance (block-diagonal: no xy term) and its
+        # largest eigenvalue.
+        axes = self._predict(context.get_discrete_state(), *elapsed)
+        valid = max(axes[0][2], axes[1][2]) <= self._params.position_sigma_bound_m ** 2
+        output.SetFromVector([x, y, psi,
+                              driven * vx - (1.0 - driven) * orbit * y,
+                              driven * vy + (1.0 - driven) * orbit * x,
+                              spin if known else math.nan, 1.0 if valid else 0.0])
 
     def _estimate_slice(self, start: int, size: int):
         def calc(context, output):
@@ -274,22 +331,20 @@ class PoseFilter(LeafSystem):
         return calc
 
     def _calc_estimated_state(self, context, output):
-        now = self._now(context)
-        x, y, psi = (0.0, 0.0, 0.0) if now is None else now[2][:3]
+        mean = self._mean_now(context)
+        x, y, psi = (0.0, 0.0, 0.0) if mean is None else mean[_POSE]
         output.SetFromVector([math.hypot(x, y), math.atan2(y, x), psi])
 
     def _calc_covariance(self, context, output):
-        now = self._now(context)
-        if now is None:
+        elapsed = self._elapsed(context)
+        if elapsed is None:
             output.SetFromVector(np.diag(np.full(_N, math.inf)).ravel())
             return
-        dt, state, _ = now
         covariance = [0.0] * (_N * _N)
-        for (pp, pv, vp, vv), (_, _, a, b, c) in zip(_BLOCKS, self._predict(state, dt)):
-            covariance[pp - _COVARIANCE], covariance[pv - _COVARIANCE] = a, b
-            covariance[vp - _COVARIANCE], covariance[vv - _COVARIANCE] = b, c
+        for (pp, pv, vp, vv), (_, _, a, b, c) in zip(
+                _BLOCKS, self._predict(context.get_discrete_state(), *elapsed)):
+            covariance[pp], covariance[pv], covariance[vp], covariance[vv] = a, b, b, c
         output.SetFromVector(covariance)
 
     def _calc_rejected(self, context, output):
-        output.SetAtIndex(0, context.get_discrete_state(self._state_index).GetAtIndex(
-            _CLOCK + 1))
+        output.SetAtIndex(0, context.get_discrete_state(self._clock_index).GetAtIndex(1))
