@@ -17,9 +17,10 @@ from vfm_drake.experiments.campaign import CSV_FIELDS, CSV_TYPES
 from vfm_drake.experiments.trial_log import read_rows
 
 TRIALS = 12
-# Short trials (they time out): what is compared is the record, not the controller. Twelve
-# of them leave the signal seconds to land before the last row, on a loaded machine too.
-RUN = ["campaign", "--trials", str(TRIALS), "--timeout-s", "1.5", "--seed", "3"]
+# Short trials (most time out): what is compared is the record, not the controller. Twelve
+# of 10 s simulated (0.3 s each) leave the signal seconds to land before the last row, on a
+# loaded machine too (twelve of 1.5 s all ended within one poll once at load 8).
+RUN = ["campaign", "--trials", str(TRIALS), "--timeout-s", "10", "--seed", "3"]
 
 
 def _rows(path) -> list:
