@@ -11,6 +11,7 @@ import sys
 import time
 
 import pytest
+from interruptible import sigint_default
 
 from vfm_drake.cli import main
 from vfm_drake.experiments.campaign import CSV_FIELDS, CSV_TYPES
@@ -50,7 +51,7 @@ def test_a_stopped_campaign_resumes_without_repeating_or_losing_a_trial(
     run = [*RUN, "--workers", "2", "--csv", str(rows_csv)]
     campaign = subprocess.Popen([sys.executable, "-m", "vfm_drake.cli", *run],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                start_new_session=True)
+                                start_new_session=True, preexec_fn=sigint_default)
     try:
         deadline = time.monotonic() + 120
         while not (rows_csv.exists() and len(_rows(rows_csv)) >= 1):

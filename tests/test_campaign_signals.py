@@ -11,6 +11,7 @@ import sys
 import time
 
 import pytest
+from interruptible import sigint_default
 
 from vfm_drake.experiments.campaign import CSV_FIELDS
 
@@ -57,7 +58,7 @@ def test_workers_end_with_the_campaign_and_its_rows_are_whole(tmp_path, sig, who
     campaign = subprocess.Popen(
         [sys.executable, "-m", "vfm_drake.cli", "campaign", "--trials", "40", "--workers",
          "2", "--csv", str(rows_csv)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-        text=True, start_new_session=True)
+        text=True, start_new_session=True, preexec_fn=sigint_default)
     try:
         deadline = time.monotonic() + 120
         while not (rows_csv.exists() and len(_rows(rows_csv)) >= 1):

@@ -9,6 +9,7 @@ import subprocess
 import sys
 
 import pytest
+from interruptible import sigint_default
 
 from vfm_drake.cli import main
 
@@ -88,7 +89,7 @@ def test_a_signal_ends_a_run_with_one_line_and_no_file(tmp_path, sig, status, li
     run = subprocess.Popen(
         [sys.executable, "-m", "vfm_drake.cli", "simulate", "--frequency-hz", "200",
          "--theta-deg", "0", "--seconds", "3600", "--verbose", "--json",
-         str(tmp_path / "out.json")], stderr=subprocess.PIPE, text=True)
+         str(tmp_path / "out.json")], stderr=subprocess.PIPE, text=True, preexec_fn=sigint_default)
     try:
         while not run.stderr.readline().startswith("parameters:"):
             assert run.poll() is None
