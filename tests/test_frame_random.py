@@ -32,3 +32,26 @@ def test_the_generators_draw_what_default_rng_draws():
 def test_seeds_beyond_32_bits_fall_back_to_default_rng():
     random = FrameRandom(2**40, 2)
     assert random.generator(3).random() == frame_rng(2**40, 3, 2).random()
+
+
+@pytest.mark.parametrize("seed, stream, frame", CASES)
+def test_the_state_written_in_place_is_numpys_pcg64_seeding(seed, stream, frame):
+    random = FrameRandom(seed, stream)
+    if random._kernel is None:
+        pytest.skip("numba cannot be used here: FrameRandom calls default_rng itself")
+    assert random._in_place  # a little-endian 64-bit numpy: the generator's own memory
+    expected = np.random.PCG64(np.random.SeedSequence([seed, stream, frame])).state
+    assert random.generator(frame).bit_generator.state == expected
+
+
+@pytest.mark.parametrize("in_place", [True, False])
+def test_a_buffered_32_bit_draw_does_not_leak_into_the_next_frame(in_place, monkeypatch):
+    if not in_place:  # the state setter's path, where the memory layout differs
+        monkeypatch.setattr(FrameRandom, "_write_in_place", lambda self: False)
+    random = FrameRandom(5, 2)
+    for frame in (7, 8, 8, 2**31):
+        generator = random.generator(frame)
+        reference = frame_rng(5, frame, 2)
+        assert (generator.integers(2**32, dtype=np.uint32, size=3).tolist()
+                == reference.integers(2**32, dtype=np.uint32, size=3).tolist())
+        assert generator.standard_normal(2).tolist() == reference.standard_normal(2).tolist()
