@@ -7,6 +7,8 @@ import math
 
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+_TWO_PI = 2.0 * math.pi
+
 
 class SteeringFrame(LeafSystem):
     """The station's steering_angle_command from the aim alpha, kept continuous across the
@@ -64,20 +66,18 @@ class SteeringFrame(LeafSystem):
         output.SetAtIndex(0, measured + lead)
 
     def _update(self, context, discrete_state):
-        deadband = 0.0
-        if self._deadband_port.HasValue(context):
-            deadband = self._deadband_port.Eval(context)[0]
-        alpha = context.get_discrete_state(self._alpha_index).GetAtIndex(0)
-        wanted = self._nearest(context, alpha)
+        # Called at every steering period: the state read and written in place (the next
+        # state arrives initialised to the current one), the aim's branch inline.
+        deadband = (self._deadband_port.Eval(context)[0]
+                    if self._deadband_port.HasValue(context) else 0.0)
+        state = discrete_state.get_mutable_value(self._alpha_index)
+        alpha = float(state[0])
+        aim = self._aim_port.Eval(context)[0]
+        wanted = aim + _TWO_PI * round((alpha - aim) / _TWO_PI)
         if abs(wanted - alpha) > deadband:
-            discrete_state.set_value(self._alpha_index, [wanted])
+            state[0] = wanted
 
     def _initialize(self, context, discrete_state):
         # Where the shaft is: the estimate may not be valid yet.
         discrete_state.set_value(self._alpha_index,
                                  [self._measured_port.Eval(context)[0]])
-
-    def _nearest(self, context, reference):
-        """The aim [rad] on the 2 pi branch nearest ``reference``."""
-        alpha = self._aim_port.Eval(context)[0]
-        return alpha + 2.0 * math.pi * round((reference - alpha) / (2.0 * math.pi))
