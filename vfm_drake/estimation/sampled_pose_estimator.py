@@ -75,11 +75,13 @@ class SampledPoseEstimator(LeafSystem):
         if self._queue_index is not None:
             queue = discrete_state.get_mutable_value(self._queue_index)
             released = tuple(queue[:_ENTRY].tolist())
-            queue[:-_ENTRY] = queue[_ENTRY:].copy()
+            if self._latency > 1:
+                queue[:-_ENTRY] = queue[_ENTRY:].copy()
             queue[-_ENTRY:] = entry
             entry = released
         if entry[3] > 0.5:
-            discrete_state.get_mutable_value(self._estimate_index)[:] = entry[:3]
+            estimate = discrete_state.get_mutable_value(self._estimate_index)
+            estimate[0], estimate[1], estimate[2] = entry[:3]
             discrete_state.get_mutable_value(self._time_index)[0] = entry[4]
             discrete_state.get_mutable_value(self._valid_index)[0] = 1.0
         else:
