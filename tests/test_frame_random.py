@@ -55,3 +55,14 @@ def test_a_buffered_32_bit_draw_does_not_leak_into_the_next_frame(in_place, monk
         assert (generator.integers(2**32, dtype=np.uint32, size=3).tolist()
                 == reference.integers(2**32, dtype=np.uint32, size=3).tolist())
         assert generator.standard_normal(2).tolist() == reference.standard_normal(2).tolist()
+
+
+def test_a_copy_draws_from_its_own_generator():
+    import copy
+    import pickle
+
+    random = FrameRandom(9, 2)
+    for twin in (copy.deepcopy(random), pickle.loads(pickle.dumps(random))):
+        assert twin.generator(4).standard_normal(3).tolist() == (
+            frame_rng(9, 4, 2).standard_normal(3).tolist())
+        assert random.generator(5).random() == frame_rng(9, 5, 2).random()

@@ -144,6 +144,11 @@ class FrameRandom:
                 name="frame_pcg64_state")
         self._in_place = self._kernel is not None and self._write_in_place()
 
+    def __reduce__(self):
+        # A copy or a pickle is a new FrameRandom: its arrays would not be the new
+        # generator's memory.
+        return FrameRandom, (self._seed, self._stream)
+
     def _write_in_place(self) -> bool:
         """Points ``_pcg`` and ``_buffered`` at the generator's memory (numpy's
         pcg64_state: a pointer to the pcg64_random_t of two 128-bit words, then has_uint32
