@@ -55,3 +55,19 @@ def test_ray_asked_for_and_not_installed_is_one_line(monkeypatch, capsys):
     err = capsys.readouterr().err.strip()
     assert err == ('vfm-drake sweep-frequency: error: --engine ray needs Ray, which is not '
                    'installed: pip install -e ".[cluster]" (or pip install "ray>=2.60")')
+
+
+@pytest.mark.parametrize("parent_alive", [True, False])
+def test_a_worker_whose_parent_died_ends_silently_after_its_job(parent_alive):
+    """A job finishing after its parent's death (SIGKILL) would fail to send its result
+    into the closed pipe, with a traceback on the campaign's stderr: the worker ends."""
+    import subprocess
+
+    parent = "os.getppid()" if parent_alive else "-1"
+    script = ("import os; import vfm_drake.experiments.engine as engine; "
+              f"engine._PARENT_PID = {parent}; "
+              "print(engine._orphan_checked(abs, -3)); print('sent')")
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         timeout=60)
+    assert (run.returncode, run.stdout.split(), run.stderr) == (
+        (0, ["3", "sent"], "") if parent_alive else (1, [], ""))

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses as dc
+import functools
 import multiprocessing
 import os
 import signal
@@ -39,6 +40,8 @@ ENGINES = ("local", "ray")
 PARENT_POLL_S = 0.1
 # How long to try reaching a Ray head at HOST:PORT before saying it cannot be reached [s].
 RAY_CONNECT_TIMEOUT_S = 5.0
+# A pool worker's parent (set by _start_worker in the worker).
+_PARENT_PID = None
 RAY_MISSING = ('--engine ray needs Ray, which is not installed: pip install -e ".[cluster]" '
                '(or pip install "ray>=2.60")')
 
@@ -81,7 +84,7 @@ def run_unordered(engine: Engine, function, jobs):
         return
     with pool_context().Pool(processes, initializer=_start_worker,
                              initargs=(os.getpid(),)) as pool:
-        yield pool.imap_unordered(function, jobs)
+        yield pool.imap_unordered(functools.partial(_orphan_checked, function), jobs)
 
 
 def run_ordered(engine: Engine, function, jobs, *, progress=None) -> list:
@@ -103,11 +106,23 @@ def _indexed_call(item):
     return i, function(job)
 
 
+def _orphan_checked(function, job):
+    """``function(job)`` in a pool worker; a worker whose parent died during the job ends
+    here, silently, instead of failing to send the result into the closed pipe (a
+    traceback on the dead parent's stderr, within the watch thread's PARENT_POLL_S)."""
+    result = function(job)
+    if os.getppid() != _PARENT_PID:
+        os._exit(1)
+    return result
+
+
 def _start_worker(parent_pid: int) -> None:
     """A pool worker's start: SIGINT ignored (the parent stops the pool), SIGTERM (the
     pool's terminate) ending it at once whatever handler a forked worker inherited, and a
     thread that ends the process once ``parent_pid`` is no longer its parent (the parent
     died)."""
+    global _PARENT_PID
+    _PARENT_PID = parent_pid
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
