@@ -145,8 +145,8 @@ class PoseMessageEncoder(LeafSystem):
     object_state holds, through each fused block, the state at the block's end, so a frame
     captured within a block shows that end's state; capture_utime is then that end (a
     frame on a block's start shows the start's), the time of the state the estimate is of
-    (the simulated station; the SIL's frames, rendered likewise, are not told apart from a
-    camera's: the fitted pose delay takes their half block).
+    (the simulated station; the SIL stamps its frames so itself, as a camera stamps its
+    exposure: vfm_drake.hardware.camera_publisher.ExposureClock).
 
     .. pydrake_system::
 

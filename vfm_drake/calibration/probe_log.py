@@ -3,12 +3,18 @@ with its start pose, its commands and its measured poses, on the station's clock
 
 Every time is on the station's clock: the segment markers' and the poses' capture times
 already (the probe runs its protocol on it and stamps each estimate with its frame's own
-time); the commands' are mapped to it from the probe's, the identity on the simulated
-station, through the driver's (or the SIL's) statuses, which say
-when each command was applied, on hardware (the SIL runs slower than real time when its
-machine is loaded, and catches up). The commands are the whole run's (replay simulates the
-shaft through all of it). A log that cannot be identified from raises InputError, one line
-naming the file and what is wrong: not a file, empty, not an LCM log or cut short inside
+time). The commands are the whole run's (replay simulates the shaft through all of it):
+on the simulated station the probe's own, on its one clock; on hardware the ones the
+driver's (or the SIL's) statuses report applied, each from the first status that
+reports it (lcmt_vfm_status.last_command_utime, on the station's clock), the vibration
+off where a status reports it off (a fault, a stale command). A command no status
+reports was never applied: the station samples the latest command at its own period, so
+of two that reach it within one period the first is lost (a quarter of the probe's
+10 ms commands at the SIL's 10 ms blocks), and replaying it at a time guessed between
+its neighbours' put the shaft's ramps a command late in a quarter of the blocks.
+
+A log that cannot be identified from raises InputError, one line naming the file and
+what is wrong: not a file, empty, not an LCM log or cut short inside
 an event, none of the probe's channels, a message that does not decode, no segment
 markers, or no end marker (the probe stopped before its protocol ended).
 """
@@ -72,7 +78,7 @@ class SegmentData:
 @dc.dataclass
 class ProbeLog:
     """A probe log: its protocol, every segment's marker, the fitted segments' data, and
-    the whole run's commands: ``command_times`` [s] on the station's clock and
+    the whole run's commands as applied: ``command_times`` [s] on the station's clock and
     ``commands`` rows (steering [rad], frequency [Hz], duty, pulse period [s]), and the
     shaft angle measured first [rad]."""
 
@@ -102,10 +108,9 @@ def read_probe_log(path: str) -> ProbeLog:
         raise InputError(f"{path}: truncated: {len(missing)} of the protocol's {count} "
                          f"segments and its end marker are missing (from {last}); the "
                          "probe did not finish")
-    clock = _station_clock(messages[STATUS_CHANNEL])
-    commands = _command_table(messages[COMMAND_CHANNEL])
+    commands = _applied_commands(messages[STATUS_CHANNEL],
+                                 _command_table(messages[COMMAND_CHANNEL]))
     poses = _pose_table(messages[POSE_CHANNEL])
-    commands[:, 0] = clock(commands[:, 0])
     segments = [_segment(markers[k], commands, poses, path) for k in range(count)
                 if markers[k].fit]
     return ProbeLog(path=path, protocol=markers[0].protocol,
@@ -149,20 +154,25 @@ def _read_messages(path: str) -> dict:
     return messages
 
 
-def _station_clock(statuses):
-    """The map from the probe's clock to the station's [us -> us]: each command's utime
-    to the time of the first status that reports it applied (lcmt_vfm_status.
-    last_command_utime), interpolated, its offset held beyond the ends. The identity
-    without such statuses (the simulated station: one clock)."""
-    pairs = {}
+def _applied_commands(statuses, commands: np.ndarray) -> np.ndarray:
+    """The commands as the station applied them: _command_table rows with their utimes
+    on the station's clock [us]. Each status that reports a logged command applied
+    (last_command_utime) gives a row at its own utime with that command, its frequency 0
+    where the status reports the vibration off (motor_frequency_hz 0: a fault, a stale
+    command); consecutive equal rows are merged. ``commands`` unchanged without such
+    statuses (the simulated station: its commands are on its one clock)."""
+    by_utime = {int(row[0]): row for row in commands}
+    rows = []
     for m in sorted(statuses, key=lambda m: m.utime):
-        if m.last_command_utime > 0:
-            pairs.setdefault(m.last_command_utime, m.utime)
-    if len(pairs) < 2:
-        return lambda t: np.asarray(t, dtype=float)
-    probe = np.array(sorted(pairs), dtype=float)
-    offset = np.array([pairs[k] for k in sorted(pairs)], dtype=float) - probe
-    return lambda t: np.asarray(t, dtype=float) + np.interp(t, probe, offset)
+        command = by_utime.get(m.last_command_utime)
+        if command is None:
+            continue
+        row = (float(m.utime), *command[1:])
+        if m.motor_frequency_hz <= 0.0:
+            row = (row[0], row[1], 0.0, *row[3:])
+        if not rows or rows[-1][1:] != row[1:]:
+            rows.append(row)
+    return np.array(rows, dtype=float) if len(rows) >= 2 else commands
 
 
 def _initial_shaft(messages, poses) -> float:

@@ -7,19 +7,24 @@ the compressed size.
 
 ``run_camera_publisher`` is ``vfm-drake camera``: cv2.VideoCapture frames
 (VideoCaptureCameraSource) published in real time; the SIL process publishes its rendered
-frames through the same ``add_camera_image_publisher``.
+frames through the same ``add_camera_image_publisher``, JPEG-compressed and stamped, as a
+camera stamps its frames, with their exposure (ExposureClock): a frame is published a
+frame period after it is exposed (a publish at t sees the state before the exposure at
+t), so the publish time is a frame period late for what the frame shows.
 """
 
 from __future__ import annotations
 
+import math
 import time
 
 import cv2
+import numpy as np
 from drake import lcmt_image, lcmt_image_array
 from pydrake.common.value import AbstractValue
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem
 from pydrake.systems.sensors import ImageRgba8U, ImageToLcmImageArrayT, PixelType
 
@@ -36,16 +41,49 @@ JPEG_QUALITY = 95
 COMPRESSIONS = ("zlib", "jpeg")
 
 
+class ExposureClock(LeafSystem):
+    """The time [s] of the state a camera's latest exposure shows: sampled as the
+    camera samples its scene (ObjectPoseSource: every ``period_s``, offset 0, and at
+    initialisation, unrestricted), so that it holds the time of the frame the camera's
+    image port holds. With ``state_period_s`` the scene is a state held through each of
+    its periods at the period's end (FusedVfmDynamics' object_state through a fused
+    block), so an exposure within a period shows that end's state and its time is that
+    end (an exposure on a period's start: the start's).
+
+    .. pydrake_system::
+
+        name: ExposureClock
+        output_ports:
+        - exposure_time
+    """
+
+    def __init__(self, *, period_s: float, state_period_s: float | None = None):
+        LeafSystem.__init__(self)
+        self._state_period = state_period_s
+        self._time_index = self.DeclareDiscreteState(BasicVector([0.0]))
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._expose)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period_s, 0.0, self._expose)
+        self.DeclareStateOutputPort("exposure_time", self._time_index)
+
+    def _expose(self, context, state):
+        t = context.get_time()
+        if self._state_period is not None:
+            t = math.ceil(t / self._state_period - 1e-6) * self._state_period
+        state.get_mutable_discrete_state(self._time_index).set_value(np.array([t]))
+
+
 class JpegImageArrayEncoder(LeafSystem):
     """An ImageRgba8U as an lcmt_image_array of one JPEG-compressed RGB image (the alpha
     dropped: the camera's frames are opaque), the Python message for an
-    LcmPublisherSystem with the Python serializer.
+    LcmPublisherSystem with the Python serializer, its utimes the ``exposure_time`` [s]
+    (an ExposureClock's) where connected, else the context time.
 
     .. pydrake_system::
 
         name: JpegImageArrayEncoder
         input_ports:
         - color
+        - exposure_time
         output_ports:
         - lcmt_image_array
     """
@@ -55,6 +93,7 @@ class JpegImageArrayEncoder(LeafSystem):
         self._quality = int(quality)
         self._image_port = self.DeclareAbstractInputPort(
             "color", AbstractValue.Make(ImageRgba8U()))
+        self._exposure_port = self.DeclareVectorInputPort("exposure_time", 1)
         self.DeclareAbstractOutputPort("lcmt_image_array",
                                        lambda: AbstractValue.Make(lcmt_image_array()),
                                        self._calc_message)
@@ -66,7 +105,9 @@ class JpegImageArrayEncoder(LeafSystem):
         if not ok:
             raise RuntimeError("cv2.imencode could not compress a camera frame as JPEG")
         color = lcmt_image()
-        color.header.utime = int(1e6 * context.get_time())
+        exposed = (self._exposure_port.Eval(context)[0] if self._exposure_port.HasValue(
+            context) else context.get_time())
+        color.header.utime = int(round(1e6 * exposed))
         color.header.frame_name = "color"
         color.width, color.height = image.width(), image.height()
         color.row_stride = 3 * image.width()
@@ -83,16 +124,19 @@ class JpegImageArrayEncoder(LeafSystem):
 
 def add_camera_image_publisher(builder: DiagramBuilder, image_port, *, lcm: DrakeLcm,
                                frame_rate_hz: float, channel: str = CAMERA_CHANNEL,
-                               compression: str = "zlib"):
-    """Adds an encoder (``compression`` "zlib": ImageToLcmImageArrayT; "jpeg":
-    JpegImageArrayEncoder) and an LcmPublisherSystem publishing ``image_port``
-    (ImageRgba8U) on ``channel`` every 1 / ``frame_rate_hz`` s; returns the publisher."""
+                               compression: str = "zlib", exposure_time_port=None):
+    """Adds an encoder (``compression`` "zlib": ImageToLcmImageArrayT, stamped with the
+    publish time; "jpeg": JpegImageArrayEncoder, stamped with ``exposure_time_port``
+    [s] if given) and an LcmPublisherSystem publishing ``image_port`` (ImageRgba8U) on
+    ``channel`` every 1 / ``frame_rate_hz`` s; returns the publisher."""
     if compression not in COMPRESSIONS:
         raise ValueError(f"compression = {compression!r} is not allowed: must be one of "
                          f"{', '.join(COMPRESSIONS)}")
     if compression == "jpeg":
         encoder = builder.AddNamedSystem("camera_image_encoder", JpegImageArrayEncoder())
         color, message = encoder.GetInputPort("color"), encoder.get_output_port()
+        if exposure_time_port is not None:
+            builder.Connect(exposure_time_port, encoder.GetInputPort("exposure_time"))
     else:
         encoder = builder.AddNamedSystem("camera_image_encoder", ImageToLcmImageArrayT(
             do_compress=True))

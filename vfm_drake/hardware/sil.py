@@ -4,7 +4,9 @@ end on one machine.
 
 VFM_COMMAND -> VfmCommandDecoder -> simulation station -> VfmStatusEncoder -> VFM_STATUS
 (100 Hz), and the station's rendered ``camera_image`` -> VFM_CAMERA at the camera rate,
-JPEG-compressed as a webcam's MJPEG stream (1.6 ms a frame; zlib took 9.9).
+JPEG-compressed as a webcam's MJPEG stream (1.6 ms a frame; zlib took 9.9), each frame
+stamped with the time of the state it shows (ExposureClock), as a camera stamps its
+exposure.
 The SIL applies a command exactly as the driver does (vfm_drake.hardware.command_check):
 a message that is not exactly one lcmt_vfm_command is counted as malformed and ignored, a
 command the checks refuse is not applied (the vibration off, the shaft held, the status
@@ -33,7 +35,7 @@ from pydrake.systems.lcm import (
     SerializerInterface,
 )
 
-from vfm_drake.hardware.camera_publisher import add_camera_image_publisher
+from vfm_drake.hardware.camera_publisher import ExposureClock, add_camera_image_publisher
 from vfm_drake.hardware.command_check import MalformedCommand, command_error, decode_command
 from vfm_drake.hardware.lcm_url import check_lcm_url
 from vfm_drake.hardware.signals import run_until_stopped
@@ -228,9 +230,16 @@ def make_sil_diagram(*, scenario, lcm: DrakeLcm, config: HardwareConfig = Hardwa
         publish_period=status_period_s))
     builder.Connect(encoder.GetOutputPort("vfm_status"), publisher.get_input_port())
     if station.HasOutputPort("camera_image"):
+        period = 1.0 / scenario.camera.frame_rate_hz
+        simulation = scenario.simulation
+        fused = simulation.fused and simulation.fidelity != "multibody"
+        exposure = builder.AddNamedSystem("exposure_clock", ExposureClock(
+            period_s=period, state_period_s=simulation.fused_block_period_s if fused
+            else None))
         add_camera_image_publisher(builder, station.GetOutputPort("camera_image"), lcm=lcm,
                                    frame_rate_hz=scenario.camera.frame_rate_hz,
-                                   channel=config.camera_channel, compression="jpeg")
+                                   channel=config.camera_channel, compression="jpeg",
+                                   exposure_time_port=exposure.get_output_port())
     return builder.Build(), station
 
 
