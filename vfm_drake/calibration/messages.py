@@ -1,13 +1,11 @@
-"""The probe's LCM messages as systems: the station's clock and its camera frames',
-segment markers, pose estimates and, on the simulated station (which has no driver), the
-status a driver would publish."""
+"""The probe's LCM messages as systems: the station's clock, segment markers and, on the
+simulated station, the pose estimates and the status a driver would publish (the hardware
+probe's pose estimates: frame_poses.FramePoseEstimator)."""
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
-from drake import lcmt_image_array
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
@@ -44,45 +42,6 @@ class StationClock(LeafSystem):
 
     def _calc_from_context(self, context, output):
         output.SetAtIndex(0, context.get_time())
-
-
-class FrameClock(LeafSystem):
-    """The station's timestamp [s] of the camera frame a hardware-path pose estimator
-    measures: the ``camera_message``'s (lcmt_image_array) header utime, sampled at the
-    estimator's ticks (``frame_rate_hz``, offset 0) and released ``latency_frames``
-    ticks later, as the estimator releases its measurement (SampledPoseEstimator); NaN
-    before the first message (the subscriber's default has utime 0). Both subscribers of
-    the camera channel hold the same latest message, so this is the time of the frame
-    the estimate is of, on the clock of the process that rendered or grabbed it (the
-    SIL's), rather than the probe's tick.
-
-    .. pydrake_system::
-
-        name: FrameClock
-        input_ports:
-        - camera_message
-        output_ports:
-        - frame_time
-    """
-
-    def __init__(self, *, frame_rate_hz: float, latency_frames: int):
-        LeafSystem.__init__(self)
-        self._message = self.DeclareAbstractInputPort(
-            "camera_message", AbstractValue.Make(lcmt_image_array()))
-        self._queue_index = self.DeclareDiscreteState(
-            np.full(latency_frames + 1, math.nan))
-        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / frame_rate_hz, 0.0, self._update)
-        self.DeclareVectorOutputPort("frame_time", 1, self._calc,
-                                     prerequisites_of_calc={self.xd_ticket()})
-
-    def _update(self, context, discrete_state):
-        queue = context.get_discrete_state(self._queue_index).value()
-        utime = self._message.Eval(context).header.utime
-        discrete_state.get_mutable_vector(self._queue_index).SetFromVector(
-            np.append(queue[1:], 1e-6 * utime if utime > 0 else math.nan))
-
-    def _calc(self, context, output):
-        output.SetAtIndex(0, context.get_discrete_state(self._queue_index).value()[0])
 
 
 class SegmentMarkerEncoder(LeafSystem):
@@ -135,17 +94,15 @@ class SegmentMarkerEncoder(LeafSystem):
 
 
 class PoseMessageEncoder(LeafSystem):
-    """A pose estimator's outputs and the station's measured shaft angle as an
+    """The simulated station's pose estimator's outputs and measured shaft angle as an
     lcmt_vfm_pose stamped with the context time (capture_utime -1 and not valid before
     the first frame).
 
-    ``capture_time`` [s] is on the station's clock: on the simulated station the
-    estimator's ``measurement_time``, on the hardware path the frame's own timestamp (a
-    FrameClock's ``frame_time``; NaN: not valid). ``state_period_s``: the station's
-    object_state holds, through each fused block, the state at the block's end, so a frame
-    captured within a block shows that end's state; capture_utime is then that end (a
-    frame on a block's start shows the start's), the time of the state the estimate is of
-    (the simulated station; the SIL stamps its frames so itself, as a camera stamps its
+    ``capture_time`` [s] is the estimator's ``measurement_time``. The station's
+    object_state holds, through each fused block (``state_period_s``), the state at the
+    block's end, so a frame captured within a block shows that end's state; capture_utime
+    is then that end (a frame on a block's start shows the start's), the time of the state
+    the estimate is of (the SIL stamps its frames so itself, as a camera stamps its
     exposure: vfm_drake.hardware.camera_publisher.ExposureClock).
 
     .. pydrake_system::
@@ -160,7 +117,7 @@ class PoseMessageEncoder(LeafSystem):
         - pose
     """
 
-    def __init__(self, state_period_s: float | None = None):
+    def __init__(self, state_period_s: float):
         LeafSystem.__init__(self)
         self._period = state_period_s
         self._estimate = self.DeclareVectorInputPort("estimated_state", 3)
@@ -174,7 +131,7 @@ class PoseMessageEncoder(LeafSystem):
         m = lcmt_vfm_pose()
         m.utime = int(round(1e6 * context.get_time()))
         capture = float(self._time.Eval(context)[0])
-        if self._period is not None and math.isfinite(capture):
+        if math.isfinite(capture):
             capture = math.ceil(capture / self._period - 1e-6) * self._period
         m.r_m, m.phi_rad, m.psi_rad = (float(v) for v in self._estimate.Eval(context))
         m.valid = bool(self._valid.Eval(context)[0] > 0.5) and math.isfinite(capture)

@@ -1,15 +1,16 @@
 """run_probe: the probe protocol on the simulated or the hardware station, recorded as
 an LCM log (``vfm-drake probe``).
 
-The diagram: ProbeScript -> the station's inputs; add_pose_estimator on the station (the
-pose_noise model or the rendered camera in simulation, the ArUco estimator on the camera
-channel on hardware) -> the script's recentring and PoseMessageEncoder. The log holds the
-same channels whatever the station:
+The diagram: ProbeScript -> the station's inputs; the pose estimates -> the script's
+recentring and VFM_POSE: in simulation add_pose_estimator on the station (the pose_noise
+model or the rendered camera) and PoseMessageEncoder, on hardware FramePoseEstimator
+(every frame on the camera channel, ArUco). The log holds the same channels whatever the
+station:
 
 - VFM_COMMAND (lcmt_vfm_command, every 10 ms) and VFM_STATUS (lcmt_vfm_status): on
   hardware the station's and the driver's (or the SIL's) own traffic, in simulation the
   same messages made in the diagram (VfmCommandEncoder, StatusMessageEncoder);
-- VFM_POSE (lcmt_vfm_pose) at the camera's frame rate and VFM_PROBE_SEGMENT
+- VFM_POSE (lcmt_vfm_pose), one per camera frame, and VFM_PROBE_SEGMENT
   (lcmt_vfm_probe_segment) at 10 Hz, published by the probe itself.
 
 On hardware the simulator is paced to the wall clock, LcmLogRecorder records the udpm
@@ -21,11 +22,12 @@ into DrakeLcmLogRecorder, stamped with the simulated time.
 The protocol runs on the station's own clock (StationClock: the simulated time, or the
 driver's or the SIL's status utime), so each rest and action lasts its scheduled time
 where the object is, whatever the station's pace against the probe's wall clock; the
-segment markers carry those times, and each pose its frame's own timestamp (FrameClock on
-hardware: the camera message's header utime, the SIL's clock). The other times inside the
-messages are the probe's (its context time); identification maps the commands' to the
-station's clock through the statuses' last_command_utime. On a rig the driver's statuses
-and the camera's frames must be stamped on one clock (the SIL's are).
+segment markers carry those times, and each pose its frame's own timestamp (on hardware
+the camera message's header utime: the exposure on the SIL's clock). The other times
+inside the messages are the probe's (its context time); identification takes the
+commands as applied on the station's clock from the statuses' last_command_utime. On a
+rig the driver's statuses and the camera's frames must be stamped on one clock (the
+SIL's are).
 """
 
 from __future__ import annotations
@@ -35,14 +37,13 @@ import os
 import tempfile
 import time
 
-from drake import lcmt_image_array
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem, LcmSubscriberSystem
+from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem
 
+from vfm_drake.calibration.frame_poses import FramePoseEstimator
 from vfm_drake.calibration.messages import (
-    FrameClock,
     PoseMessageEncoder,
     SegmentMarkerEncoder,
     StationClock,
@@ -54,6 +55,7 @@ from vfm_drake.config import Scenario
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.errors import InputError
 from vfm_drake.estimation import add_pose_estimator
+from vfm_drake.estimation.factory import make_marker_solver
 from vfm_drake.hardware.lcm_log import DrakeLcmLogRecorder, LcmLogRecorder
 from vfm_drake.io import write_bytes
 from vfm_drake.lcmtypes import (
@@ -111,21 +113,17 @@ def run_probe(*, scenario: Scenario, log_path: str, protocol: str = "full",
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", make_station(
         scenario, hardware=hardware, lcm=lcm, hardware_config=config))
-    estimator = add_pose_estimator(builder, station, scenario)
     script = builder.AddNamedSystem("probe_script", ProbeScript(segments))
     if script.duration_s > MAX_PROTOCOL_S:
         raise ValueError(f"protocol {protocol} lasts {script.duration_s} s, more than "
                          f"{MAX_PROTOCOL_S} s")
-    builder.Connect(estimator.GetOutputPort("estimated_state"),
-                    script.GetInputPort("estimated_state"))
     clock = builder.AddNamedSystem("station_clock", StationClock(from_status=hardware))
     if hardware:
         builder.Connect(station.GetOutputPort("vfm_status"), clock.GetInputPort("vfm_status"))
     builder.Connect(clock.get_output_port(), script.GetInputPort("station_time"))
     for name in ("steering_angle_command", "motor_command"):
         builder.Connect(script.GetOutputPort(name), station.GetInputPort(name))
-    _add_probe_publishers(builder, lcm, script, station, estimator, scenario, protocol,
-                          config)
+    _add_probe_publishers(builder, lcm, script, station, scenario, protocol, config)
     if not hardware:
         builder.AddNamedSystem("lcm_interface", LcmInterfaceSystem(lcm))
         _add_simulated_driver_messages(builder, lcm, script, station, config)
@@ -200,30 +198,35 @@ def _publisher(builder, name, port, lcm_type, channel, lcm, period_s):
     builder.Connect(port, publisher.get_input_port())
 
 
-def _add_probe_publishers(builder, lcm, script, station, estimator, scenario, protocol,
-                          config):
-    """The probe's own channels: the segment markers and the pose estimates."""
+def _add_probe_publishers(builder, lcm, script, station, scenario, protocol, config):
+    """The probe's own channels: the segment markers, and the pose estimates, which the
+    script's recentring reads too. In simulation the station's pose estimator at the
+    camera's frame rate, each estimate stamped with the time of the state its frame
+    shows; on hardware FramePoseEstimator, every frame received on the camera channel
+    stamped with its own header utime (the time the camera or the SIL gave it)."""
     markers = builder.AddNamedSystem("segment_markers",
                                      SegmentMarkerEncoder(script, protocol))
     builder.Connect(script.GetOutputPort("clock"), markers.GetInputPort("clock"))
     _publisher(builder, "segment_publisher", markers.GetOutputPort("segment_marker"),
                lcmt_vfm_probe_segment, SEGMENT_CHANNEL, lcm, MARKER_PERIOD_S)
-    simulated = station.HasOutputPort("object_state")
+    if not station.HasOutputPort("object_state"):
+        estimator = builder.AddNamedSystem("frame_pose_estimator", FramePoseEstimator(
+            lcm=lcm, channel=config.camera_channel, pose_channel=POSE_CHANNEL,
+            solver=make_marker_solver(scenario), period_s=TICK_S))
+        builder.Connect(station.GetOutputPort("steering_angle_measured"),
+                        estimator.GetInputPort("steering_angle_measured"))
+        builder.Connect(estimator.GetOutputPort("estimated_state"),
+                        script.GetInputPort("estimated_state"))
+        return
+    estimator = add_pose_estimator(builder, station, scenario)
+    builder.Connect(estimator.GetOutputPort("estimated_state"),
+                    script.GetInputPort("estimated_state"))
     poses = builder.AddNamedSystem("pose_messages", PoseMessageEncoder(
-        scenario.simulation.fused_block_period_s if simulated else None))
+        scenario.simulation.fused_block_period_s))
     for name in ("estimated_state", "measurement_valid"):
         builder.Connect(estimator.GetOutputPort(name), poses.GetInputPort(name))
-    if simulated:
-        builder.Connect(estimator.GetOutputPort("measurement_time"),
-                        poses.GetInputPort("capture_time"))
-    else:  # the frames' own timestamps, on the clock of the process that sent them
-        frames = builder.AddNamedSystem("frame_subscriber", LcmSubscriberSystem.Make(
-            channel=config.camera_channel, lcm_type=lcmt_image_array, lcm=lcm))
-        clock = builder.AddNamedSystem("frame_clock", FrameClock(
-            frame_rate_hz=scenario.camera.frame_rate_hz,
-            latency_frames=scenario.camera.latency_frames))
-        builder.Connect(frames.get_output_port(), clock.GetInputPort("camera_message"))
-        builder.Connect(clock.get_output_port(), poses.GetInputPort("capture_time"))
+    builder.Connect(estimator.GetOutputPort("measurement_time"),
+                    poses.GetInputPort("capture_time"))
     builder.Connect(station.GetOutputPort("steering_angle_measured"),
                     poses.GetInputPort("steering_angle_measured"))
     _publisher(builder, "pose_publisher", poses.GetOutputPort("pose"), lcmt_vfm_pose,
