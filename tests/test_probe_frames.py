@@ -1,6 +1,6 @@
 """Issue 16: the hardware probe measures every camera frame it receives, once, stamped
 with the frame's own time, however many arrive between two of its ticks (a SIL catching
-up, a probe starved of CPU)."""
+up, a probe starved of CPU); and its sockets hold the frames that reach them."""
 
 import math
 import zlib
@@ -18,6 +18,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 from vfm_drake.calibration.frame_poses import FramePoseEstimator, decode_rgba
 from vfm_drake.config import load_scenario
 from vfm_drake.estimation.factory import make_marker_solver
+from vfm_drake.hardware.lcm_url import check_lcm_url, with_receive_buffer
 from vfm_drake.lcmtypes import lcmt_vfm_pose
 from vfm_drake.station import make_simulation_station
 
@@ -97,3 +98,15 @@ def test_every_frame_of_a_burst_is_measured_once_with_its_own_stamp(frame):
     context = estimator.GetMyContextFromRoot(simulator.get_context())
     assert estimator.GetOutputPort("estimated_state").Eval(context)[0] == pytest.approx(
         poses[-1].r_m)
+
+
+def test_a_camera_url_gets_a_socket_buffer_for_its_frames():
+    # Every socket of the group receives the camera's frames (140 KiB at 640x480).
+    assert with_receive_buffer("udpm://239.255.76.67:7667?ttl=0", 4096) == \
+        "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4096"
+    assert with_receive_buffer("udpm://239.255.76.67:7667", 4096) == \
+        "udpm://239.255.76.67:7667?recv_buf_size=4096"
+    assert with_receive_buffer("udpm://239.255.76.67:7667?recv_buf_size=9", 4096) == \
+        "udpm://239.255.76.67:7667?recv_buf_size=9"
+    assert with_receive_buffer("memq://") == "memq://"
+    assert check_lcm_url(with_receive_buffer("udpm://239.255.76.67:7667?ttl=0"))

@@ -1,8 +1,8 @@
 """Issue 16: the probe through the SIL over LCM in two processes (udpm ttl=0), the log in
-the simulated station's format on the SIL's clock. Identifying the hidden fields from such
-a log is not yet reliable through the SIL (run to run the eccentric moment, mu_k, mu_s and
-the grip move by up to 13, 13, 25 and 38 %: docs/calibration.md), so it is not asserted
-here; the recovery on the simulated station is (tests/test_probe_identify.py)."""
+the simulated station's format on the SIL's clock, and the hidden gripper's fields
+identified from it as from the simulated station's (tests/test_probe_identify.py): each
+within 10 %, the patch radius within 20 %. docs/calibration.md tabulates the recovery
+over several SIL runs, with the machine quiet and loaded."""
 
 import os
 import signal
@@ -15,12 +15,22 @@ import numpy as np
 import pytest
 from hardware_rig import end_process, read_line
 
+from vfm_drake.calibration.identify import identify
 from vfm_drake.calibration.probe_log import read_probe_log
 from vfm_drake.calibration.protocol import probe_protocol
 from vfm_drake.config import load_scenario
+from vfm_drake.lcmtypes import lcmt_vfm_pose
 
-# The hidden gripper of test_probe_identify, behind a 320x240 camera at 30 Hz (rendering
-# that stays real time on two cores, as tests/test_hardware_sil.py's).
+# The issue's hidden gripper (test_probe_identify's) and tolerances.
+HIDDEN = {"erm.eccentric_moment_kg_m": 1.56e-6, "contact.static_friction": 0.5,
+          "contact.kinetic_friction": 0.42, "contact.grip_force_n": 0.7,
+          "contact.contact_patch_radius_m": 0.0012}
+TOLERANCE = {field: 0.20 if field == "contact.contact_patch_radius_m" else 0.10
+             for field in HIDDEN}
+
+# The hidden gripper of test_probe_identify, behind a 640x480 camera at 30 Hz (the sprite
+# renderer keeps the SIL real time; at 320x240 the 30 px marker's detection biased
+# the fields by 5-8 %: docs/calibration.md).
 SIL_SCENARIO = """\
 erm: {eccentric_moment_kg_m: 1.56e-6}
 contact: {static_friction: 0.5, kinetic_friction: 0.42, grip_force_n: 0.7,
@@ -28,8 +38,8 @@ contact: {static_friction: 0.5, kinetic_friction: 0.42, grip_force_n: 0.7,
 camera:
   mode: rendered
   frame_rate_hz: 30.0
-  width_px: 320
-  height_px: 240
+  width_px: 640
+  height_px: 480
   degradation: {resolution_scale: 1.0, blur_sigma_px: 0.5}
 """
 
@@ -77,18 +87,37 @@ def test_probe_through_the_sil_records_the_simulated_stations_log(sil_log):
     assert len(probe_log.segments) == sum(s.fit for s in probe_protocol("short"))
     # On the SIL's clock, whatever its pace against the probe's: each drift's ERM comes
     # on as its action starts, after a whole rest (within a few 10 ms ticks: the status
-    # period, the probe's tick, the SIL's command sampling and block, the link; not the
-    # seconds a SIL lagging the probe's clock once took off a rest); the frames on the
-    # SIL's frame grid.
+    # period, the probe's tick, the SIL's block, the link; not the seconds a SIL lagging
+    # the probe's clock once took off a rest). Each frame the SIL rendered is logged once,
+    # in order, stamped with the time of the state it shows: a block's end; nearly all
+    # of them (the probe measures every frame it receives, however it is paced against
+    # the SIL; a process stalled for a second on a loaded machine overflows even a 4 MiB
+    # socket buffer: 5 % of the frames at load 9).
+    stamps = np.array(sorted(lcmt_vfm_pose.decode(event.data).capture_utime
+                             for event in lcm.EventLog(str(log), "r")
+                             if event.channel == "VFM_POSE"))
+    assert np.all(np.diff(stamps) > 0.6e6 / 30) and np.all(stamps % 10_000 == 0)
+    assert len(stamps) >= 0.9 * (1 + 30e-6 * (stamps[-1] - stamps[0]))
     for segment in probe_log.segments:
         if segment.kind == "drift":
             on = probe_log.command_times[(probe_log.commands[:, 1] > 0.0)
                                          & (probe_log.command_times
                                             >= segment.start_time_s - 0.05)][0]
             assert on == pytest.approx(segment.start_time_s, abs=0.1), segment.name
-        frames = 30.0 * np.diff(segment.times)  # whole SIL frame periods (a loaded SIL
-        assert np.all(frames > 0.5), segment.name  # renders fewer)
-        assert frames == pytest.approx(np.round(frames), abs=1e-3), segment.name
+        assert len(segment.times) >= 0.8 * 30.0 * segment.duration_s, segment.name
+
+
+def test_hidden_parameters_are_recovered_through_the_sil(sil_log):
+    _, probe_log = sil_log
+    result = identify(log=probe_log, scenario=load_scenario(), fields=list(HIDDEN),
+                      workers=2, max_evaluations=60)
+    errors = {e.field: e.value / HIDDEN[e.field] - 1.0 for e in result.estimates}
+    print("recovery errors through the SIL:",
+          {f: f"{100 * v:+.1f} %" for f, v in errors.items()})
+    assert all(abs(errors[f]) <= TOLERANCE[f] for f in HIDDEN), errors
+    # The frames are stamped with their exposure and the commands replayed as applied:
+    # nothing late left for the pose delay to take up but a few milliseconds.
+    assert abs(result.delay.value) < 0.01, result.delay
 
 
 def test_a_hardware_probe_stopped_midway_turns_the_vibration_off(tmp_path):

@@ -57,6 +57,7 @@ from vfm_drake.errors import InputError
 from vfm_drake.estimation import add_pose_estimator
 from vfm_drake.estimation.factory import make_marker_solver
 from vfm_drake.hardware.lcm_log import DrakeLcmLogRecorder, LcmLogRecorder
+from vfm_drake.hardware.lcm_url import with_receive_buffer
 from vfm_drake.io import write_bytes
 from vfm_drake.lcmtypes import (
     lcmt_vfm_command,
@@ -109,7 +110,8 @@ def run_probe(*, scenario: Scenario, log_path: str, protocol: str = "full",
     if hardware and not config.lcm_url.startswith("udpm://"):
         raise InputError(f"--lcm-url {config.lcm_url} is not allowed with probe "
                          "--hardware: recording needs a udpm:// URL")
-    lcm = DrakeLcm(config.lcm_url if hardware else "memq://")
+    url = with_receive_buffer(config.lcm_url)  # the camera's frames reach every socket
+    lcm = DrakeLcm(url if hardware else "memq://")
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", make_station(
         scenario, hardware=hardware, lcm=lcm, hardware_config=config))
@@ -136,7 +138,7 @@ def run_probe(*, scenario: Scenario, log_path: str, protocol: str = "full",
     os.close(handle)
     try:
         if hardware:
-            recorder = LcmLogRecorder(config.lcm_url, temporary, channels="|".join((
+            recorder = LcmLogRecorder(url, temporary, channels="|".join((
                 config.command_channel, config.status_channel, POSE_CHANNEL,
                 SEGMENT_CHANNEL)))
             simulator.set_target_realtime_rate(1.0)

@@ -108,8 +108,8 @@ def register(sub) -> None:
                    help="the fitted scenario YAML to write")
     a.option(p, "--workers", a.WORKERS, "processes simulating in parallel (default 1)",
              default=1)
-    a.option(p, "--max-evaluations", EVALUATIONS, "least_squares' evaluations at most "
-             "(default 30)", default=30)
+    a.option(p, "--max-evaluations", EVALUATIONS, "least_squares' evaluations at most, "
+             "its restarts included (default 30)", default=30)
     a.add_object(p)
     a.add_fidelity(p)
     a.add_scenario(p)

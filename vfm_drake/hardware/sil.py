@@ -37,7 +37,7 @@ from pydrake.systems.lcm import (
 
 from vfm_drake.hardware.camera_publisher import ExposureClock, add_camera_image_publisher
 from vfm_drake.hardware.command_check import MalformedCommand, command_error, decode_command
-from vfm_drake.hardware.lcm_url import check_lcm_url
+from vfm_drake.hardware.lcm_url import check_lcm_url, with_receive_buffer
 from vfm_drake.hardware.signals import run_until_stopped
 from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_status
 from vfm_drake.station import make_simulation_station
@@ -250,6 +250,7 @@ def run_sil(*, scenario, lcm_url: str, duration_s: float | None = None, log_file
     from vfm_drake.hardware.lcm_log import LcmLogRecorder
 
     scenario = dc.replace(scenario, camera=dc.replace(scenario.camera, mode="rendered"))
+    lcm_url = with_receive_buffer(lcm_url)  # the camera's frames reach every socket
     lcm = DrakeLcm(check_lcm_url(lcm_url))
     recorder = LcmLogRecorder(lcm_url, log_file) if log_file else None
     diagram, station = make_sil_diagram(scenario=scenario, lcm=lcm)
