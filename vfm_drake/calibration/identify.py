@@ -42,8 +42,9 @@ from vfm_drake.config.ranges import SCENARIO_RANGES
 from vfm_drake.errors import InputError
 
 # Relative step of the forward-difference Jacobian: above the stick-slip events' jitter,
-# below the parameters' meaningful changes.
-DIFF_STEP = 0.01
+# below the parameters' meaningful changes (1 % read the valley of mu_s, grip and patch
+# radius as more curved than it is: a SIL fit stopped at grip -10.9 %, -2.8 % with 3 %).
+DIFF_STEP = 0.03
 # A combination of the fields is flat when its 95 % interval exceeds +- this fraction of
 # their values (the issue's accuracy).
 FLAT_RELATIVE = 0.10
