@@ -1,6 +1,6 @@
 """The calibration's recovery through the SIL, run after run (issue 16, docs/calibration.md).
 
-Each run starts ``vfm-drake sil`` on the hidden gripper of tests/test_probe_sil.py (the
+Each run starts ``vfm-drake sil`` on the hidden gripper (calibration.hidden_gripper; the
 object at O) and ``vfm-drake probe --hardware --protocol short`` as two processes on a
 udpm ttl=0 URL, then fits the five fields from the defaults and prints each field's error
 against the hidden value, the fitted pose delay, the frames the probe logged against the
@@ -20,25 +20,11 @@ import sys
 import tempfile
 import time
 
+from vfm_drake.calibration.hidden_gripper import HIDDEN_FIELDS, SIL_SCENARIO_YAML
 from vfm_drake.calibration.identify import identify
 from vfm_drake.calibration.probe_log import read_probe_log
 from vfm_drake.config import load_scenario
 
-# The hidden gripper, as tests/test_probe_sil.py's SIL_SCENARIO and test_probe_identify's.
-HIDDEN = {"erm.eccentric_moment_kg_m": 1.56e-6, "contact.static_friction": 0.5,
-          "contact.kinetic_friction": 0.42, "contact.grip_force_n": 0.7,
-          "contact.contact_patch_radius_m": 0.0012}
-SIL_SCENARIO = """\
-erm: {eccentric_moment_kg_m: 1.56e-6}
-contact: {static_friction: 0.5, kinetic_friction: 0.42, grip_force_n: 0.7,
-          contact_patch_radius_m: 0.0012}
-camera:
-  mode: rendered
-  frame_rate_hz: 30.0
-  width_px: 640
-  height_px: 480
-  degradation: {resolution_scale: 1.0, blur_sigma_px: 0.5}
-"""
 SHORT = {"erm.eccentric_moment_kg_m": "ecc", "contact.static_friction": "mu_s",
          "contact.kinetic_friction": "mu_k", "contact.grip_force_n": "grip",
          "contact.contact_patch_radius_m": "patch"}
@@ -85,7 +71,7 @@ def main() -> None:
     os.makedirs(directory, exist_ok=True)
     scenario = os.path.join(directory, "sil.yaml")
     with open(scenario, "w") as f:
-        f.write(SIL_SCENARIO)
+        f.write(SIL_SCENARIO_YAML)
     logs = list(args.logs)
     for run in range(args.runs if not logs else 0):
         log = os.path.join(directory, f"sil-{time.strftime('%H%M%S')}-{run}.lcmlog")
@@ -105,10 +91,10 @@ def main() -> None:
     for log in logs:
         probe_log = read_probe_log(log)
         start = time.monotonic()
-        result = identify(log=probe_log, scenario=load_scenario(), fields=list(HIDDEN),
+        result = identify(log=probe_log, scenario=load_scenario(), fields=list(HIDDEN_FIELDS),
                           workers=args.workers, max_evaluations=args.max_evaluations)
         seconds = time.monotonic() - start
-        errors = [100 * (e.value / HIDDEN[e.field] - 1.0) for e in result.estimates]
+        errors = [100 * (e.value / HIDDEN_FIELDS[e.field] - 1.0) for e in result.estimates]
         frames = sum(len(s.times) for s in probe_log.segments)
         expected = sum(round(30 * s.duration_s) for s in probe_log.segments)
         print(f"| {os.path.basename(log)} | " + " | ".join(f"{e:+.1f} %" for e in errors)

@@ -15,33 +15,12 @@ import numpy as np
 import pytest
 from hardware_rig import end_process, read_line
 
+from vfm_drake.calibration.hidden_gripper import HIDDEN_FIELDS, SIL_SCENARIO_YAML, TOLERANCE
 from vfm_drake.calibration.identify import identify
 from vfm_drake.calibration.probe_log import read_probe_log
 from vfm_drake.calibration.protocol import probe_protocol
 from vfm_drake.config import load_scenario
 from vfm_drake.lcmtypes import lcmt_vfm_pose
-
-# The issue's hidden gripper (test_probe_identify's) and tolerances.
-HIDDEN = {"erm.eccentric_moment_kg_m": 1.56e-6, "contact.static_friction": 0.5,
-          "contact.kinetic_friction": 0.42, "contact.grip_force_n": 0.7,
-          "contact.contact_patch_radius_m": 0.0012}
-TOLERANCE = {field: 0.20 if field == "contact.contact_patch_radius_m" else 0.10
-             for field in HIDDEN}
-
-# The hidden gripper of test_probe_identify, behind a 640x480 camera at 30 Hz (the sprite
-# renderer keeps the SIL real time; at 320x240 the 30 px marker's detection biased
-# the fields by 5-8 %: docs/calibration.md).
-SIL_SCENARIO = """\
-erm: {eccentric_moment_kg_m: 1.56e-6}
-contact: {static_friction: 0.5, kinetic_friction: 0.42, grip_force_n: 0.7,
-          contact_patch_radius_m: 0.0012}
-camera:
-  mode: rendered
-  frame_rate_hz: 30.0
-  width_px: 640
-  height_px: 480
-  degradation: {resolution_scale: 1.0, blur_sigma_px: 0.5}
-"""
 
 
 def _cli(*args):
@@ -71,7 +50,7 @@ def sil_log(tmp_path_factory):
     """The short protocol through the SIL on the hidden gripper: (log path, its reading)."""
     directory = tmp_path_factory.mktemp("sil")
     scenario = directory / "sil.yaml"
-    scenario.write_text(SIL_SCENARIO)
+    scenario.write_text(SIL_SCENARIO_YAML)
     log = directory / "probe.lcmlog"
     _probe_through_the_sil(scenario, log,
                            f"udpm://239.255.76.67:{22000 + os.getpid() % 20000}?ttl=0")
@@ -109,12 +88,12 @@ def test_probe_through_the_sil_records_the_simulated_stations_log(sil_log):
 
 def test_hidden_parameters_are_recovered_through_the_sil(sil_log):
     _, probe_log = sil_log
-    result = identify(log=probe_log, scenario=load_scenario(), fields=list(HIDDEN),
+    result = identify(log=probe_log, scenario=load_scenario(), fields=list(HIDDEN_FIELDS),
                       workers=2, max_evaluations=60)
-    errors = {e.field: e.value / HIDDEN[e.field] - 1.0 for e in result.estimates}
+    errors = {e.field: e.value / HIDDEN_FIELDS[e.field] - 1.0 for e in result.estimates}
     print("recovery errors through the SIL:",
           {f: f"{100 * v:+.1f} %" for f, v in errors.items()})
-    assert all(abs(errors[f]) <= TOLERANCE[f] for f in HIDDEN), errors
+    assert all(abs(errors[f]) <= TOLERANCE[f] for f in HIDDEN_FIELDS), errors
     # The frames are stamped with their exposure and the commands replayed as applied:
     # nothing late left for the pose delay to take up but a few milliseconds.
     assert abs(result.delay.value) < 0.01, result.delay

@@ -33,10 +33,10 @@ import math
 import multiprocessing
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from vfm_drake.calibration.probe_log import ProbeLog
 from vfm_drake.calibration.replay import replay_log, with_fields, wrap
+from vfm_drake.calibration.restarts import minimise
 from vfm_drake.config import Scenario
 from vfm_drake.config.ranges import SCENARIO_RANGES
 from vfm_drake.errors import InputError
@@ -48,13 +48,6 @@ DIFF_STEP = 0.03
 # A combination of the fields is flat when its 95 % interval exceeds +- this fraction of
 # their values (the issue's accuracy).
 FLAT_RELATIVE = 0.10
-# least_squares' ftol and xtol: the cost's noise floor is its own chi-square spread (of
-# the order of the square root of the frames), far above 1e-4 of it.
-TOLERANCE = 1e-4
-# least_squares is restarted from its optimum (a fresh trust region) while a restart
-# lowers the cost by more than this fraction of it, at most RESTARTS times (_minimise).
-RESTART_GAIN = 0.002
-RESTARTS = 4
 # The pose estimates' delay, fitted with the fields: how late a frame's estimate is
 # stamped against the commands (the camera's exposure, transfer and detection, the
 # command's way to the motor) [s]; its range and the scale of its fitted variable.
@@ -295,7 +288,7 @@ def identify(*, log: ProbeLog, scenario: Scenario, fields, workers: int = 1,
             return jacobian
 
         initial = fun(x0)
-        fit = _minimise(fun, x0, jac, (lower, upper), max_evaluations, k + 1)
+        fit = minimise(fun, x0, jac, (lower, upper), max_evaluations, k + 1)
         jacobian = jac(fit.x)
         final = fun(fit.x)
     values, delay, start_errors = job(fit.x)
@@ -325,36 +318,6 @@ def identify(*, log: ProbeLog, scenario: Scenario, fields, workers: int = 1,
                           scenario=fitted_scenario, evaluations=calls["evaluations"],
                           cost_start=float(0.5 * initial @ initial),
                           cost_fitted=float(0.5 * final @ final), predictions=predictions)
-
-
-def _minimise(fun, x0, jac, bounds, max_evaluations: int, fields: int):
-    """least_squares (trust region reflective) from ``x0``, restarted from its optimum's
-    fields and delay (its first ``fields`` variables) with the start errors at 0 again,
-    while a restart lowers the cost by more than RESTART_GAIN of it (at most RESTARTS
-    times) and the runs together have made fewer than ``max_evaluations`` evaluations
-    (each run at most what is left).
-
-    In the valley of the friction coefficients, the grip and the patch radius the start
-    errors take up part of a field's error, and the fit stops where a step's gain is
-    below ftol, short of the optimum: through the SIL one run from the defaults stopped
-    at twice the cost of the optimum near the truth (mu_s +9.6 %); restarted so it
-    reached that cost (30.9 against 30.3 from the truth; mu_s +5.9 %, the others within
-    1.2 %). Restarted from the whole optimum (a fresh trust region only), it stayed."""
-    fit, used = None, 0
-    for _ in range(1 + RESTARTS):
-        if used >= max_evaluations:
-            break
-        start = x0 if fit is None else np.concatenate([fit.x[:fields], x0[fields:]])
-        again = least_squares(fun, start, jac=jac, bounds=bounds,
-                              x_scale="jac", max_nfev=max_evaluations - used, method="trf",
-                              ftol=TOLERANCE, xtol=TOLERANCE)
-        used += again.nfev
-        gained = fit is None or again.cost < (1.0 - RESTART_GAIN) * fit.cost
-        if fit is None or again.cost < fit.cost:
-            fit = again
-        if not gained:
-            break
-    return fit
 
 
 def _as_applied(estimate: FieldEstimate, value: float) -> FieldEstimate:
