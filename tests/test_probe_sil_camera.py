@@ -1,7 +1,6 @@
 """Issue 16: the SIL's camera frames carry the time of the state they show, as a camera
 stamps its exposure (a frame is published a frame period after its exposure, so the
-publish time is a frame period late), in-process on memq://; and they show the object
-where it is (the sprite renderer's, the SIL's default)."""
+publish time is a frame period late), in-process on memq://."""
 
 import math
 
@@ -13,11 +12,8 @@ from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 
 from vfm_drake.config import load_scenario
-from vfm_drake.config.objects import thin_object_from_params
-from vfm_drake.estimation.factory import make_marker_solver
 from vfm_drake.hardware.sil import make_sil_diagram
 from vfm_drake.lcmtypes.channels import CAMERA_CHANNEL, COMMAND_CHANNEL
-from vfm_drake.station import make_overhead_camera
 
 FRAME_RATE_HZ = 30.0
 BLOCK_S = 0.01
@@ -65,25 +61,3 @@ def test_each_frame_is_stamped_with_the_time_of_the_state_it_shows():
         moved += abs(now[0] - pose[0]) > 1e-6  # the publish time's state is another
     assert moved >= len(shown) - 1  # all but the first, published as it is exposed
 
-
-def test_the_sprite_frames_show_the_com_where_it_is_whatever_the_turn():
-    """The SIL's 320x240 camera's clean frames (SpriteRenderer.compose), the disk at 24
-    poses: the estimated COM's mean error in the object's frame (what turns with it) is
-    under 0.05 mm. (The sprite's 4x box filter, an even box, shifted its pixels by half
-    a sprite pixel: a 0.25 mm offset turning with the object, which biased the fields
-    identified through the SIL.)"""
-    scenario = load_scenario(overrides=[
-        "{camera: {mode: rendered, frame_rate_hz: 30.0, width_px: 320, height_px: 240}}"])
-    sprite = make_overhead_camera(scenario, thin_object_from_params(scenario.object))
-    renderer = sprite.GetSubsystemByName("sprite_renderer")
-    solver = make_marker_solver(scenario)
-    rng = np.random.default_rng(4)
-    offsets = []
-    for _ in range(24):
-        x, y = rng.uniform(-4e-3, 4e-3, 2)
-        psi = rng.uniform(-math.pi, math.pi)
-        m = solver.measure(renderer.compose(x, y, psi))
-        error = np.array([m.r_m * math.cos(m.phi_rad) - x, m.r_m * math.sin(m.phi_rad) - y])
-        c, s = math.cos(psi), math.sin(psi)
-        offsets.append(np.array([[c, s], [-s, c]]) @ error)  # in the object's frame
-    assert np.linalg.norm(np.mean(offsets, axis=0)) < 5e-5

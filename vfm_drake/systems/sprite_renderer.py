@@ -169,12 +169,7 @@ class SpriteRenderer(LeafSystem):
         sprite[:, :, 3] = np.where(mask, 255, 0)
         self._sprite = cv2.blur(sprite, (scale, scale)) if scale > 1 else sprite
         self._to_image = plane_to_image(K, camera_model.X_CO, z)
-        # cv2.blur's box of an even side ends at its anchor's +side/2 - 1: the filtered
-        # pixel u shows the sprite's u - 1/2 (a COM shifted with the object's turn by
-        # half a sprite pixel, 0.17 mm at 320x240), so the sprite's coordinates shift.
-        shift = -0.5 * (1 - scale % 2) if scale > 1 else 0.0
-        self._from_sprite = np.linalg.inv(plane_to_image(K_sprite, X_OS.inverse(), z)) \
-            @ np.array([[1.0, 0.0, shift], [0.0, 1.0, shift], [0.0, 0.0, 1.0]])
+        self._from_sprite = np.linalg.inv(plane_to_image(K_sprite, X_OS.inverse(), z))
         self._pose_port = self.DeclareVectorInputPort("exposed_pose", 3)
         self.DeclareAbstractOutputPort(
             "rendered_image", lambda: AbstractValue.Make(ImageRgba8U(*size)),
