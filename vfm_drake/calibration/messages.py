@@ -50,6 +50,11 @@ class SegmentMarkerEncoder(LeafSystem):
     kind "wait", before the station's first reading), stamped with the context time; the
     segment's times are the station's clock.
 
+    The segment shown advances by at most one every ``period_s`` (a discrete update), so
+    that every segment gets its markers even when the station's clock jumps over a short
+    one (a probe stalled on a loaded machine for 1.5 s skipped a recentring's, and the
+    log was unusable); ``shown`` is the index shown (len(segments): the end).
+
     .. pydrake_system::
 
         name: SegmentMarkerEncoder
@@ -59,19 +64,32 @@ class SegmentMarkerEncoder(LeafSystem):
         - segment_marker
     """
 
-    def __init__(self, script, protocol: str):
+    def __init__(self, script, protocol: str, period_s: float):
         LeafSystem.__init__(self)
         self._script = script
         self._protocol = protocol
         self._clock = self.DeclareVectorInputPort("clock", 2)
+        self._shown_index = self.DeclareDiscreteState([-1.0])
+        self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._advance)
         self.DeclareAbstractOutputPort(
             "segment_marker", lambda: AbstractValue.Make(lcmt_vfm_probe_segment()),
             self._calc)
 
-    def _calc(self, context, output):
+    def shown(self, context) -> int:
+        """The index of the segment the markers show (this system's ``context``)."""
+        return int(context.get_discrete_state(self._shown_index).value()[0])
+
+    def _advance(self, context, discrete_state):
         elapsed, origin = (float(v) for v in self._clock.Eval(context))
+        if not math.isnan(origin):
+            running = self._script.segment_at(elapsed)
+            discrete_state.get_mutable_vector(self._shown_index).SetAtIndex(
+                0, float(min(running, self.shown(context) + 1)))
+
+    def _calc(self, context, output):
+        _, origin = (float(v) for v in self._clock.Eval(context))
         script = self._script
-        k = script.segment_at(elapsed)
+        k = self.shown(context)
         m = lcmt_vfm_probe_segment()
         m.utime = int(round(1e6 * context.get_time()))
         m.protocol, m.segment_count, m.index = self._protocol, len(script.segments), k
@@ -79,7 +97,7 @@ class SegmentMarkerEncoder(LeafSystem):
         def utime(t):  # a time of the schedule on the station's clock [us]
             return int(round(1e6 * (origin + t)))
 
-        if math.isnan(origin):
+        if math.isnan(origin) or k < 0:
             m.index, m.kind, m.name = -1, "wait", "waiting for the station's clock"
         elif k >= len(script.segments):
             m.kind = m.name = "end"

@@ -190,6 +190,13 @@ def _advance_on_the_stations_clock(simulator, script, progress) -> float:
         elif root.get_time() - since >= STALL_S:
             raise RuntimeError(f"the station's clock (its status utime) has not advanced "
                                f"for {STALL_S:g} s: the probe stops, the motor off")
+    # The end marker twice, after the markers of any segment the clock jumped over.
+    markers = simulator.get_system().GetSubsystemByName("segment_markers")
+    context = markers.GetMyContextFromRoot(root)
+    for _ in range(len(script.segments) + 1):
+        if markers.shown(context) >= len(script.segments):
+            break
+        simulator.AdvanceTo(root.get_time() + MARKER_PERIOD_S)
     simulator.AdvanceTo(root.get_time() + 2 * MARKER_PERIOD_S + 1e-3)
     return time.perf_counter() - wall_start
 
@@ -207,7 +214,7 @@ def _add_probe_publishers(builder, lcm, script, station, scenario, protocol, con
     shows; on hardware FramePoseEstimator, every frame received on the camera channel
     stamped with its own header utime (the time the camera or the SIL gave it)."""
     markers = builder.AddNamedSystem("segment_markers",
-                                     SegmentMarkerEncoder(script, protocol))
+                                     SegmentMarkerEncoder(script, protocol, MARKER_PERIOD_S))
     builder.Connect(script.GetOutputPort("clock"), markers.GetInputPort("clock"))
     _publisher(builder, "segment_publisher", markers.GetOutputPort("segment_marker"),
                lcmt_vfm_probe_segment, SEGMENT_CHANNEL, lcm, MARKER_PERIOD_S)
