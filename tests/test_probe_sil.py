@@ -1,8 +1,8 @@
 """Issue 16: the probe through the SIL over LCM in two processes (udpm ttl=0), the log in
-the simulated station's format on the SIL's clock. Identifying the hidden fields from such
-a log is not yet reliable through the SIL (run to run the eccentric moment, mu_k, mu_s and
-the grip move by up to 13, 13, 25 and 38 %: docs/calibration.md), so it is not asserted
-here; the recovery on the simulated station is (tests/test_probe_identify.py)."""
+the simulated station's format on the SIL's clock, and the hidden gripper's fields
+identified from it as from the simulated station's (tests/test_probe_identify.py): each
+within 10 %, the patch radius within 20 %. docs/calibration.md tabulates the recovery
+over several SIL runs, with the machine quiet and loaded."""
 
 import os
 import signal
@@ -15,23 +15,12 @@ import numpy as np
 import pytest
 from hardware_rig import end_process, read_line
 
+from vfm_drake.calibration.hidden_gripper import HIDDEN_FIELDS, SIL_SCENARIO_YAML, TOLERANCE
+from vfm_drake.calibration.identify import identify
 from vfm_drake.calibration.probe_log import read_probe_log
 from vfm_drake.calibration.protocol import probe_protocol
 from vfm_drake.config import load_scenario
-
-# The hidden gripper of test_probe_identify, behind a 320x240 camera at 30 Hz (rendering
-# that stays real time on two cores, as tests/test_hardware_sil.py's).
-SIL_SCENARIO = """\
-erm: {eccentric_moment_kg_m: 1.56e-6}
-contact: {static_friction: 0.5, kinetic_friction: 0.42, grip_force_n: 0.7,
-          contact_patch_radius_m: 0.0012}
-camera:
-  mode: rendered
-  frame_rate_hz: 30.0
-  width_px: 320
-  height_px: 240
-  degradation: {resolution_scale: 1.0, blur_sigma_px: 0.5}
-"""
+from vfm_drake.lcmtypes import lcmt_vfm_pose
 
 
 def _cli(*args):
@@ -61,7 +50,7 @@ def sil_log(tmp_path_factory):
     """The short protocol through the SIL on the hidden gripper: (log path, its reading)."""
     directory = tmp_path_factory.mktemp("sil")
     scenario = directory / "sil.yaml"
-    scenario.write_text(SIL_SCENARIO)
+    scenario.write_text(SIL_SCENARIO_YAML)
     log = directory / "probe.lcmlog"
     _probe_through_the_sil(scenario, log,
                            f"udpm://239.255.76.67:{22000 + os.getpid() % 20000}?ttl=0")
@@ -77,18 +66,37 @@ def test_probe_through_the_sil_records_the_simulated_stations_log(sil_log):
     assert len(probe_log.segments) == sum(s.fit for s in probe_protocol("short"))
     # On the SIL's clock, whatever its pace against the probe's: each drift's ERM comes
     # on as its action starts, after a whole rest (within a few 10 ms ticks: the status
-    # period, the probe's tick, the SIL's command sampling and block, the link; not the
-    # seconds a SIL lagging the probe's clock once took off a rest); the frames on the
-    # SIL's frame grid.
+    # period, the probe's tick, the SIL's block, the link; not the seconds a SIL lagging
+    # the probe's clock once took off a rest). Each frame the SIL rendered is logged at
+    # most once, in order, stamped with the time of the state it shows: a block's end;
+    # most of them (the probe measures every frame it receives, however it is paced
+    # against the SIL; but a process stalled on a loaded machine overflows even a 4 MiB
+    # socket buffer, 28 frames at 640x480: 5-15 % of them at load 5-10, in bursts).
+    stamps = np.array(sorted(lcmt_vfm_pose.decode(event.data).capture_utime
+                             for event in lcm.EventLog(str(log), "r")
+                             if event.channel == "VFM_POSE"))
+    assert np.all(np.diff(stamps) > 0.6e6 / 30) and np.all(stamps % 10_000 == 0)
+    assert len(stamps) >= 0.75 * (1 + 30e-6 * (stamps[-1] - stamps[0]))
     for segment in probe_log.segments:
         if segment.kind == "drift":
             on = probe_log.command_times[(probe_log.commands[:, 1] > 0.0)
                                          & (probe_log.command_times
                                             >= segment.start_time_s - 0.05)][0]
             assert on == pytest.approx(segment.start_time_s, abs=0.1), segment.name
-        frames = 30.0 * np.diff(segment.times)  # whole SIL frame periods (a loaded SIL
-        assert np.all(frames > 0.5), segment.name  # renders fewer)
-        assert frames == pytest.approx(np.round(frames), abs=1e-3), segment.name
+        assert len(segment.times) >= 0.5 * 30.0 * segment.duration_s, segment.name
+
+
+def test_hidden_parameters_are_recovered_through_the_sil(sil_log):
+    _, probe_log = sil_log
+    result = identify(log=probe_log, scenario=load_scenario(), fields=list(HIDDEN_FIELDS),
+                      workers=2, max_evaluations=60)
+    errors = {e.field: e.value / HIDDEN_FIELDS[e.field] - 1.0 for e in result.estimates}
+    print("recovery errors through the SIL:",
+          {f: f"{100 * v:+.1f} %" for f, v in errors.items()})
+    assert all(abs(errors[f]) <= TOLERANCE[f] for f in HIDDEN_FIELDS), errors
+    # The frames are stamped with their exposure and the commands replayed as applied:
+    # nothing late left for the pose delay to take up but a few milliseconds.
+    assert abs(result.delay.value) < 0.01, result.delay
 
 
 def test_a_hardware_probe_stopped_midway_turns_the_vibration_off(tmp_path):

@@ -33,23 +33,21 @@ import math
 import multiprocessing
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from vfm_drake.calibration.probe_log import ProbeLog
 from vfm_drake.calibration.replay import replay_log, with_fields, wrap
+from vfm_drake.calibration.restarts import minimise
 from vfm_drake.config import Scenario
 from vfm_drake.config.ranges import SCENARIO_RANGES
 from vfm_drake.errors import InputError
 
 # Relative step of the forward-difference Jacobian: above the stick-slip events' jitter,
-# below the parameters' meaningful changes.
-DIFF_STEP = 0.01
+# below the parameters' meaningful changes (1 % read the valley of mu_s, grip and patch
+# radius as more curved than it is: a SIL fit stopped at grip -10.9 %, -2.8 % with 3 %).
+DIFF_STEP = 0.03
 # A combination of the fields is flat when its 95 % interval exceeds +- this fraction of
 # their values (the issue's accuracy).
 FLAT_RELATIVE = 0.10
-# least_squares' ftol and xtol: the cost's noise floor is its own chi-square spread (of
-# the order of the square root of the frames), far above 1e-4 of it.
-TOLERANCE = 1e-4
 # The pose estimates' delay, fitted with the fields: how late a frame's estimate is
 # stamped against the commands (the camera's exposure, transfer and detection, the
 # command's way to the motor) [s]; its range and the scale of its fitted variable.
@@ -290,9 +288,7 @@ def identify(*, log: ProbeLog, scenario: Scenario, fields, workers: int = 1,
             return jacobian
 
         initial = fun(x0)
-        fit = least_squares(fun, x0, jac=jac, bounds=(lower, upper), x_scale="jac",
-                            max_nfev=max_evaluations, method="trf", ftol=TOLERANCE,
-                            xtol=TOLERANCE)
+        fit = minimise(fun, x0, jac, (lower, upper), max_evaluations, k + 1)
         jacobian = jac(fit.x)
         final = fun(fit.x)
     values, delay, start_errors = job(fit.x)

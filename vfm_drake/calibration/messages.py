@@ -1,13 +1,11 @@
-"""The probe's LCM messages as systems: the station's clock and its camera frames',
-segment markers, pose estimates and, on the simulated station (which has no driver), the
-status a driver would publish."""
+"""The probe's LCM messages as systems: the station's clock, segment markers and, on the
+simulated station, the pose estimates and the status a driver would publish (the hardware
+probe's pose estimates: frame_poses.FramePoseEstimator)."""
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
-from drake import lcmt_image_array
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
@@ -46,50 +44,16 @@ class StationClock(LeafSystem):
         output.SetAtIndex(0, context.get_time())
 
 
-class FrameClock(LeafSystem):
-    """The station's timestamp [s] of the camera frame a hardware-path pose estimator
-    measures: the ``camera_message``'s (lcmt_image_array) header utime, sampled at the
-    estimator's ticks (``frame_rate_hz``, offset 0) and released ``latency_frames``
-    ticks later, as the estimator releases its measurement (SampledPoseEstimator); NaN
-    before the first message (the subscriber's default has utime 0). Both subscribers of
-    the camera channel hold the same latest message, so this is the time of the frame
-    the estimate is of, on the clock of the process that rendered or grabbed it (the
-    SIL's), rather than the probe's tick.
-
-    .. pydrake_system::
-
-        name: FrameClock
-        input_ports:
-        - camera_message
-        output_ports:
-        - frame_time
-    """
-
-    def __init__(self, *, frame_rate_hz: float, latency_frames: int):
-        LeafSystem.__init__(self)
-        self._message = self.DeclareAbstractInputPort(
-            "camera_message", AbstractValue.Make(lcmt_image_array()))
-        self._queue_index = self.DeclareDiscreteState(
-            np.full(latency_frames + 1, math.nan))
-        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / frame_rate_hz, 0.0, self._update)
-        self.DeclareVectorOutputPort("frame_time", 1, self._calc,
-                                     prerequisites_of_calc={self.xd_ticket()})
-
-    def _update(self, context, discrete_state):
-        queue = context.get_discrete_state(self._queue_index).value()
-        utime = self._message.Eval(context).header.utime
-        discrete_state.get_mutable_vector(self._queue_index).SetFromVector(
-            np.append(queue[1:], 1e-6 * utime if utime > 0 else math.nan))
-
-    def _calc(self, context, output):
-        output.SetAtIndex(0, context.get_discrete_state(self._queue_index).value()[0])
-
-
 class SegmentMarkerEncoder(LeafSystem):
     """The running segment of ``script`` (a ProbeScript, its ``clock`` output on the
     input ``clock``) as an lcmt_vfm_probe_segment (kind "end" after the last; index -1,
     kind "wait", before the station's first reading), stamped with the context time; the
     segment's times are the station's clock.
+
+    The segment shown advances by at most one every ``period_s`` (a discrete update), so
+    that every segment gets its markers even when the station's clock jumps over a short
+    one (a probe stalled on a loaded machine for 1.5 s skipped a recentring's, and the
+    log was unusable); ``shown`` is the index shown (len(segments): the end).
 
     .. pydrake_system::
 
@@ -100,19 +64,32 @@ class SegmentMarkerEncoder(LeafSystem):
         - segment_marker
     """
 
-    def __init__(self, script, protocol: str):
+    def __init__(self, script, protocol: str, period_s: float):
         LeafSystem.__init__(self)
         self._script = script
         self._protocol = protocol
         self._clock = self.DeclareVectorInputPort("clock", 2)
+        self._shown_index = self.DeclareDiscreteState([-1.0])
+        self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._advance)
         self.DeclareAbstractOutputPort(
             "segment_marker", lambda: AbstractValue.Make(lcmt_vfm_probe_segment()),
             self._calc)
 
-    def _calc(self, context, output):
+    def shown(self, context) -> int:
+        """The index of the segment the markers show (this system's ``context``)."""
+        return int(context.get_discrete_state(self._shown_index).value()[0])
+
+    def _advance(self, context, discrete_state):
         elapsed, origin = (float(v) for v in self._clock.Eval(context))
+        if not math.isnan(origin):
+            running = self._script.segment_at(elapsed)
+            discrete_state.get_mutable_vector(self._shown_index).SetAtIndex(
+                0, float(min(running, self.shown(context) + 1)))
+
+    def _calc(self, context, output):
+        _, origin = (float(v) for v in self._clock.Eval(context))
         script = self._script
-        k = script.segment_at(elapsed)
+        k = self.shown(context)
         m = lcmt_vfm_probe_segment()
         m.utime = int(round(1e6 * context.get_time()))
         m.protocol, m.segment_count, m.index = self._protocol, len(script.segments), k
@@ -120,7 +97,7 @@ class SegmentMarkerEncoder(LeafSystem):
         def utime(t):  # a time of the schedule on the station's clock [us]
             return int(round(1e6 * (origin + t)))
 
-        if math.isnan(origin):
+        if math.isnan(origin) or k < 0:
             m.index, m.kind, m.name = -1, "wait", "waiting for the station's clock"
         elif k >= len(script.segments):
             m.kind = m.name = "end"
@@ -135,18 +112,16 @@ class SegmentMarkerEncoder(LeafSystem):
 
 
 class PoseMessageEncoder(LeafSystem):
-    """A pose estimator's outputs and the station's measured shaft angle as an
+    """The simulated station's pose estimator's outputs and measured shaft angle as an
     lcmt_vfm_pose stamped with the context time (capture_utime -1 and not valid before
     the first frame).
 
-    ``capture_time`` [s] is on the station's clock: on the simulated station the
-    estimator's ``measurement_time``, on the hardware path the frame's own timestamp (a
-    FrameClock's ``frame_time``; NaN: not valid). ``state_period_s``: the station's
-    object_state holds, through each fused block, the state at the block's end, so a frame
-    captured within a block shows that end's state; capture_utime is then that end (a
-    frame on a block's start shows the start's), the time of the state the estimate is of
-    (the simulated station; the SIL's frames, rendered likewise, are not told apart from a
-    camera's: the fitted pose delay takes their half block).
+    ``capture_time`` [s] is the estimator's ``measurement_time``. The station's
+    object_state holds, through each fused block (``state_period_s``), the state at the
+    block's end, so a frame captured within a block shows that end's state; capture_utime
+    is then that end (a frame on a block's start shows the start's), the time of the state
+    the estimate is of (the SIL stamps its frames so itself, as a camera stamps its
+    exposure: vfm_drake.hardware.camera_publisher.ExposureClock).
 
     .. pydrake_system::
 
@@ -160,7 +135,7 @@ class PoseMessageEncoder(LeafSystem):
         - pose
     """
 
-    def __init__(self, state_period_s: float | None = None):
+    def __init__(self, state_period_s: float):
         LeafSystem.__init__(self)
         self._period = state_period_s
         self._estimate = self.DeclareVectorInputPort("estimated_state", 3)
@@ -174,7 +149,7 @@ class PoseMessageEncoder(LeafSystem):
         m = lcmt_vfm_pose()
         m.utime = int(round(1e6 * context.get_time()))
         capture = float(self._time.Eval(context)[0])
-        if self._period is not None and math.isfinite(capture):
+        if math.isfinite(capture):
             capture = math.ceil(capture / self._period - 1e-6) * self._period
         m.r_m, m.phi_rad, m.psi_rad = (float(v) for v in self._estimate.Eval(context))
         m.valid = bool(self._valid.Eval(context)[0] > 0.5) and math.isfinite(capture)
