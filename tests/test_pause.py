@@ -30,3 +30,18 @@ def test_a_pause_starts_with_its_aim_to_come():
     assert state == PauseState()
     pause.start(state, aimed=True, aim_deadband_rad=0.2)
     assert state.paused and state.aimed and state.aim_deadband_rad == 0.2 and state.aims == 1
+
+
+def test_until_an_aim_the_shaft_is_held_where_it_was_as_the_pause_began():
+    """The motor off, a slew drags the object round the contact through the stuck patch:
+    the pause steers the shaft to the encoder's angle at its start (deadband 0), not to a
+    command the shaft had not reached, until its aim releases the shaft."""
+    state = PauseState()
+    pause.start(state, shaft_rad=1.2)
+    assert pause.holds_where_it_was(state) and pause.hold_deadband(state) == 0.0
+    state.aimed, state.released = True, True  # the aim made: its command is held
+    assert not pause.holds_where_it_was(state) and pause.hold_deadband(state) == math.inf
+    pause.start(state, aimed=True, shaft_rad=1.2)  # DONE, FAILED, the kick: no aim to come
+    assert pause.holds_where_it_was(state) and state.hold_rad == 1.2
+    pause.start(state)  # the shaft's angle not known: its command held
+    assert pause.hold_deadband(state) == math.inf

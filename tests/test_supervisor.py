@@ -174,9 +174,15 @@ def test_a_translation_whose_direction_swings_from_the_shaft_starts_again():
     bench = Bench(p)
     bench.shaft(math.pi)
     bench.through_pause()
-    bench.set(r=0.02, phi=-1.1 * p.max_running_slew_rad, psi=0.0)
+    phi = -1.1 * p.max_running_slew_rad
+    bench.set(r=0.02, phi=phi, psi=0.0)
     bench.advance(p.period_s)
     assert bench.phase == Phase.MOVE_TO_COM and bench.motor == 0.0
+    # With the motor off the shaft stays where it is (a slew would drag the object round
+    # the contact) until the pause's aim, made from the still object.
+    assert bench.aim == math.pi and bench.out("steering_deadband")[0] == 0.0
+    bench.until(lambda: same_direction(bench.aim, towards(0.02, phi, 0.0, 0.0)))
+    assert bench.motor == 0.0
     bench.shaft(bench.aim)
     bench.through_pause()
     assert bench.phase == Phase.MOVE_TO_COM

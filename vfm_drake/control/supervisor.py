@@ -118,7 +118,8 @@ class Algorithm1Supervisor(LeafSystem):
         ticket = {self.discrete_state_ticket(self._state_index)}
         self._aim_slots = {name: self._layout.index(name) for name in (
             "phase", "kick_sign", "bearing_rad", "alignment.aim_rad", "alignment.offset_rad",
-            "alignment.stage", "alignment.stage_start_s", "alignment.stroke_rad")}
+            "alignment.stage", "alignment.stage_start_s", "alignment.stroke_rad",
+            "pause.paused", "pause.released", "pause.hold_rad")}
         self._aim_port = self.DeclareVectorOutputPort(
             "steering_aim", 1, self._calc_aim,
             prerequisites_of_calc=ticket | self._inputs.tickets())
@@ -146,7 +147,11 @@ class Algorithm1Supervisor(LeafSystem):
         vector = context.get_discrete_state(self._state_index).value()
         phase = Phase(int(vector[self._aim_slots["phase"]]))
         x, y, psi = self._inputs.pose(context)
-        if phase == Phase.INITIATE_CIRCLE:
+        hold = vector[self._aim_slots["pause.hold_rad"]]
+        if (vector[self._aim_slots["pause.paused"]] > 0.5 and math.isfinite(hold)
+                and vector[self._aim_slots["pause.released"]] < 0.5):
+            aim = hold  # pause.holds_where_it_was
+        elif phase == Phase.INITIATE_CIRCLE:
             aim = math.atan2(y, x)
         elif phase in (Phase.KICK, Phase.ROTATE):
             theta = math.pi if phase == Phase.ROTATE else (
@@ -181,7 +186,7 @@ class Algorithm1Supervisor(LeafSystem):
             if s.failure != Failure.NONE:
                 self._enter(s, Phase.FAILED, now)
         if s.phase in _STOPPED:
-            s.motor.frequency_hz, s.steering_deadband_rad = 0.0, math.inf
+            s.motor.frequency_hz, s.steering_deadband_rad = 0.0, pause.hold_deadband(s.pause)
         elif not s.pause.paused:
             self._run_phase(s, now)
         elif self._pause_over(s, now):  # the phase starts now
@@ -196,7 +201,7 @@ class Algorithm1Supervisor(LeafSystem):
         whether it is over. After a rotation, the first rest also decides whether to
         rotate again, learning the coast."""
         p = self._params
-        s.motor.frequency_hz, s.steering_deadband_rad = 0.0, math.inf
+        s.motor.frequency_hz, s.steering_deadband_rad = 0.0, pause.hold_deadband(s.pause)
         still = pause.at_rest(now.t - s.phase_start_s, now.psi_rate, p)
         if s.pause.aimed:
             if still and self._aim_again(s, now):
@@ -210,7 +215,7 @@ class Algorithm1Supervisor(LeafSystem):
                 self._enter(s, Phase.INITIATE_CIRCLE, now)
             else:  # the aim: the shaft released for one period
                 s.steering_deadband_rad = s.pause.aim_deadband_rad
-                s.pause.aimed, s.phase_start_s = True, now.t
+                s.pause.aimed, s.pause.released, s.phase_start_s = True, True, now.t
                 if s.phase == Phase.ALIGN:
                     s.alignment.aim_rad = now.aim
         return False
@@ -239,7 +244,7 @@ class Algorithm1Supervisor(LeafSystem):
         MOVE_TO_GOAL's aim moves it only if it would miss."""
         aligned = s.phase == Phase.ALIGN
         s.phase, s.phase_start_s = phase, now.t
-        s.motor.frequency_hz, s.steering_deadband_rad = 0.0, math.inf
+        s.motor.frequency_hz = 0.0
         aim_deadband = 0.0
         if phase == Phase.ALIGN:
             fine_alignment.start(s.alignment)
@@ -250,9 +255,11 @@ class Algorithm1Supervisor(LeafSystem):
             s.kick_sign = circle.kick_sign(now.psi, now.psi_goal, self._params)
             s.bearing_rad = circle.bearing_start(now.phi, now.psi)
         # The kick's slew is made with the motor on, so the pause before it holds the
-        # shaft along r-hat, as DONE and FAILED hold theirs.
+        # shaft along r-hat, as DONE and FAILED hold theirs; every pause holds the shaft
+        # where it is now until an aim releases it (pause.holds_where_it_was).
         pause.start(s.pause, aimed=phase in _STOPPED or phase == Phase.KICK,
-                    aim_deadband_rad=aim_deadband)
+                    aim_deadband_rad=aim_deadband, shaft_rad=now.shaft)
+        s.steering_deadband_rad = pause.hold_deadband(s.pause)
 
     def _run_phase(self, s: SupervisorState, now: Readings):
         """One period of the current phase: its exit test, else its steering and drive."""
