@@ -237,3 +237,26 @@ def test_a_way_out_to_r_c_that_stalls_ends_the_rotations():
     bench.set(r=0.0005, phi=0.0, psi=0.0)
     bench.until(lambda: bench.phase != Phase.RETURN_TO_COM)
     assert bench.phase == Phase.ALIGN
+
+
+@pytest.mark.parametrize("turn_per_slew, next_phase", [(0.5, Phase.RETURN_TO_COM),
+                                                        (0.05, Phase.MOVE_TO_GOAL)])
+def test_a_re_aim_at_the_goal_whose_drag_would_diverge_goes_back_through_o(
+        turn_per_slew, next_phase):
+    """MOVE_TO_GOAL restarts 3 mm past its goal 20 mm out; the pause's aim (a half turn)
+    drags the object round O by turn_per_slew of it. A light object (k 0.5) would be
+    dragged 16 mm by the next aim, 9 mm from the goal: it goes back to O, where an aim has
+    no lever arm; a heavy one (k 0.05) is aimed again."""
+    p = params(fine_alignment=False)
+    bench = Bench(p, goal=(0.02, 0.0, 0.0))
+    bench.shaft(0.0)
+    bench.set(r=0.0005, phi=0.0, psi=0.0)
+    bench.until(lambda: bench.phase == Phase.MOVE_TO_GOAL and bench.motor > 0.0)
+    bench.set(r=0.023, phi=0.0, psi=0.0)  # past the goal: the aim flips
+    bench.until(lambda: bench.motor == 0.0 and same_direction(bench.aim, math.pi))
+    bench.shaft(math.pi)  # the aim's slew, and its drag
+    bench.set(r=0.023, phi=0.4, psi=turn_per_slew * math.pi)
+    bench.advance(p.period_s)  # past the aim's period: its command held while at rest
+    bench.until(lambda: bench.phase != Phase.MOVE_TO_GOAL
+                or bench.out("steering_deadband")[0] == 0.0)  # gone, or aimed again
+    assert bench.phase == next_phase and bench.motor == 0.0

@@ -9,13 +9,14 @@ import math
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from vfm_drake.config import ControllerParams
-from vfm_drake.control import aiming, circle, fine_alignment, pause, rotation_stop
+from vfm_drake.control import aiming, circle, fine_alignment, pause, rotation_stop, slew_drag
 from vfm_drake.control.fine_alignment import AlignmentState, Stroke
 from vfm_drake.control.named_state import StateLayout
 from vfm_drake.control.pause import PauseState
 from vfm_drake.control.phases import Failure, Phase
 from vfm_drake.control.position_law import position_law_aim
 from vfm_drake.control.rotation_stop import RotationState
+from vfm_drake.control.slew_drag import DragState
 from vfm_drake.control.supervisor_ports import Readings, SupervisorInputs, SupervisorOutputs
 
 _ROTATION_PHASES = (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
@@ -49,6 +50,7 @@ class SupervisorState:
     bearing_rad: float = 0.0     # c_bar: the COM's bearing in the body (circle.py)
     pause: PauseState = dc.field(default_factory=PauseState)
     alignment: AlignmentState = dc.field(default_factory=AlignmentState)
+    drag: DragState = dc.field(default_factory=DragState)
 
 
 class Algorithm1Supervisor(LeafSystem):
@@ -204,7 +206,13 @@ class Algorithm1Supervisor(LeafSystem):
         s.motor.frequency_hz, s.steering_deadband_rad = 0.0, pause.hold_deadband(s.pause)
         still = pause.at_rest(now.t - s.phase_start_s, now.psi_rate, p)
         if s.pause.aimed:
+            if still:
+                slew_drag.aim_settled(s.drag, now.psi, now.shaft)
             if still and self._aim_again(s, now):
+                if self._re_aim_diverges(s, now, 0.0):
+                    self._enter(s, Phase.RETURN_TO_COM, now)
+                    return False
+                slew_drag.aim_released(s.drag, now.psi, now.shaft)
                 s.steering_deadband_rad, s.phase_start_s = 0.0, now.t
                 s.pause.aims += 1
                 return False
@@ -213,7 +221,10 @@ class Algorithm1Supervisor(LeafSystem):
             if s.rotation.coasting and rotation_stop.rotate_again(
                     s.rotation, now.psi, now.psi_goal, p) and rotation_stop.on_circle(now.r, p):
                 self._enter(s, Phase.INITIATE_CIRCLE, now)
+            elif self._re_aim_diverges(s, now, s.pause.aim_deadband_rad):
+                self._enter(s, Phase.RETURN_TO_COM, now)
             else:  # the aim: the shaft released for one period
+                slew_drag.aim_released(s.drag, now.psi, now.shaft)
                 s.steering_deadband_rad = s.pause.aim_deadband_rad
                 s.pause.aimed, s.pause.released, s.phase_start_s = True, True, now.t
                 if s.phase == Phase.ALIGN:
@@ -227,6 +238,18 @@ class Algorithm1Supervisor(LeafSystem):
             return False
         return aiming.misses_target(now.aim, now.shaft, self._distance(s.phase, now),
                                     self._params)
+
+    def _re_aim_diverges(self, s: SupervisorState, now: Readings, deadband_rad: float) -> bool:
+        """Whether MOVE_TO_GOAL's aim due now (the shaft moving unless within
+        ``deadband_rad`` [rad] of it) would drag the COM round the contact at least as far
+        as it is from the goal (slew_drag.py): the way to the goal then goes back through O,
+        where an aim has no lever arm, and the orientation is decided there again."""
+        turn = aiming.slew(now.aim, now.shaft)
+        if s.phase != Phase.MOVE_TO_GOAL or abs(turn) <= deadband_rad:
+            return False
+        fraction = slew_drag.drag_fraction(
+            s.drag, self._params.orientation_tolerance_rad / slew_drag.RESOLUTION)
+        return slew_drag.re_aim_diverges(fraction, turn, now.r, math.hypot(*self._from_goal(now)))
 
     @staticmethod
     def _from_goal(now: Readings) -> tuple[float, float]:
