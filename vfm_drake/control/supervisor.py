@@ -9,13 +9,14 @@ import math
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from vfm_drake.config import ControllerParams
-from vfm_drake.control import aiming, circle, fine_alignment, pause, rotation_stop
+from vfm_drake.control import aiming, circle, fine_alignment, pause, rotation_stop, slew_drag
 from vfm_drake.control.fine_alignment import AlignmentState, Stroke
 from vfm_drake.control.named_state import StateLayout
 from vfm_drake.control.pause import PauseState
 from vfm_drake.control.phases import Failure, Phase
 from vfm_drake.control.position_law import position_law_aim
 from vfm_drake.control.rotation_stop import RotationState
+from vfm_drake.control.slew_drag import DragState
 from vfm_drake.control.supervisor_ports import Readings, SupervisorInputs, SupervisorOutputs
 
 _ROTATION_PHASES = (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
@@ -49,6 +50,7 @@ class SupervisorState:
     bearing_rad: float = 0.0     # c_bar: the COM's bearing in the body (circle.py)
     pause: PauseState = dc.field(default_factory=PauseState)
     alignment: AlignmentState = dc.field(default_factory=AlignmentState)
+    drag: DragState = dc.field(default_factory=DragState)
 
 
 class Algorithm1Supervisor(LeafSystem):
@@ -118,7 +120,8 @@ class Algorithm1Supervisor(LeafSystem):
         ticket = {self.discrete_state_ticket(self._state_index)}
         self._aim_slots = {name: self._layout.index(name) for name in (
             "phase", "kick_sign", "bearing_rad", "alignment.aim_rad", "alignment.offset_rad",
-            "alignment.stage", "alignment.stage_start_s", "alignment.stroke_rad")}
+            "alignment.stage", "alignment.stage_start_s", "alignment.stroke_rad",
+            "pause.paused", "pause.released", "pause.hold_rad")}
         self._aim_port = self.DeclareVectorOutputPort(
             "steering_aim", 1, self._calc_aim,
             prerequisites_of_calc=ticket | self._inputs.tickets())
@@ -146,7 +149,11 @@ class Algorithm1Supervisor(LeafSystem):
         vector = context.get_discrete_state(self._state_index).value()
         phase = Phase(int(vector[self._aim_slots["phase"]]))
         x, y, psi = self._inputs.pose(context)
-        if phase == Phase.INITIATE_CIRCLE:
+        hold = vector[self._aim_slots["pause.hold_rad"]]
+        if (vector[self._aim_slots["pause.paused"]] > 0.5 and math.isfinite(hold)
+                and vector[self._aim_slots["pause.released"]] < 0.5):
+            aim = hold  # pause.holds_where_it_was
+        elif phase == Phase.INITIATE_CIRCLE:
             aim = math.atan2(y, x)
         elif phase in (Phase.KICK, Phase.ROTATE):
             theta = math.pi if phase == Phase.ROTATE else (
@@ -181,7 +188,7 @@ class Algorithm1Supervisor(LeafSystem):
             if s.failure != Failure.NONE:
                 self._enter(s, Phase.FAILED, now)
         if s.phase in _STOPPED:
-            s.motor.frequency_hz, s.steering_deadband_rad = 0.0, math.inf
+            s.motor.frequency_hz, s.steering_deadband_rad = 0.0, pause.hold_deadband(s.pause)
         elif not s.pause.paused:
             self._run_phase(s, now)
         elif self._pause_over(s, now):  # the phase starts now
@@ -196,10 +203,16 @@ class Algorithm1Supervisor(LeafSystem):
         whether it is over. After a rotation, the first rest also decides whether to
         rotate again, learning the coast."""
         p = self._params
-        s.motor.frequency_hz, s.steering_deadband_rad = 0.0, math.inf
+        s.motor.frequency_hz, s.steering_deadband_rad = 0.0, pause.hold_deadband(s.pause)
         still = pause.at_rest(now.t - s.phase_start_s, now.psi_rate, p)
         if s.pause.aimed:
+            if still:
+                slew_drag.aim_settled(s.drag, now.psi, now.shaft)
             if still and self._aim_again(s, now):
+                if self._re_aim_diverges(s, now, 0.0):
+                    self._enter(s, Phase.RETURN_TO_COM, now)
+                    return False
+                slew_drag.aim_released(s.drag, now.psi, now.shaft)
                 s.steering_deadband_rad, s.phase_start_s = 0.0, now.t
                 s.pause.aims += 1
                 return False
@@ -208,9 +221,12 @@ class Algorithm1Supervisor(LeafSystem):
             if s.rotation.coasting and rotation_stop.rotate_again(
                     s.rotation, now.psi, now.psi_goal, p) and rotation_stop.on_circle(now.r, p):
                 self._enter(s, Phase.INITIATE_CIRCLE, now)
+            elif self._re_aim_diverges(s, now, s.pause.aim_deadband_rad):
+                self._enter(s, Phase.RETURN_TO_COM, now)
             else:  # the aim: the shaft released for one period
+                slew_drag.aim_released(s.drag, now.psi, now.shaft)
                 s.steering_deadband_rad = s.pause.aim_deadband_rad
-                s.pause.aimed, s.phase_start_s = True, now.t
+                s.pause.aimed, s.pause.released, s.phase_start_s = True, True, now.t
                 if s.phase == Phase.ALIGN:
                     s.alignment.aim_rad = now.aim
         return False
@@ -222,6 +238,18 @@ class Algorithm1Supervisor(LeafSystem):
             return False
         return aiming.misses_target(now.aim, now.shaft, self._distance(s.phase, now),
                                     self._params)
+
+    def _re_aim_diverges(self, s: SupervisorState, now: Readings, deadband_rad: float) -> bool:
+        """Whether MOVE_TO_GOAL's aim due now (the shaft moving unless within
+        ``deadband_rad`` [rad] of it) would drag the COM round the contact at least as far
+        as it is from the goal (slew_drag.py): the way to the goal then goes back through O,
+        where an aim has no lever arm, and the orientation is decided there again."""
+        turn = aiming.slew(now.aim, now.shaft)
+        if s.phase != Phase.MOVE_TO_GOAL or abs(turn) <= deadband_rad:
+            return False
+        fraction = slew_drag.drag_fraction(
+            s.drag, self._params.orientation_tolerance_rad / slew_drag.RESOLUTION)
+        return slew_drag.re_aim_diverges(fraction, turn, now.r, math.hypot(*self._from_goal(now)))
 
     @staticmethod
     def _from_goal(now: Readings) -> tuple[float, float]:
@@ -239,7 +267,7 @@ class Algorithm1Supervisor(LeafSystem):
         MOVE_TO_GOAL's aim moves it only if it would miss."""
         aligned = s.phase == Phase.ALIGN
         s.phase, s.phase_start_s = phase, now.t
-        s.motor.frequency_hz, s.steering_deadband_rad = 0.0, math.inf
+        s.motor.frequency_hz = 0.0
         aim_deadband = 0.0
         if phase == Phase.ALIGN:
             fine_alignment.start(s.alignment)
@@ -250,9 +278,11 @@ class Algorithm1Supervisor(LeafSystem):
             s.kick_sign = circle.kick_sign(now.psi, now.psi_goal, self._params)
             s.bearing_rad = circle.bearing_start(now.phi, now.psi)
         # The kick's slew is made with the motor on, so the pause before it holds the
-        # shaft along r-hat, as DONE and FAILED hold theirs.
+        # shaft along r-hat, as DONE and FAILED hold theirs; every pause holds the shaft
+        # where it is now until an aim releases it (pause.holds_where_it_was).
         pause.start(s.pause, aimed=phase in _STOPPED or phase == Phase.KICK,
-                    aim_deadband_rad=aim_deadband)
+                    aim_deadband_rad=aim_deadband, shaft_rad=now.shaft)
+        s.steering_deadband_rad = pause.hold_deadband(s.pause)
 
     def _run_phase(self, s: SupervisorState, now: Readings):
         """One period of the current phase: its exit test, else its steering and drive."""
