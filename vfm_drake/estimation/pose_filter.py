@@ -283,10 +283,9 @@ class PoseFilter(LeafSystem):
         return dt, drive_gain.drive_time_since_frame(
             drive, context.get_time(), self._motor_port.Eval(context).tolist(), *self._lag)
 
-    def _mean_now(self, context):
+    def _mean_now(self, context, elapsed):
         """The mean predicted to the context's time (the model's step alone, no
-        covariance), or None before the first frame."""
-        elapsed = self._elapsed(context)
+        covariance) over ``elapsed`` (``_elapsed``'s), or None before the first frame."""
         if elapsed is None:
             return None
         dt, tau = elapsed
@@ -295,15 +294,15 @@ class PoseFilter(LeafSystem):
                  <= self._params.spin_sigma_bound_rad_s ** 2)
         orbit = spin if known else 0.0
         stuck = dt - tau
-        return np.array([x + tau * vx - stuck * orbit * y, y + tau * vy + stuck * orbit * x,
-                         psi + dt * spin, vx, vy, spin])
+        return [x + tau * vx - stuck * orbit * y, y + tau * vy + stuck * orbit * x,
+                psi + dt * spin, vx, vy, spin]
 
     def _calc_estimate(self, context, output):
-        mean = self._mean_now(context)
+        elapsed = self._elapsed(context)
+        mean = self._mean_now(context, elapsed)
         if mean is None:
             output.SetFromVector([0.0, 0.0, 0.0, 0.0, 0.0, math.nan, 0.0])
             return
-        elapsed = self._elapsed(context)
         dt = elapsed[0]
         covariance = context.get_discrete_state(self._covariance_index)
         spin_variance = covariance.GetAtIndex(_N * _N - 1) + self._densities[2] * dt
@@ -331,7 +330,7 @@ class PoseFilter(LeafSystem):
         return calc
 
     def _calc_estimated_state(self, context, output):
-        mean = self._mean_now(context)
+        mean = self._mean_now(context, self._elapsed(context))
         x, y, psi = (0.0, 0.0, 0.0) if mean is None else mean[_POSE]
         output.SetFromVector([math.hypot(x, y), math.atan2(y, x), psi])
 
