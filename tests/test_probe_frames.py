@@ -18,8 +18,9 @@ from pydrake.systems.primitives import ConstantVectorSource
 from vfm_drake.calibration.frame_poses import FramePoseEstimator, decode_rgba
 from vfm_drake.config import load_scenario
 from vfm_drake.estimation.factory import make_marker_solver
-from vfm_drake.hardware.lcm_url import check_lcm_url, with_receive_buffer
+from vfm_drake.hardware.lcm_url import check_lcm_url
 from vfm_drake.lcmtypes import lcmt_vfm_pose
+from vfm_drake.lcmtypes.channels import with_receive_buffer
 from vfm_drake.station import make_simulation_station
 
 SCENARIO = ["{camera: {mode: rendered, frame_rate_hz: 30.0, width_px: 320, height_px: 240, "

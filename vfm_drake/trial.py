@@ -30,6 +30,7 @@ from vfm_drake.control.controller import make_controller
 from vfm_drake.control.phases import Failure, Phase
 from vfm_drake.estimation import add_pose_estimator
 from vfm_drake.lcmtypes import lcmt_vfm_command
+from vfm_drake.lcmtypes.channels import with_receive_buffer
 from vfm_drake.physics.angles import wrap_to_pi
 from vfm_drake.physics.workspace import check_pose, object_has_contact
 from vfm_drake.station import HardwareConfig, make_station
@@ -234,7 +235,7 @@ def run_trial(*, scenario: Scenario, goal, hardware: bool = False,
     check_pose(tuple(goal), "--goal", scenario, thin_object)
     config = hardware_config or HardwareConfig()
     if hardware:
-        lcm = lcm or DrakeLcm(config.lcm_url)
+        lcm = lcm or DrakeLcm(with_receive_buffer(config.lcm_url))  # the camera's frames
     else:
         start = scenario.initial_state
         check_pose((start.r_m, start.phi_rad, start.psi_rad), "--start", scenario,

@@ -57,7 +57,6 @@ from vfm_drake.errors import InputError
 from vfm_drake.estimation import add_pose_estimator
 from vfm_drake.estimation.factory import make_marker_solver
 from vfm_drake.hardware.lcm_log import DrakeLcmLogRecorder, LcmLogRecorder
-from vfm_drake.hardware.lcm_url import with_receive_buffer
 from vfm_drake.io import write_bytes
 from vfm_drake.lcmtypes import (
     lcmt_vfm_command,
@@ -65,7 +64,7 @@ from vfm_drake.lcmtypes import (
     lcmt_vfm_probe_segment,
     lcmt_vfm_status,
 )
-from vfm_drake.lcmtypes.channels import POSE_CHANNEL, SEGMENT_CHANNEL
+from vfm_drake.lcmtypes.channels import POSE_CHANNEL, SEGMENT_CHANNEL, with_receive_buffer
 from vfm_drake.station import HardwareConfig, make_station
 from vfm_drake.station.hardware import VfmCommandEncoder
 from vfm_drake.trial import RunMonitor, publish_motor_off

@@ -12,13 +12,13 @@ import os
 from pydrake.lcm import DrakeLcm
 
 from vfm_drake.experiments.subprocesses import children_cpu_seconds, run_to_summary
-from vfm_drake.lcmtypes.channels import CAMERA_CHANNEL, STATUS_CHANNEL
+from vfm_drake.lcmtypes.channels import CAMERA_CHANNEL, STATUS_CHANNEL, with_receive_buffer
 
 
 def _run_sil(*, url: str, seconds: float, renderer: str, summary: str, counts=None):
     """One ``vfm-drake sil`` process for ``seconds`` simulated: (its summary, its CPU
     seconds); ``counts`` (channel -> 0), if given, counts the messages received here."""
-    lcm = DrakeLcm(url)
+    lcm = DrakeLcm(with_receive_buffer(url))  # the camera's frames, as a station receives
     for channel in counts or ():
         lcm.Subscribe(channel, lambda data, c=channel: counts.__setitem__(c, counts[c] + 1))
     cpu = children_cpu_seconds()

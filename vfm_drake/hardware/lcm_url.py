@@ -24,12 +24,6 @@ from vfm_drake.errors import InputError
 
 _UDPM = re.compile(r"udpm://([^:/?]*):([^?]*)(?:\?(.*))?")
 _OPTIONS = {"ttl": (0, 255), "recv_buf_size": (1, 2**31 - 1)}
-# The socket receive buffer a process on a camera's URL needs [bytes]: multicast brings
-# the camera's frames to every socket of the group, whatever it subscribes to, and the
-# default 208 KiB holds one 640x480 JPEG frame (140 KiB), so a process busy for a frame
-# period lost them (a third of a probe's frames through the SIL at 640x480), or the
-# commands among them. The kernel caps it at net.core.rmem_max.
-CAMERA_RECEIVE_BUFFER_BYTES = 4 * 2**20
 
 
 def _url_error(url: str):
@@ -55,14 +49,6 @@ def _url_error(url: str):
         if not (value.isdigit() and low <= int(value) <= high):
             return f"option {name}={value!r} must be an integer in [{low}, {high}]"
     return None
-
-
-def with_receive_buffer(url: str, size_bytes: int = CAMERA_RECEIVE_BUFFER_BYTES) -> str:
-    """``url`` with ``recv_buf_size=size_bytes`` [bytes] when it is udpm:// and names no
-    receive buffer itself; any other URL unchanged."""
-    if not url.startswith("udpm://") or "recv_buf_size=" in url:
-        return url
-    return f"{url}{'&' if '?' in url else '?'}recv_buf_size={int(size_bytes)}"
 
 
 def open_lcm(url: str, *, flag: str = "--lcm-url") -> lcm_python.LCM:

@@ -37,9 +37,10 @@ from pydrake.systems.lcm import (
 
 from vfm_drake.hardware.camera_publisher import ExposureClock, add_camera_image_publisher
 from vfm_drake.hardware.command_check import MalformedCommand, command_error, decode_command
-from vfm_drake.hardware.lcm_url import check_lcm_url, with_receive_buffer
+from vfm_drake.hardware.lcm_url import check_lcm_url
 from vfm_drake.hardware.signals import run_until_stopped
 from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_status
+from vfm_drake.lcmtypes.channels import with_receive_buffer
 from vfm_drake.station import make_simulation_station
 from vfm_drake.station.hardware import HardwareConfig
 

@@ -28,7 +28,12 @@ from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem, LcmSubsc
 from pydrake.systems.sensors import LcmImageArrayToImages
 
 from vfm_drake.lcmtypes import lcmt_vfm_command, lcmt_vfm_status
-from vfm_drake.lcmtypes.channels import CAMERA_CHANNEL, COMMAND_CHANNEL, STATUS_CHANNEL
+from vfm_drake.lcmtypes.channels import (
+    CAMERA_CHANNEL,
+    COMMAND_CHANNEL,
+    STATUS_CHANNEL,
+    with_receive_buffer,
+)
 
 
 @dc.dataclass
@@ -99,8 +104,9 @@ class VfmStatusDecoder(LeafSystem):
 
 def make_hardware_station(config: HardwareConfig, *, lcm: DrakeLcm | None = None) -> Diagram:
     """The hardware station for ``config``; ``lcm`` (optional) is used instead of a new
-    DrakeLcm(config.lcm_url), e.g. a memq:// instance shared with a test."""
-    lcm = lcm if lcm is not None else DrakeLcm(config.lcm_url)
+    DrakeLcm(config.lcm_url) (with the receive buffer the camera's frames need), e.g. a
+    memq:// instance shared with a test."""
+    lcm = lcm if lcm is not None else DrakeLcm(with_receive_buffer(config.lcm_url))
     builder = DiagramBuilder()
     builder.AddNamedSystem("lcm_interface", LcmInterfaceSystem(lcm))
     encoder = builder.AddNamedSystem("command_encoder", VfmCommandEncoder())
