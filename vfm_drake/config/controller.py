@@ -98,10 +98,9 @@ class ControllerParams:
     # the shaft (each at most alignment_stroke_rad, turned at alignment_rate_rad_s: the
     # disk sticks to the patch below about 1 rad/s) finish it, up to max_alignment_strokes:
     # after max_rotations ALIGN may start up to half a turn off (where no circle holds the
-    # rotation is a transient: the card started ALIGN 83-172 deg off in 9 of 10 Table II
-    # trials; 12 strokes left it 3.6-17 deg off in 3, 16 turned it 160 deg, 10 a stroke),
-    # which takes 18 strokes at the card's 50 % a stroke, then 3 to finish (each leaves
-    # half: 10 -> 1.2 deg) and one for an aim's drag.
+    # rotation is a transient), which takes 18 strokes where a stroke turns the object by
+    # half of it (the card), then 3 to finish (each leaves half: 10 -> 1.2 deg) and one for
+    # an aim's drag (docs/design.md, "Controller additions").
     fine_alignment: bool = True
     alignment_range_rad: float = math.radians(20.0)
     alignment_stroke_rad: float = math.radians(20.0)

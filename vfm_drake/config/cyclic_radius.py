@@ -59,10 +59,8 @@ def drop_limit_m(scenario) -> float:
     to pi / 2 at the shaft's no-load speed (the shaft still points outward; the kick runs
     into ROTATE with the motor on), less eps_r (``controller.position_tolerance_m``), by
     which the way out may end past r_c: it stops once the estimate reaches r_c, the
-    estimate good to eps_r (PoseFilter's validity bound). The ruler: from 7.42 mm its way
-    out ended up to 1.4 mm past, and the kick and the slew took its COM 2.3-3.6 mm
-    further (1.3-1.9 mm in the kick), past its 10 mm inradius (tasks --trials 30: 60 %
-    with the cap less eps_r alone, 77 % with the slew's quarter turn too)."""
+    estimate good to eps_r (PoseFilter's validity bound); the ruler's measurements behind
+    it: docs/cyclic.md, "Table II"."""
     c, inputs = scenario.controller, drift_field_inputs(scenario)
     inward_at_o = max(0.0, -cyclic_radius.radial_drift_m_s(r_m=0.0, **inputs))
     quarter_turn_s = (0.5 * math.pi - abs(c.kick_angle_rad)) / scenario.steering.no_load_speed_rad_s

@@ -7,11 +7,10 @@ shaft held, the shaft is released for one period to turn to the new phase's dire
 slew drags it through the patch. Until an aim the shaft stays where it was as the pause
 began (the encoder's angle then), not at a command it had not reached: a running
 translation's aim that swung just before its pause would otherwise go on slewing the shaft
-with the motor off, the stuck patch dragging the object with it (card trial 14: 86 degrees
-of slew after the pause began turned the card 36 degrees, and the re-aims from there took
-it 22 mm off; the same in DONE, entered while the aim flipped past the goal). A
-translation's shaft is aimed again while its line from the COM misses the target
-(aiming.misses_target), at most max_aims_per_pause aims.
+with the motor off, the stuck patch dragging the object with it (the evidence:
+docs/design.md, "Controller additions"). A translation's shaft is aimed again while its
+line from the COM misses the target (aiming.misses_target), at most max_aims_per_pause
+aims.
 ``params`` is a ControllerParams.
 """
 

@@ -6,10 +6,9 @@ about the contact (at O) by k s, the patch's torsional friction against the obje
 inertia deciding the fraction k (the disk about 0.05, the rectangle and the card 0.3-0.6).
 The COM, r from O, then moves by the chord 2 r sin(k s / 2), across the direction to the
 goal. Where that is at least the COM's distance d from the goal, the re-aim cannot bring
-the COM nearer, and the aims diverge (rectangle trial 9 of the campaign: 5 mm from its goal
-33 mm from O, each aim's 150 degree slew swung the COM 20 mm across the goal and back for
-12 s, turning it 118 degrees). From O the same slew moves the COM by nothing (r = 0), and
-the way to O converges (d = r, so the chord over d is below 1 for k < 1).
+the COM nearer, and the aims diverge (docs/design.md, "Controller additions"). From O the
+same slew moves the COM by nothing (r = 0), and the way to O converges (d = r, so the chord
+over d is below 1 for k < 1).
 
 k is measured from each pause's aim: psi_hat and the encoder's shaft angle when the shaft
 is released, and again when the object is at rest after it; the least-squares fraction

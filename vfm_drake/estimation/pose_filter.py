@@ -250,7 +250,7 @@ class PoseFilter(LeafSystem):
         covariance = state.get_vector(self._covariance_index).value().tolist()
         stuck = dt - drive_time
         # The orbit's psidot only once known: after a restart it is noise, which the orbit
-        # multiplies by r (far out, 0.5 rad/s ran the rectangle's estimate 4 mm off).
+        # multiplies by r, far from O by millimetres.
         known = covariance[_N * _N - 1] <= self._params.spin_sigma_bound_rad_s ** 2
         spin, spin_variance = (mean[5], covariance[_N * _N - 1]) if known else (0.0, 0.0)
         orbit = (-mean[1] * spin, mean[0] * spin)  # omega k x p [m/s]
@@ -307,8 +307,7 @@ class PoseFilter(LeafSystem):
         covariance = context.get_discrete_state(self._covariance_index)
         spin_variance = covariance.GetAtIndex(_N * _N - 1) + self._densities[2] * dt
         # Not known either while the gate rejects frames: the object moves where the model
-        # does not follow (an ALIGN stroke's slew back dragged the ruler 2.9 deg while the
-        # rejecting filter held psi_hat, and its rate, still).
+        # does not follow (a slew's drag), while the rejecting filter holds psi_hat still.
         tracking = context.get_discrete_state(self._clock_index).GetAtIndex(2) == 0.0
         known = tracking and spin_variance <= self._params.spin_sigma_bound_rad_s ** 2
         driven = (drive_gain.mean_gain(self._motor_port.Eval(context))
