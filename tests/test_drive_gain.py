@@ -46,14 +46,13 @@ def test_the_drive_follows_the_rotor_lag_on_and_off():
 
 def test_the_record_interpolates_a_capture_between_updates_and_flags_a_start():
     """The record's drive time at a capture between two updates lies between theirs, and
-    a command on after one off is flagged as a drive started (its drift then new)."""
-    record = [0.0] * drive_gain.RECORD_SIZE
-    record, started = drive_gain.record(record, 1.0 / 60.0, (0.0, 0.5, 0.1), UP, DOWN)
-    assert not started
-    record, started = drive_gain.record(record, 2.0 / 60.0, DUTY, UP, DOWN)
-    assert started
-    record, started = drive_gain.record(record, 3.0 / 60.0, DUTY, UP, DOWN)
-    assert not started
-    before = drive_gain.drive_time_at(record, 2.0 / 60.0)
-    after = drive_gain.drive_time_at(record, 3.0 / 60.0)
-    assert before < drive_gain.drive_time_at(record, 2.5 / 60.0) < after
+    a command on after one off is flagged as a drive started (its drift then new); the
+    record lives at its offset in the filter's state, the rest left alone."""
+    record = [7.0] * 5 + [0.0] * drive_gain.RECORD_SIZE
+    assert not drive_gain.record(record, 5, 1.0 / 60.0, (0.0, 0.5, 0.1), UP, DOWN)
+    assert drive_gain.record(record, 5, 2.0 / 60.0, DUTY, UP, DOWN)
+    assert not drive_gain.record(record, 5, 3.0 / 60.0, DUTY, UP, DOWN)
+    before = drive_gain.drive_time_at(record, 5, 2.0 / 60.0)
+    after = drive_gain.drive_time_at(record, 5, 3.0 / 60.0)
+    assert before < drive_gain.drive_time_at(record, 5, 2.5 / 60.0) < after
+    assert record[:5] == [7.0] * 5

@@ -248,7 +248,8 @@ def run_trial(*, scenario: Scenario, goal, hardware: bool = False,
     supervisor = make_controller(builder, station=station, estimator=estimator,
                                  params=scenario.controller, goal=goal,
                                  camera=scenario.camera, erm=scenario.erm,
-                                 drift_speed=shaft_drift_speed(scenario)).supervisor
+                                 drift_speed=shaft_drift_speed(scenario),
+                                 kernels=scenario.simulation.kernels).supervisor
     truth = station.HasOutputPort("object_state")
     pose_port = station.GetOutputPort("object_state") if truth else estimator.GetOutputPort(
         "estimated_state")

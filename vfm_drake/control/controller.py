@@ -29,7 +29,8 @@ class Controller:
 
 
 def make_controller(builder: DiagramBuilder, *, station, estimator, params: ControllerParams,
-                    goal, camera=None, erm=None, drift_speed=None) -> Controller:
+                    goal, camera=None, erm=None, drift_speed=None,
+                    kernels: str = "compiled") -> Controller:
     """Adds a PoseFilter, the Algorithm1Supervisor and a SteeringFrame to ``builder`` and
     connects them:
 
@@ -46,7 +47,9 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     without it the filter runs at the supervisor's period with PoseFilterParams' noise.
     ``erm`` (a scenario's ErmParams) gives it the rotor's lag (else PoseFilterParams'),
     ``drift_speed`` (config.cyclic_radius.shaft_drift_speed) its prior for a drive's drift.
-    The filter reports psidot unknown while its sigma exceeds half the settle rate.
+    The filter reports psidot unknown while its sigma exceeds half the settle rate;
+    ``kernels`` (a scenario's ``simulation.kernels``) says whether its arithmetic runs
+    compiled or interpreted.
     """
     spin_bound = 0.5 * params.settle_rate_rad_s
     if camera is None:
@@ -56,7 +59,8 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
         filter_params = pose_filter_params(camera, erm, spin_sigma_bound_rad_s=spin_bound)
         rate_hz = camera.frame_rate_hz
     pose_filter = builder.AddNamedSystem("pose_filter",
-                                         PoseFilter(filter_params, rate_hz, drift_speed))
+                                         PoseFilter(filter_params, rate_hz, drift_speed,
+                                                    kernels=kernels))
     supervisor = builder.AddNamedSystem("algorithm1_supervisor", Algorithm1Supervisor(params))
     frame = builder.AddNamedSystem("steering_frame", SteeringFrame(
         params.steering_period_s, params.steering_max_lead_rad))

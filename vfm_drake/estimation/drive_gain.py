@@ -17,30 +17,53 @@ filter multiplies its drift velocity by. The pulse train's phase is the station'
 during the first duty fraction of every pulse period counted from t = 0
 (physics.erm.drive_on). Times [s]; ``command`` is the station's motor_command
 (frequency_hz, duty_cycle, pulse_period_s; frequency 0 = off).
+
+The functions are kernels (vfm_drake.physics.jit): interpreted on floats and lists, or
+compiled into PoseFilter's loops (estimation/pose_filter_kernels.py) on arrays.
 """
 
 from __future__ import annotations
 
 import math
 
+from vfm_drake.physics.jit import jitable
 
+
+@jitable
 def drive_on(command) -> bool:
     """Whether the command drives the motor at all (a frequency and a duty above 0)."""
     return command[0] > 0.0 and command[1] > 0.0
 
 
+@jitable
 def mean_gain(command) -> float:
     """g averaged over a pulse period under ``command``: its duty cycle, 0 if off."""
     return min(1.0, command[1]) if drive_on(command) else 0.0
 
 
-def _segments(t0: float, t1: float, command):
-    """(start, end, pulse on) pieces of [t0, t1] between the pulse train's edges."""
-    frequency, duty, period = command
+@jitable
+def _relax(gain: float, tau: float, span: float, on: bool, spin_up_s: float,
+           spin_down_s: float):
+    """(g, tau) after ``span`` [s] of one piece between the pulse edges, g relaxing
+    exponentially towards 1 (on, time constant spin_up_s) or 0 (off, spin_down_s), its
+    integral added to tau exactly."""
+    target = 1.0 if on else 0.0
+    constant = spin_up_s if target > gain else spin_down_s
+    decay = math.exp(-span / constant)
+    tau += target * span + (gain - target) * constant * (1.0 - decay)
+    return target + (gain - target) * decay, tau
+
+
+@jitable
+def advance(gain: float, t0: float, t1: float, command, spin_up_s: float,
+            spin_down_s: float):
+    """(g at t1, the drive time tau = integral of g over [t0, t1] [s]) from g = ``gain``
+    at t0 under ``command`` held over the interval, piece by piece between the pulse
+    train's edges (one piece when it is not pulsed)."""
+    duty, period = command[1], command[2]
     if not drive_on(command) or duty >= 1.0 or period <= 0.0:
-        yield t0, t1, drive_on(command)
-        return
-    t = t0
+        return _relax(gain, 0.0, t1 - t0, drive_on(command), spin_up_s, spin_down_s)
+    tau, t = 0.0, t0
     while t < t1:
         cycle = math.floor(t / period) * period
         on_end = cycle + duty * period
@@ -48,67 +71,68 @@ def _segments(t0: float, t1: float, command):
         end = min(t1, on_end if on else cycle + period)
         if end <= t:  # rounding at an edge: step past it
             end = min(t1, t + 1e-9)
-        yield t, end, on
+        gain, tau = _relax(gain, tau, end - t, on, spin_up_s, spin_down_s)
         t = end
-
-
-def advance(gain: float, t0: float, t1: float, command, spin_up_s: float,
-            spin_down_s: float) -> tuple[float, float]:
-    """(g at t1, the drive time tau = integral of g over [t0, t1] [s]) from g = ``gain``
-    at t0 under ``command`` held over the interval: on each piece between the pulse edges
-    g relaxes exponentially towards 1 (on, time constant spin_up_s) or 0 (off,
-    spin_down_s), integrated exactly."""
-    tau = 0.0
-    for start, end, on in _segments(t0, t1, command):
-        target = 1.0 if on else 0.0
-        constant = spin_up_s if target > gain else spin_down_s
-        span = end - start
-        decay = math.exp(-span / constant)
-        tau += target * span + (gain - target) * constant * (1.0 - decay)
-        gain = target + (gain - target) * decay
     return gain, tau
 
 
-# The drive's record, a float list PoseFilter keeps as discrete state over the last
-# _TICKS updates: (the gain g at the last update, the drive time D [s] accumulated to it,
-# whether the motor was commanded on over the interval before it, D at the filter's last
-# taken frame's capture), then the update times [s] and D at each, newest first (a
-# frame's capture time lies among them: the camera's latency is a frame or two).
+# The drive's record, RECORD_SIZE floats PoseFilter keeps in its state from offset ``at``,
+# over the last _TICKS updates: (the gain g at the last update, the drive time D [s]
+# accumulated to it, whether the motor was commanded on over the interval before it, D at
+# the filter's last taken frame's capture), then the update times [s] and D at each,
+# newest first (a frame's capture time lies among them: the camera's latency is a frame or
+# two). All zeros is the record of a motor never on.
 _TICKS = 8
 _GAIN, _DRIVE_TIME, _WAS_ON, FRAME_DRIVE_TIME, _TIMES = 0, 1, 2, 3, 4
 _DRIVE_TIMES = _TIMES + _TICKS
 RECORD_SIZE = _DRIVE_TIMES + _TICKS
 
 
-def record(drive: list, now: float, command, spin_up_s: float,
-           spin_down_s: float) -> tuple[list, bool]:
-    """(the record advanced to the update at ``now`` under ``command``, held since the
-    last update; whether the motor was commanded on after being off)."""
-    on = drive_on(command)
-    gain, tau = advance(drive[_GAIN], drive[_TIMES], now, command, spin_up_s, spin_down_s)
-    total = drive[_DRIVE_TIME] + tau
-    return ([gain, total, 1.0 if on else 0.0, drive[FRAME_DRIVE_TIME],
-             now, *drive[_TIMES:_DRIVE_TIMES - 1], total, *drive[_DRIVE_TIMES:-1]],
-            on and drive[_WAS_ON] < 0.5)
+@jitable
+def starts(drive, at: int, command) -> bool:
+    """Whether ``command``, read at an update, starts the drive: on after being off."""
+    return drive_on(command) and drive[at + _WAS_ON] < 0.5
 
 
-def drive_time_at(drive, t: float) -> float:
+@jitable
+def record(drive, at: int, now: float, command, spin_up_s: float,
+           spin_down_s: float) -> bool:
+    """Advances the record to the update at ``now`` under ``command``, held since the
+    last update; returns whether it started the drive (``starts``)."""
+    started = starts(drive, at, command)
+    gain, tau = advance(drive[at + _GAIN], drive[at + _TIMES], now, command, spin_up_s,
+                        spin_down_s)
+    total = drive[at + _DRIVE_TIME] + tau
+    drive[at + _GAIN], drive[at + _DRIVE_TIME] = gain, total
+    drive[at + _WAS_ON] = 1.0 if drive_on(command) else 0.0
+    for k in range(_TICKS - 1, 0, -1):
+        drive[at + _TIMES + k] = drive[at + _TIMES + k - 1]
+        drive[at + _DRIVE_TIMES + k] = drive[at + _DRIVE_TIMES + k - 1]
+    drive[at + _TIMES], drive[at + _DRIVE_TIMES] = now, total
+    return started
+
+
+@jitable
+def drive_time_at(drive, at: int, t: float) -> float:
     """D [s] at time t (a recent capture), linear between the recorded updates (the
     oldest's D if t is older still, the newest's if t is ahead of it)."""
-    times, drive_times = drive[_TIMES:_DRIVE_TIMES], drive[_DRIVE_TIMES:]
-    if t >= times[0]:
-        return drive_times[0]
+    times, drive_times = at + _TIMES, at + _DRIVE_TIMES
+    if t >= drive[times]:
+        return drive[drive_times]
     for k in range(1, _TICKS):
-        if t >= times[k]:
-            span = times[k - 1] - times[k]
-            w = (t - times[k]) / span if span > 0.0 else 1.0
-            return drive_times[k] + w * (drive_times[k - 1] - drive_times[k])
-    return drive_times[-1]
+        if t >= drive[times + k]:
+            span = drive[times + k - 1] - drive[times + k]
+            w = (t - drive[times + k]) / span if span > 0.0 else 1.0
+            return drive[drive_times + k] + w * (drive[drive_times + k - 1]
+                                                 - drive[drive_times + k])
+    return drive[drive_times + _TICKS - 1]
 
 
-def drive_time_since_frame(drive, now: float, command, spin_up_s: float,
+@jitable
+def drive_time_since_frame(drive, at: int, now: float, command, spin_up_s: float,
                            spin_down_s: float) -> float:
     """The drive time [s] from the last taken frame's capture to ``now`` (at or after the
     last update), ``command`` held since that update."""
-    _, tau = advance(drive[_GAIN], drive[_TIMES], now, command, spin_up_s, spin_down_s)
-    return drive[_DRIVE_TIME] + tau - drive[FRAME_DRIVE_TIME]
+    tau = advance(drive[at + _GAIN], drive[at + _TIMES], now, command, spin_up_s,
+                  spin_down_s)[1]
+    return drive[at + _DRIVE_TIME] + tau - drive[at + FRAME_DRIVE_TIME]
