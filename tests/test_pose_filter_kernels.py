@@ -150,15 +150,32 @@ def test_a_bad_kernels_name_is_refused():
         PoseFilter(pose_filter_params(load_scenario().camera), 60.0, kernels="fast")
 
 
-def test_without_numba_the_filter_runs_interpreted_after_one_line():
-    """numba not importable: the filter asked for compiled kernels runs the python ones,
-    and says so in one line on stderr."""
-    program = ("import sys; sys.modules['numba'] = None\n"
+def filter_kernels_in_a_fresh_process(prelude="", **environment):
+    """The kernels a PoseFilter asked for compiled ones runs in a fresh interpreter after
+    ``prelude``, and the lines it wrote on stderr."""
+    program = (f"import sys; {prelude}\n"
                "from vfm_drake.estimation.pose_filter import PoseFilter, PoseFilterParams\n"
                "print(PoseFilter(PoseFilterParams(), 60.0).kernels)\n")
     done = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True,
-                          env={**os.environ, "PYTHONPATH": REPOSITORY}, timeout=300)
+                          env={**os.environ, "PYTHONPATH": REPOSITORY, **environment},
+                          timeout=300)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split() == ["python"]
-    errors = done.stderr.split("\n")[:-1]
+    return done.stdout.split(), done.stderr.split("\n")[:-1]
+
+
+def test_without_numba_the_filter_runs_interpreted_after_one_line():
+    ran, errors = filter_kernels_in_a_fresh_process("sys.modules['numba'] = None")
+    assert ran == ["python"]
     assert len(errors) == 1 and errors[0].startswith("vfm_drake: numba is not importable")
+
+
+def test_with_no_writable_cache_the_filter_compiles_in_memory(tmp_path):
+    """numba told to cache only in NUMBA_CACHE_DIR, a directory nobody can create (its
+    parent is a file): the filter still runs compiled, after one line saying so."""
+    pytest.importorskip("numba")
+    (tmp_path / "file").write_text("")
+    ran, errors = filter_kernels_in_a_fresh_process(
+        NUMBA_CACHE_DIR=str(tmp_path / "file" / "numba-cache"),
+        NUMBA_CACHE_LOCATOR_CLASSES="UserProvidedCacheLocator")
+    assert ran == ["compiled"]
+    assert len(errors) == 1 and errors[0].startswith("vfm_drake: numba cannot write a cache")

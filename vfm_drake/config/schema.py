@@ -204,8 +204,8 @@ class SimulationParams:
     # Inputs are sampled once per block of the fused system [s]; a whole multiple of both
     # model steps and of the steering tick, and shorter than the 60 Hz camera period.
     fused_block_period_s: float = 0.01
-    # The fused system's loop compiled by numba, or interpreted (the reference, the same
-    # trajectory 20-60x slower): vfm_drake/physics/jit.py.
+    # The fused system's loop and the pose filter's arithmetic compiled by numba, or
+    # interpreted (the reference, the same trajectory 20-60x slower): physics/jit.py.
     kernels: str = "compiled"
 
 

@@ -1,9 +1,11 @@
 """PoseFilter's arithmetic (estimation/pose_filter.py): one update, and the estimate and
 the covariance predicted to an evaluation's time, on the filter's state vector.
 
-The kernels are plain Python on floats and indexable sequences: PoseFilter calls them
-interpreted on lists (the reference, ``simulation.kernels: python``) or compiled by numba
-on arrays (vfm_drake.physics.jit.compile_kernel): the same code. Frame O; SI units.
+The kernels are plain Python on floats and indexable sequences: PoseFilter calls the
+entry points ``update``, ``estimate`` and ``covariance`` interpreted on lists (the
+reference, ``simulation.kernels: python``) or compiled by numba on arrays
+(vfm_drake.physics.jit.compile_kernel), and they call the ``@jitable`` rest: the same
+code. Frame O; SI units.
 
 The state (``SIZE`` floats): the mean (x, y, psi, vx, vy, psidot) [m, m, rad, m/s, m/s,
 rad/s]; the covariance, block-diagonal (the axes are independent: per-axis model, noises
@@ -114,6 +116,17 @@ def _restart(state, x: float, y: float, psi: float, frame_time: float, rejected:
 
 
 @jitable
+def _correct(state, k: int, predicted, innovation: float, s: float) -> None:
+    """Axis k's mean and block corrected by a frame: ``predicted`` (``_predict_axis``'s),
+    the innovation, its variance s."""
+    p, v, a, b, c = predicted
+    gain_p, gain_v = a / s, b / s  # the Kalman gain K = P H^T / s of the axis
+    state[k], state[k + 3] = p + gain_p * innovation, v + gain_v * innovation
+    state[COVARIANCE + 3 * k] = a - gain_p * a  # P - K s K^T
+    state[COVARIANCE + 3 * k + 1] = b - gain_p * b
+    state[COVARIANCE + 3 * k + 2] = c - gain_v * b
+
+
 def update(state, now: float, command, driven: bool, drift_x: float, drift_y: float,
            drift_variance: float, frame_valid: float, frame_time: float, measured,
            params) -> None:
@@ -164,18 +177,6 @@ def update(state, now: float, command, driven: bool, drift_x: float, drift_y: fl
 
 
 @jitable
-def _correct(state, k: int, predicted, innovation: float, s: float) -> None:
-    """Axis k's mean and block corrected by a frame: ``predicted`` (``_predict_axis``'s),
-    the innovation, its variance s."""
-    p, v, a, b, c = predicted
-    gain_p, gain_v = a / s, b / s  # the Kalman gain K = P H^T / s of the axis
-    state[k], state[k + 3] = p + gain_p * innovation, v + gain_v * innovation
-    state[COVARIANCE + 3 * k] = a - gain_p * a  # P - K s K^T
-    state[COVARIANCE + 3 * k + 1] = b - gain_p * b
-    state[COVARIANCE + 3 * k + 2] = c - gain_v * b
-
-
-@jitable
 def _elapsed(state, now: float, command, driven: bool, params):
     """(the time [s], the drive time [s]) from the last taken frame's capture to ``now``."""
     dt = now - state[CLOCK]
@@ -185,7 +186,6 @@ def _elapsed(state, now: float, command, driven: bool, params):
                                                  params[_SPIN_UP], params[_SPIN_DOWN])
 
 
-@jitable
 def estimate(state, now: float, command, driven: bool, params, out) -> None:
     """PoseFilter's ``estimate`` at ``now`` [s] into ``out`` (7): the pose, the rates and
     valid (its class docstring), predicted from the last taken frame."""
@@ -215,7 +215,6 @@ def estimate(state, now: float, command, driven: bool, params, out) -> None:
     out[6] = 1.0 if variance <= params[_POSITION_BOUND2] else 0.0
 
 
-@jitable
 def covariance(state, now: float, command, driven: bool, params, out) -> None:
     """The 6 x 6 covariance of (x, y, psi, vx, vy, psidot) predicted to ``now`` [s] into
     ``out`` (36, row-major; an infinite diagonal before the first frame)."""
