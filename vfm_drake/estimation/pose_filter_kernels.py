@@ -7,13 +7,13 @@ reference, ``simulation.kernels: python``) or compiled by numba on arrays
 (vfm_drake.physics.jit.compile_kernel), and they call the ``@jitable`` rest: the same
 code. Frame O; SI units.
 
-The state (``SIZE`` floats): the mean (x, y, psi, vx, vy, psidot) [m, m, rad, m/s, m/s,
-rad/s]; the covariance, block-diagonal (the axes are independent: per-axis model, noises
+The state (``SIZE`` floats): from 0 the mean (x, y, psi, vx, vy, psidot) [m, m, rad, m/s,
+m/s, rad/s]; the covariance, block-diagonal (the axes are independent: per-axis model, noises
 and start), as axis k's 2 x 2 block (P_k,k, P_k,k+3, P_k+3,k+3) of (pose k, rate k) from
 ``COVARIANCE + 3 k``; the clock (capture time of the last taken frame [s], frames rejected
 in all, rejected in a row); the drive's record (drive_gain.py) from ``DRIVE``.
 
-``params`` (``PARAMS_SIZE`` floats, ``kernel_params``): the white accelerations' spectral
+``params`` (``kernel_params``): the white accelerations' spectral
 densities (x, y, psi), the measurement variances (x, y, psi), the start's variances (pose
 x, y, psi, then rates), the squared spin and position bounds, the gate, the rejections
 before a restart and the rotor's spin-up and spin-down time constants.
@@ -29,11 +29,10 @@ from vfm_drake.estimation import drive_gain
 from vfm_drake.physics import angles
 from vfm_drake.physics.jit import jitable
 
-MEAN, COVARIANCE, CLOCK, DRIVE = 0, 6, 15, 18
+COVARIANCE, CLOCK, DRIVE = 6, 15, 18
 SIZE = DRIVE + drive_gain.RECORD_SIZE
 _DENSITY, _NOISE, _START, _SPIN_BOUND2, _POSITION_BOUND2 = 0, 3, 6, 12, 13
 _GATE, _MAX_REJECTED, _SPIN_UP, _SPIN_DOWN = 14, 15, 16, 17
-PARAMS_SIZE = 18
 _PSIDOT_VARIANCE = COVARIANCE + 8  # P_5,5
 wrap_to_pi = jitable(angles.wrap_to_pi)
 
@@ -105,9 +104,8 @@ def _predict_spin(state, dt: float, params):
 def _restart(state, x: float, y: float, psi: float, frame_time: float, rejected: float,
              params) -> None:
     """Starts again from one frame's pose, the rates unknown (the start's variances)."""
-    for k in range(6):
-        state[k] = 0.0
     state[0], state[1], state[2] = x, y, psi
+    state[3], state[4], state[5] = 0.0, 0.0, 0.0
     for k in range(3):
         state[COVARIANCE + 3 * k] = params[_START + k]
         state[COVARIANCE + 3 * k + 1] = 0.0
