@@ -3,6 +3,7 @@ controller side of either station, behind the pose estimator."""
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -136,15 +137,17 @@ class PoseFilter(LeafSystem):
             1.0 / frame_rate_hz, 0.0,
             self._update_python if self._update_entry is None else self._update_compiled)
         depends = {self.time_ticket(), self.all_state_ticket(), self._motor_port.ticket()}
-        self._estimate_port = self.DeclareVectorOutputPort(
-            "estimate", 7, self._calc_estimate, prerequisites_of_calc=depends)
+        self._estimate_port = self.DeclareVectorOutputPort("estimate", 7, functools.partial(
+            self._calc_predicted, entry=self._estimate_entry, function=kernel.estimate),
+            prerequisites_of_calc=depends)
         for name, start, size in (("pose", 0, 3), ("rates", 3, 3), ("valid", 6, 1)):
             self.DeclareVectorOutputPort(name, size, self._estimate_slice(start, size),
                                          prerequisites_of_calc=depends)
         self.DeclareVectorOutputPort("estimated_state", 3, self._calc_estimated_state,
                                      prerequisites_of_calc=depends)
-        self.DeclareVectorOutputPort("covariance", _N * _N, self._calc_covariance,
-                                     prerequisites_of_calc=depends)
+        self.DeclareVectorOutputPort("covariance", _N * _N, functools.partial(
+            self._calc_predicted, entry=self._covariance_entry, function=kernel.covariance),
+            prerequisites_of_calc=depends)
         self.DeclareVectorOutputPort("rejected_frames", 1, self._calc_rejected,
                                      prerequisites_of_calc={self.all_state_ticket()})
 
@@ -183,7 +186,8 @@ class PoseFilter(LeafSystem):
         """(vx, vy [m/s], each one's variance [m^2/s^2]) a drive started by the update now
         begins from: with a drift-speed model and the shaft's angle, the model's speed at
         r_hat along the shaft, each component's sigma drift_prior_fraction of it; else
-        unknown (mean 0, the initial variance). Unused, and zeros, unless it starts one."""
+        unknown (mean 0, the initial variance). Unused, and zeros, unless it starts one
+        (checked first: the prior is computed only then)."""
         if not (driven and drive_gain.starts(state, kernel.DRIVE, command)):
             return _NO_PRIOR
         drift, sigma = (0.0, 0.0), self._params.initial_speed_sigma_m_s
@@ -219,9 +223,6 @@ class PoseFilter(LeafSystem):
                       self._measured_port.Eval(context).tolist(), self._list_params)
         discrete_state.set_value(self._state_index, state)
 
-    def _calc_estimate(self, context, output):
-        self._calc_predicted(context, output, self._estimate_entry, kernel.estimate, 7)
-
     def _estimate_slice(self, start: int, size: int):
         def calc(context, output):
             output.SetFromVector(self._estimate_port.Eval(context)[start:start + size])
@@ -231,14 +232,10 @@ class PoseFilter(LeafSystem):
         x, y, psi = self._estimate_port.Eval(context)[:3].tolist()
         output.SetFromVector([math.hypot(x, y), math.atan2(y, x), psi])
 
-    def _calc_covariance(self, context, output):
-        self._calc_predicted(context, output, self._covariance_entry, kernel.covariance,
-                             _N * _N)
-
-    def _calc_predicted(self, context, output, entry, function, size: int):
-        """An output of ``size`` values predicted to the context's time by ``function``, a
-        kernel (pose_filter_kernels.estimate or covariance), run by its compiled
-        ``entry`` or, if None, interpreted."""
+    def _calc_predicted(self, context, output, entry, function):
+        """An output predicted to the context's time by ``function``, a kernel
+        (pose_filter_kernels.estimate or covariance), run by its compiled ``entry`` or, if
+        None, interpreted."""
         driven = self._motor_port.HasValue(context)
         command = self._motor_port.Eval(context) if driven else _NO_COMMAND
         state = context.get_discrete_state_vector().value()
@@ -246,7 +243,7 @@ class PoseFilter(LeafSystem):
             entry(state, context.get_time(), command, driven, self._kernel_params,
                   output.get_mutable_value())
             return
-        values = [0.0] * size
+        values = [0.0] * output.size()
         function(state.tolist(), context.get_time(), command.tolist(), driven,
                  self._list_params, values)
         output.SetFromVector(values)
