@@ -16,6 +16,8 @@ import dataclasses as dc
 import enum
 import math
 
+from vfm_drake.control import slew_drag
+from vfm_drake.control.slew_drag import DragState
 from vfm_drake.physics.angles import wrap_to_pi
 
 
@@ -41,6 +43,8 @@ class AlignmentState:
     aims: int = 0             # re-aims made (step)
     aim_rad: float = 0.0      # the shaft's direction from the COM to the goal, absolute:
     #                           set by the pause's aim, from the still object's estimate
+    still_since_s: float = 0.0  # since when psidot_hat has been within the settle rate
+    turns: DragState = dc.field(default_factory=DragState)  # the strokes' net turns so far
 
 
 def start(state: AlignmentState) -> None:
@@ -55,6 +59,16 @@ def forward_offset(stroke: float, elapsed_s: float, params) -> float:
     only while the shaft turns slowly and evenly)."""
     turned = min(abs(stroke), params.alignment_rate_rad_s * max(elapsed_s, 0.0))
     return math.copysign(turned, stroke)
+
+
+def stroke_fraction(state: AlignmentState, params) -> float:
+    """The fraction of a stroke the object keeps (its net turn over the stroke), learnt
+    from the strokes made so far as slew_drag learns a slew's drag (least squares, used
+    once the strokes' root sum of squares is eps_psi / slew_drag.RESOLUTION); 1 until then,
+    so that an unknown object's first strokes fall short of psi_g rather than past it."""
+    fraction = slew_drag.drag_fraction(
+        state.turns, params.orientation_tolerance_rad / slew_drag.RESOLUTION)
+    return fraction if fraction > 0.0 else 1.0  # nan, or no turn measured: by the error
 
 
 def step(state: AlignmentState, t: float, psi_settled: float, psi_rate: float,
@@ -73,7 +87,11 @@ def step(state: AlignmentState, t: float, psi_settled: float, psi_rate: float,
     strokes), the shaft slews to the new aim, and the object is measured again once
     still, the slew's drag then corrected by strokes."""
     stage, elapsed = state.stage, t - state.stage_start_s
-    settled = abs(psi_rate) <= params.settle_rate_rad_s  # False while nan
+    if stage == Stroke.MEASURE:  # the last stroke's net turn, the object still again
+        slew_drag.aim_settled(state.turns, psi_settled, state.stroke_rad)
+    if not abs(psi_rate) <= params.settle_rate_rad_s:  # moving, or nan: not known
+        state.still_since_s = t
+    settled = t - max(state.still_since_s, state.stage_start_s) >= params.phase_pause_s - 1e-9
     if (stage == Stroke.MEASURE and state.aims < params.max_aims_per_pause
             and abs(wrap_to_pi(aim_rad - state.aim_rad)) > aim_tolerance_rad):
         state.aims += 1
@@ -86,16 +104,17 @@ def step(state: AlignmentState, t: float, psi_settled: float, psi_rate: float,
                 or state.strokes >= params.max_alignment_strokes):
             return True
         limit = params.alignment_stroke_rad
-        state.stroke_rad = max(-limit, min(limit, error))
+        state.stroke_rad = max(-limit, min(limit, error / stroke_fraction(state, params)))
         state.strokes += 1
+        slew_drag.aim_released(state.turns, psi_settled, 0.0)
         stage, elapsed, state.stage_start_s = Stroke.FORWARD, 0.0, t
     if stage == Stroke.FORWARD:
         state.offset_rad = forward_offset(state.stroke_rad, elapsed, params)
         if state.offset_rad == state.stroke_rad:
             stage, state.stage_start_s = Stroke.HOLD, t
-    elif stage == Stroke.HOLD and elapsed >= params.phase_pause_s and settled:
+    elif stage == Stroke.HOLD and settled:
         stage, state.stage_start_s, state.offset_rad = Stroke.BACK, t, 0.0
-    elif stage == Stroke.BACK and elapsed >= params.phase_pause_s and settled:
+    elif stage == Stroke.BACK and settled:
         stage = Stroke.MEASURE
     state.stage = stage
     return False

@@ -48,9 +48,13 @@ def aim_settled(state: DragState, psi_rad: float, shaft_rad: float) -> None:
     """Adds the aim released last to the fit, the object being at rest again after it."""
     if not (state.pending and math.isfinite(psi_rad) and math.isfinite(shaft_rad)):
         return
-    slew = shaft_rad - state.shaft_at_aim_rad
-    state.slew_squares_rad2 += slew * slew
-    state.slew_turns_rad2 += slew * (psi_rad - state.psi_at_aim_rad)
+    add_turn(state, shaft_rad - state.shaft_at_aim_rad, psi_rad - state.psi_at_aim_rad)
+
+
+def add_turn(state: DragState, slew_rad: float, turn_rad: float) -> None:
+    """Adds one measured slew [rad] and the object's turn [rad] with it to the fit."""
+    state.slew_squares_rad2 += slew_rad * slew_rad
+    state.slew_turns_rad2 += slew_rad * turn_rad
     state.pending = False
 
 
