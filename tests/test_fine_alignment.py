@@ -103,3 +103,26 @@ def test_an_aim_within_the_miss_deadband_is_kept():
     strokes = Strokes(aim=0.7)
     assert strokes.step(1.0, aim=0.7 + 0.5 * AIM_TOLERANCE)  # within eps_psi: done, no slew
     assert strokes.state.aim_rad == pytest.approx(0.7)
+
+
+def test_a_rest_is_measured_only_once_the_rate_has_stayed_settled_for_a_pause():
+    """After a stroke's slew back the gate rejects the frames of the drag (psidot_hat
+    unknown), may take one, and the filter's psi then still lags the object: a single
+    period within the settle rate is not a still object. The measure waits until psidot_hat
+    has stayed known and within the settle rate for phase_pause_s."""
+    strokes = Strokes()
+    strokes.step(0.9)
+    while strokes.state.stage != Stroke.BACK:
+        strokes.step(0.9)
+    periods = round(P.phase_pause_s / DT)
+    for _ in range(periods + 1):  # the slew's drag: frames rejected
+        strokes.step(0.9, psi_rate=math.nan)
+    strokes.step(0.95, psi_rate=0.0)  # one frame taken, the filter not yet caught up
+    strokes.step(0.95, psi_rate=math.nan)
+    assert strokes.state.stage == Stroke.BACK
+    for _ in range(periods - 1):
+        strokes.step(0.995, psi_rate=0.0)
+    assert strokes.state.stage == Stroke.BACK
+    strokes.step(0.995, psi_rate=0.0)  # still for phase_pause_s: the rest is over
+    assert strokes.state.stage == Stroke.MEASURE
+    assert strokes.step(0.995, psi_rate=0.0)  # measured within eps_psi: done
