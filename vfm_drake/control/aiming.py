@@ -23,6 +23,17 @@ def miss_deadband(distance_m: float, tolerance_m: float) -> float:
     return math.asin(tolerance_m / distance_m)
 
 
+def drag_hold_distance_m(fraction: float, params) -> float:
+    """Within this distance [m] of the goal a correction of the shaft costs more of the
+    orientation, in units of eps_psi, than it gains of the position, in units of eps_r:
+    turning the shaft by s moves the line's miss at the goal by d s and drags the object
+    by k s (``fraction`` k, slew_drag.py), so below d = k eps_r / eps_psi the shaft is
+    better held. 0 while k is not known (nan)."""
+    if not math.isfinite(fraction):
+        return 0.0
+    return fraction * params.position_tolerance_m / params.orientation_tolerance_rad
+
+
 def slew(aim_rad: float, shaft_rad: float) -> float:
     """How far [rad] the shaft at ``shaft_rad`` must turn to point along ``aim_rad``, in
     [-pi, pi); nan if the shaft angle is not known (nan)."""

@@ -247,9 +247,13 @@ class Algorithm1Supervisor(LeafSystem):
         turn = aiming.slew(now.aim, now.shaft)
         if s.phase != Phase.MOVE_TO_GOAL or abs(turn) <= deadband_rad:
             return False
-        fraction = slew_drag.drag_fraction(
-            s.drag, self._params.orientation_tolerance_rad / slew_drag.RESOLUTION)
+        fraction = self._drag_fraction(s)
         return slew_drag.re_aim_diverges(fraction, turn, now.r, math.hypot(*self._from_goal(now)))
+
+    def _drag_fraction(self, s: SupervisorState) -> float:
+        """The drag fraction k learnt from the pauses' aims (slew_drag.py), nan until known."""
+        return slew_drag.drag_fraction(
+            s.drag, self._params.orientation_tolerance_rad / slew_drag.RESOLUTION)
 
     @staticmethod
     def _from_goal(now: Readings) -> tuple[float, float]:
@@ -329,6 +333,9 @@ class Algorithm1Supervisor(LeafSystem):
                 self._enter(s, phase, now)
                 return
             s.steering_deadband_rad = aiming.miss_deadband(near, p.position_tolerance_m)
+            if phase == Phase.MOVE_TO_GOAL and near < aiming.drag_hold_distance_m(
+                    self._drag_fraction(s), p):
+                s.steering_deadband_rad = math.inf
         else:
             s.steering_deadband_rad = 0.0
         if phase in _TRANSLATIONS or phase == Phase.INITIATE_CIRCLE:
