@@ -60,3 +60,18 @@ def test_past_the_target_along_the_held_shaft(shaft):
     far = 2.0 * P.steering_hold_radius_m
     assert not aiming.past_target(far * u[0], far * u[1], shaft, P)
     assert not aiming.past_target(beyond * u[0], beyond * u[1], math.nan, P)
+
+
+def test_within_the_drag_hold_distance_a_correction_costs_more_than_it_gains():
+    """A correction s moves the line's miss at the goal by d s and drags the object by
+    k s: at the hold distance the two are equal in units of eps_r and eps_psi, nearer the
+    orientation lost is the larger."""
+    k, s = 0.5, math.radians(3.0)
+    hold = aiming.drag_hold_distance_m(k, P)
+    for d, nearer in ((0.5 * hold, True), (hold, None), (2.0 * hold, False)):
+        gained, lost = d * s / P.position_tolerance_m, k * s / P.orientation_tolerance_rad
+        if nearer is None:
+            assert gained == pytest.approx(lost)
+        else:
+            assert (lost > gained) == nearer
+    assert aiming.drag_hold_distance_m(math.nan, P) == 0.0  # k unknown: the miss deadband
