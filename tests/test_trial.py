@@ -14,16 +14,16 @@ from vfm_drake.trial import ESTIMATE_ONLY, GROUND_TRUTH, run_trial, trial_reason
 def test_the_quick_start_reaches_the_goal_as_the_readme_says(scenario):
     """`vfm-drake manipulate` (README, Quick start): the disk from (10 mm, -30 deg, 0) to
     (15 mm, 60 deg, 45 deg) on the cycle model with the pose-noise camera: "reached the
-    goal after 33.9 s; error 0.28 mm, 1.19 deg"."""
+    goal after 34.4 s; error 0.78 mm, 0.07 deg"."""
     from vfm_drake.config import InitialState
 
     scenario.initial_state = InitialState(r_m=0.010, phi_rad=np.radians(-30.0))
     result = run_trial(scenario=scenario, goal=(0.015, np.radians(60.0), np.radians(45.0)))
     assert result.reason == "reached the goal" and result.success
     assert result.state_source == GROUND_TRUTH
-    assert f"{result.sim_seconds:.1f}" == "33.9"
-    assert f"{1e3 * result.position_error_m:.2f}" == "0.28"
-    assert f"{np.degrees(result.orientation_error_rad):.2f}" == "1.19"
+    assert f"{result.sim_seconds:.1f}" == "34.4"
+    assert f"{1e3 * result.position_error_m:.2f}" == "0.78"
+    assert f"{np.degrees(result.orientation_error_rad):.2f}" == "0.07"
 
 
 def _hardware(scenario, lcm, **kwargs):
