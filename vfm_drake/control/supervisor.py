@@ -89,7 +89,9 @@ class Algorithm1Supervisor(LeafSystem):
     - ``steering_deadband`` (1) [rad]: how far the aim may move before the shaft follows:
       infinite (held) while the motor is off and within steering_hold_radius_m of the
       target; 0 for the pause's aim, in the rotation phases and in ALIGN; in a running
-      translation the miss deadband asin(eps_r / d) (aiming.miss_deadband).
+      translation the miss deadband asin(eps_r / d) (aiming.miss_deadband), but infinite
+      in MOVE_TO_GOAL within the drag hold distance k eps_r / eps_psi of the goal
+      (aiming.drag_hold_distance_m, k learnt by slew_drag.py).
     - ``motor_command`` (3): frequency_hz, duty_cycle, pulse_period_s (the station's).
     - ``phase`` (1): the Phase; ``failure`` (1): the Failure.
 
