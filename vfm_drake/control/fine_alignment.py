@@ -2,11 +2,14 @@
 shaft with the motor off (docs/design.md, "Controller additions").
 
 The stick-slip principle of the VFM applied to the patch's torsion: the shaft turns by the
-orientation error (at most alignment_stroke_rad) at alignment_rate_rad_s, slowly enough
+orientation error over the fraction of a stroke the object keeps (learnt from the strokes
+made, stroke_fraction; at most alignment_stroke_rad) at alignment_rate_rad_s, slowly enough
 that the object sticks to the patch and turns with it; it is held until the object is
 still, then slews straight back, the patch slipping, so that the object keeps most of the
-stroke. Between strokes the settled orientation is measured. The strokes are made about the
-shaft's aim from the COM to the goal, so that MOVE_TO_GOAL starts with the shaft aimed.
+stroke. Between strokes the settled orientation is measured, once psidot_hat has stayed
+within the settle rate for phase_pause_s (a slew back's drag leaves the filter lagging).
+The strokes are made about the shaft's aim from the COM to the goal, so that MOVE_TO_GOAL
+starts with the shaft aimed.
 Angles [rad], times [s], rates [rad/s]; ``params`` is a ControllerParams.
 """
 
