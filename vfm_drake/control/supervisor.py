@@ -89,7 +89,9 @@ class Algorithm1Supervisor(LeafSystem):
     - ``steering_deadband`` (1) [rad]: how far the aim may move before the shaft follows:
       infinite (held) while the motor is off and within steering_hold_radius_m of the
       target; 0 for the pause's aim, in the rotation phases and in ALIGN; in a running
-      translation the miss deadband asin(eps_r / d) (aiming.miss_deadband).
+      translation the miss deadband asin(eps_r / d) (aiming.miss_deadband), but infinite
+      in MOVE_TO_GOAL within the drag hold distance k eps_r / eps_psi of the goal
+      (aiming.drag_hold_distance_m, k learnt by slew_drag.py).
     - ``motor_command`` (3): frequency_hz, duty_cycle, pulse_period_s (the station's).
     - ``phase`` (1): the Phase; ``failure`` (1): the Failure.
 
@@ -247,9 +249,13 @@ class Algorithm1Supervisor(LeafSystem):
         turn = aiming.slew(now.aim, now.shaft)
         if s.phase != Phase.MOVE_TO_GOAL or abs(turn) <= deadband_rad:
             return False
-        fraction = slew_drag.drag_fraction(
-            s.drag, self._params.orientation_tolerance_rad / slew_drag.RESOLUTION)
+        fraction = self._drag_fraction(s)
         return slew_drag.re_aim_diverges(fraction, turn, now.r, math.hypot(*self._from_goal(now)))
+
+    def _drag_fraction(self, s: SupervisorState) -> float:
+        """The drag fraction k learnt from the pauses' aims (slew_drag.py), nan until known."""
+        return slew_drag.drag_fraction(
+            s.drag, self._params.orientation_tolerance_rad / slew_drag.RESOLUTION)
 
     @staticmethod
     def _from_goal(now: Readings) -> tuple[float, float]:
@@ -329,6 +335,9 @@ class Algorithm1Supervisor(LeafSystem):
                 self._enter(s, phase, now)
                 return
             s.steering_deadband_rad = aiming.miss_deadband(near, p.position_tolerance_m)
+            if phase == Phase.MOVE_TO_GOAL and near < aiming.drag_hold_distance_m(
+                    self._drag_fraction(s), p):
+                s.steering_deadband_rad = math.inf
         else:
             s.steering_deadband_rad = 0.0
         if phase in _TRANSLATIONS or phase == Phase.INITIATE_CIRCLE:
