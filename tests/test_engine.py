@@ -71,3 +71,40 @@ def test_a_worker_whose_parent_died_ends_silently_after_its_job(parent_alive):
                          timeout=60)
     assert (run.returncode, run.stdout.split(), run.stderr) == (
         (0, ["3", "sent"], "") if parent_alive else (1, [], ""))
+
+
+def test_a_spawned_pool_s_workers_end_with_their_killed_parent():
+    """The identification's spawned pool: once its parent dies by SIGKILL (no time to
+    terminate the pool), every worker ends within about PARENT_POLL_S, even in the middle
+    of a job (a fit's simulations take a minute: such workers once outlived pytest)."""
+    import signal
+    import subprocess
+
+    script = ("import multiprocessing, os, signal, time; "
+              "from vfm_drake.experiments.engine import spawn_pool; "
+              "pool = spawn_pool(2, abs, (0,)); pool.map(abs, range(8)); "
+              "pool.map_async(time.sleep, [60.0, 60.0], chunksize=1); time.sleep(1.0); "
+              "print(*[p.pid for p in multiprocessing.active_children()], flush=True); "
+              "os.kill(os.getpid(), signal.SIGKILL)")
+    # The workers inherit the pipe: read the line, not to the end.
+    parent = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
+                              text=True)
+    workers = [int(pid) for pid in parent.stdout.readline().split()]
+    assert parent.wait(timeout=120) == -signal.SIGKILL
+    parent.stdout.close()
+    assert len(workers) == 2
+    deadline = time.monotonic() + 10.0
+    alive = workers
+    while alive and time.monotonic() < deadline:
+        time.sleep(0.1)
+        alive = [pid for pid in workers if _running(pid)]
+    assert alive == []
+
+
+def _running(pid: int) -> bool:
+    """Whether process ``pid`` exists and is not a zombie."""
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().split(")")[-1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False

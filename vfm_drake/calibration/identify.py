@@ -30,7 +30,6 @@ from __future__ import annotations
 import contextlib
 import dataclasses as dc
 import math
-import multiprocessing
 
 import numpy as np
 
@@ -40,6 +39,7 @@ from vfm_drake.calibration.restarts import minimise
 from vfm_drake.config import Scenario
 from vfm_drake.config.ranges import SCENARIO_RANGES
 from vfm_drake.errors import InputError
+from vfm_drake.experiments.engine import spawn_pool
 
 # Relative step of the forward-difference Jacobian: above the stick-slip events' jitter,
 # below the parameters' meaningful changes (1 % read the valley of mu_s, grip and patch
@@ -239,9 +239,8 @@ def identify(*, log: ProbeLog, scenario: Scenario, fields, workers: int = 1,
 
     with contextlib.ExitStack() as stack:
         if workers > 1:
-            pool = stack.enter_context(multiprocessing.get_context("spawn").Pool(
-                min(workers, k + 4), initializer=_start_worker,
-                initargs=(scenario, fields, log)))
+            pool = stack.enter_context(spawn_pool(
+                min(workers, k + 4), _start_worker, (scenario, fields, log)))
             mapper = pool.map
         else:
             _start_worker(scenario, fields, log)

@@ -16,7 +16,8 @@ spawns.
 The pool's workers end with this process: on any exception (a KeyboardInterrupt, the
 command line's SIGTERM) the pool is terminated before it propagates, workers ignore SIGINT
 (a terminal's Ctrl+C reaches the whole process group: this process stops them), and a
-worker whose parent has died (SIGKILL) exits within PARENT_POLL_S. On Ray, the tasks not
+worker whose parent has died (SIGKILL) exits within PARENT_POLL_S, as do the workers of
+``spawn_pool`` (the identification's). On Ray, the tasks not
 finished are cancelled; a Ray instance this process started ends with it.
 """
 
@@ -118,20 +119,39 @@ def _orphan_checked(function, job):
 
 def _start_worker(parent_pid: int) -> None:
     """A pool worker's start: SIGINT ignored (the parent stops the pool), SIGTERM (the
-    pool's terminate) ending it at once whatever handler a forked worker inherited, and a
-    thread that ends the process once ``parent_pid`` is no longer its parent (the parent
-    died)."""
+    pool's terminate) ending it at once whatever handler a forked worker inherited, and the
+    parent watch."""
     global _PARENT_PID
     _PARENT_PID = parent_pid
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    watch_parent(parent_pid)
 
+
+def watch_parent(parent_pid: int) -> None:
+    """Starts a daemon thread that ends this process within PARENT_POLL_S once
+    ``parent_pid`` is no longer its parent (the parent died: SIGKILL, or a SIGTERM that
+    left it no time to stop its pool)."""
     def watch():
         while os.getppid() == parent_pid:
             time.sleep(PARENT_POLL_S)
         os._exit(1)
 
     threading.Thread(target=watch, name="parent-watch", daemon=True).start()
+
+
+def spawn_pool(processes: int, initializer, initargs=()):
+    """A spawned multiprocessing Pool of ``processes`` workers, each running
+    ``initializer(*initargs)`` after the parent watch, so that no worker outlives this
+    process (``initializer`` must be a module-level function)."""
+    return multiprocessing.get_context("spawn").Pool(
+        processes, initializer=_start_watched,
+        initargs=(os.getpid(), initializer, tuple(initargs)))
+
+
+def _start_watched(parent_pid: int, initializer, initargs) -> None:
+    watch_parent(parent_pid)
+    initializer(*initargs)
 
 
 def import_ray():
