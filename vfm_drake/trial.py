@@ -14,6 +14,7 @@ result's states are the estimates, a drop is never detected, and ``summary()`` s
 from __future__ import annotations
 
 import dataclasses as dc
+import functools
 import math
 import time
 
@@ -137,7 +138,7 @@ class RunMonitor:
         self._station = station
         self._supervisor = supervisor
         self._dropped, self._thin_object = False, thin_object
-        state = station_context = phase = supervisor_context = None
+        state = station_context = phase = supervisor_context = dynamics = None
         if thin_object is not None:
             station_context = station.GetMyContextFromRoot(root)
             self._final_state = station.GetOutputPort("object_state"), station_context
@@ -154,10 +155,12 @@ class RunMonitor:
             phase = supervisor.GetOutputPort("phase")
             self._failure_port = supervisor.GetOutputPort("failure")
         self._phase_port, self._supervisor_context = phase, supervisor_context
-        # Called at every step: the ports, contexts and the status are looked up once here,
-        # into one tuple (attribute lookups and a new EventStatus at every step cost as
-        # much as the two port evaluations).
-        self._bound = (thin_object, state, station_context, phase, supervisor_context,
+        # Called at every step: the readers and the status bound once here, into one tuple
+        # (attribute lookups and a new EventStatus at every step cost as much as reading
+        # the two values); the values read from the states behind the ports where the
+        # systems give them (a port's evaluation from Python costs ten times more).
+        self._bound = (thin_object, _reader(state, station_context, dynamics, root, "object_state"),
+                       _reader(phase, supervisor_context, supervisor, root, "phase"),
                        EventStatus.Succeeded())
         if state is not None or phase is not None:
             simulator.set_monitor(self)
@@ -178,14 +181,26 @@ class RunMonitor:
         return Failure(int(self._failure_port.Eval(self._supervisor_context)[0]))
 
     def __call__(self, root_context):
-        thin_object, state, station_context, phase, supervisor_context, succeeded = self._bound
-        if state is not None and not object_has_contact(thin_object,
-                                                        state.Eval(station_context)):
+        thin_object, state, phase, succeeded = self._bound
+        if state is not None and not object_has_contact(thin_object, state()):
             self._dropped = True
             return EventStatus.ReachedTermination(self._station, "object dropped")
-        if phase is not None and phase.Eval(supervisor_context)[0] >= _DONE:
+        if phase is not None and phase()[0] >= _DONE:
             return EventStatus.ReachedTermination(self._supervisor, self.phase().name)
         return succeeded
+
+
+def _reader(port, context, system, root, name: str):
+    """None without ``port``; else a function of no arguments giving the value of ``port``
+    (``system``'s output ``name``, or the station's exporting it) in ``context``: a view of
+    the state behind it where ``system`` gives one (``<name>_view``: FusedVfmDynamics,
+    Algorithm1Supervisor; ``root`` the root context), else the port's Eval."""
+    if port is None:
+        return None
+    view = getattr(system, f"{name}_view", None)
+    if view is None:
+        return functools.partial(port.Eval, context)
+    return view(system.GetMyContextFromRoot(root)).view  # a new view of the same memory
 
 
 def advance(simulator: Simulator, end_s: float, *, chunk_s: float, progress=None,

@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import dataclasses as dc
 import math
+import operator
 
+import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from vfm_drake.config import ControllerParams
@@ -18,11 +20,19 @@ from vfm_drake.control.position_law import position_law_aim
 from vfm_drake.control.rotation_stop import RotationState
 from vfm_drake.control.slew_drag import DragState
 from vfm_drake.control.supervisor_ports import Readings, SupervisorInputs, SupervisorOutputs
+from vfm_drake.systems.state_view import state_view
 
 _ROTATION_PHASES = (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
 _TRANSLATIONS = (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM, Phase.MOVE_TO_GOAL)
 _STOPPED = (Phase.DONE, Phase.FAILED)
 _TO_GOAL = (Phase.ALIGN, Phase.MOVE_TO_GOAL, Phase.DONE)  # the phases whose target is the goal
+# The slots the steering aim reads, and the phases it tells apart as floats (its state slots).
+_AIM_FIELDS = ("phase", "kick_sign", "bearing_rad", "alignment.aim_rad", "alignment.offset_rad",
+               "alignment.stage", "alignment.stage_start_s", "alignment.stroke_rad",
+               "pause.paused", "pause.released", "pause.hold_rad")
+_INITIATE_CIRCLE, _KICK, _ROTATE, _ALIGN = (
+    float(phase) for phase in (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE, Phase.ALIGN))
+_FORWARD = float(Stroke.FORWARD)
 
 
 @dc.dataclass
@@ -118,10 +128,10 @@ class Algorithm1Supervisor(LeafSystem):
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(params.period_s, 0.0, self._update)
         ticket = {self.discrete_state_ticket(self._state_index)}
-        self._aim_slots = {name: self._layout.index(name) for name in (
-            "phase", "kick_sign", "bearing_rad", "alignment.aim_rad", "alignment.offset_rad",
-            "alignment.stage", "alignment.stage_start_s", "alignment.stroke_rad",
-            "pause.paused", "pause.released", "pause.hold_rad")}
+        self._aim_slots = operator.itemgetter(*(self._layout.index(f) for f in _AIM_FIELDS))
+        # The state as unpacked by the last update, and the bytes and the values of the
+        # vector it packed to (_unpacked; None: unknown).
+        self._last_state, self._last_bytes, self._last_values = None, b"", None
         self._aim_port = self.DeclareVectorOutputPort(
             "steering_aim", 1, self._calc_aim,
             prerequisites_of_calc=ticket | self._inputs.tickets())
@@ -132,48 +142,64 @@ class Algorithm1Supervisor(LeafSystem):
         ``coast_deceleration_rad_s2``), from this system's context."""
         return self._state(context).rotation.coast_deceleration_rad_s2
 
+    def phase_view(self, context) -> np.ndarray:
+        """The ``phase`` output in ``context`` (this system's) as a read-only numpy view of
+        the state behind it, current as long as ``context`` lives (systems.state_view):
+        for a monitor reading it at every step."""
+        return state_view(context, self._outputs.state_index["phase"])
+
     def _state(self, context) -> SupervisorState:
         return self._layout.unpack(context.get_discrete_state(self._state_index).value())
 
+    def _unpacked(self, context) -> SupervisorState:
+        """The state of ``context``, for an update to change: the record the last update
+        packed when ``context`` holds exactly (bitwise) the vector it packed to, as it does
+        from one tick to the next in a simulation (unpacking is a third of an update),
+        else unpacked afresh (and the outputs' states then all written). Every field
+        round-trips exactly (named_state), so either record gives the same update."""
+        vector = context.get_discrete_state(self._state_index).value()
+        state, self._last_state = self._last_state, None  # not reused if the update fails
+        if state is not None and vector.tobytes() == self._last_bytes:
+            return state
+        self._last_values = None  # the outputs' states may differ from their slots
+        return self._layout.unpack(vector)
+
     @staticmethod
-    def _translation_aim(x: float, y: float, phase: Phase, goal) -> float:
-        """Eq. 14's shaft direction [rad] from the COM at (x, y) [m] to ``phase``'s target,
-        the goal being (r_g [m], phi_g [rad], psi_g [rad])."""
+    def _translation_aim(x: float, y: float, phase: Phase | float, goal) -> float:
+        """Eq. 14's shaft direction [rad] from the COM at (x, y) [m] to ``phase``'s target
+        (a Phase or its value), the goal being (r_g [m], phi_g [rad], psi_g [rad])."""
         target = (0.0, 0.0)
         if phase in _TO_GOAL:
             target = (goal[0] * math.cos(goal[1]), goal[0] * math.sin(goal[1]))
         return position_law_aim(x, y, *target)
 
     def _calc_aim(self, context, output):
-        # A few fields read from their slots: this output is evaluated at every tick.
-        vector = context.get_discrete_state(self._state_index).value()
-        phase = Phase(int(vector[self._aim_slots["phase"]]))
+        # Evaluated at every steering period: a few slots read as python floats, the phase
+        # compared as a number (constructing the enum costs more than the comparisons).
+        (phase, kick_sign, bearing, align_aim, align_offset, stage, stage_start, stroke,
+         paused, released, hold) = self._aim_slots(
+            context.get_discrete_state(self._state_index).value().tolist())
         x, y, psi = self._inputs.pose(context)
-        hold = vector[self._aim_slots["pause.hold_rad"]]
-        if (vector[self._aim_slots["pause.paused"]] > 0.5 and math.isfinite(hold)
-                and vector[self._aim_slots["pause.released"]] < 0.5):
+        if paused > 0.5 and math.isfinite(hold) and released < 0.5:
             aim = hold  # pause.holds_where_it_was
-        elif phase == Phase.INITIATE_CIRCLE:
+        elif phase == _INITIATE_CIRCLE:
             aim = math.atan2(y, x)
-        elif phase in (Phase.KICK, Phase.ROTATE):
-            theta = math.pi if phase == Phase.ROTATE else (
-                vector[self._aim_slots["kick_sign"]] * self._params.kick_angle_rad)
-            aim = circle.rotation_aim(psi, vector[self._aim_slots["bearing_rad"]], theta)
-        elif phase == Phase.ALIGN:  # the stroke about the aim
-            offset = vector[self._aim_slots["alignment.offset_rad"]]
-            if vector[self._aim_slots["alignment.stage"]] == Stroke.FORWARD:
+        elif phase == _KICK or phase == _ROTATE:
+            theta = math.pi if phase == _ROTATE else kick_sign * self._params.kick_angle_rad
+            aim = circle.rotation_aim(psi, bearing, theta)
+        elif phase == _ALIGN:  # the stroke about the aim
+            offset = align_offset
+            if stage == _FORWARD:
                 offset = fine_alignment.forward_offset(
-                    vector[self._aim_slots["alignment.stroke_rad"]],
-                    context.get_time() - vector[self._aim_slots["alignment.stage_start_s"]],
-                    self._params)
-            aim = vector[self._aim_slots["alignment.aim_rad"]] + offset
+                    stroke, context.get_time() - stage_start, self._params)
+            aim = align_aim + offset
         else:
             aim = self._translation_aim(x, y, phase, self._inputs.goal.Eval(context))
         output.SetAtIndex(0, aim)
 
     def _update(self, context, discrete_state):
         p = self._params
-        s = self._state(context)
+        s = self._unpacked(context)
         now = self._inputs.read(
             context, lambda x, y, goal: self._translation_aim(x, y, s.phase, goal))
         s.last_valid_s = now.t if now.valid else s.last_valid_s
@@ -196,7 +222,8 @@ class Algorithm1Supervisor(LeafSystem):
             self._run_phase(s, now)
         packed = self._layout.pack(s)
         discrete_state.set_value(self._state_index, packed)
-        self._outputs.write(discrete_state, packed)
+        values = self._outputs.write(discrete_state, packed, self._last_values)
+        self._last_state, self._last_bytes, self._last_values = s, packed.tobytes(), values
 
     def _pause_over(self, s: SupervisorState, now: Readings) -> bool:
         """One period of the pause before the current phase (pause.py), the motor off;

@@ -85,15 +85,24 @@ class SupervisorOutputs:
     port is evaluated by Drake alone, with the same values at the same times."""
 
     def __init__(self, system: LeafSystem, layout, initial):
-        self._groups = []
+        self._groups, self.state_index = [], {}
         for name, field, size in COPIED_OUTPUTS:
             start = layout.index(field)
             index = system.DeclareDiscreteState(BasicVector(initial[start:start + size]))
             system.DeclareStateOutputPort(name, index)
             self._groups.append((index, start, size))
+            self.state_index[name] = index
 
-    def write(self, discrete_state, packed) -> None:
-        """Copies the slots of ``packed`` (the state vector just computed) to the output
-        groups of ``discrete_state``."""
+    def write(self, discrete_state, packed, previous: list | None) -> list:
+        """Copies the slots of ``packed`` (the state vector just computed, a numpy array)
+        to the output groups of ``discrete_state``: those whose slots differ from
+        ``previous`` (the values of the state vector whose copies the output groups hold
+        now: the next state arrives initialised to the current one), or all of them
+        without it. Returns ``packed``'s values. At most ticks a phase's drive and
+        deadband stay, so this writes none or one of the four."""
+        values = packed.tolist()
         for index, start, size in self._groups:
-            discrete_state.set_value(index, packed[start:start + size])
+            end = start + size
+            if previous is None or values[start:end] != previous[start:end]:
+                discrete_state.set_value(index, packed[start:end])
+        return values

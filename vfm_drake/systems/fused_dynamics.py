@@ -21,6 +21,7 @@ from vfm_drake.physics.jit import compile_kernel
 from vfm_drake.physics.planar_body import cartesian_state, polar_state
 from vfm_drake.physics.steering import SteeringLoop
 from vfm_drake.physics.workspace import object_has_contact
+from vfm_drake.systems.state_view import state_view
 
 KERNELS = ("compiled", "python")
 _FIDELITIES = ("cycle", "averaged")
@@ -128,6 +129,12 @@ class FusedVfmDynamics(LeafSystem):
         if self._outline is None:
             raise ValueError("FusedVfmDynamics.end_on_drop needs the object's outline")
         context.get_mutable_numeric_parameter(self._end_on_drop_index).SetAtIndex(0, 1.0)
+
+    def object_state_view(self, context) -> np.ndarray:
+        """The ``object_state`` output in ``context`` (this system's) as a read-only numpy
+        view of the state behind it, current as long as ``context`` lives
+        (systems.state_view)."""
+        return state_view(context, self._object_index)
 
     def _dropped(self, context, object_state) -> bool:
         """Whether ``context`` ends at a drop and ``object_state``, its object state (the
