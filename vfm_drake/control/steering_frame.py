@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import math
 
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import Adder, Gain, Saturation
 
 _TWO_PI = 2.0 * math.pi
 
 
-class SteeringFrame(LeafSystem):
+class SteeringFrame(Diagram):
     """The station's steering_angle_command from the aim alpha, kept continuous across the
     aim's 2 pi wraps.
 
@@ -41,29 +42,63 @@ class SteeringFrame(LeafSystem):
     error, so a command further ahead does not turn the shaft faster, but winds up the
     integral term, which then leaves the shaft off its command for seconds.
 
-    Sampled every ``period_s`` [s] (and at initialisation); the command is held in between.
-    Discrete state: the command before the lead limit [rad].
+    Sampled every ``period_s`` [s] (and at initialisation) by an AimBranch, whose state is
+    the command before the lead limit; the command is held in between. The lead limit,
+    measured + clamp(alpha - measured, -max_lead, max_lead), is Drake's primitives
+    (negation, sum, saturation, sum): evaluated at every block of the station's
+    dynamics, it costs no Python callback there (the same floating-point operations).
     """
 
     def __init__(self, period_s: float, max_lead_rad: float = math.inf):
+        Diagram.__init__(self)
+        builder = DiagramBuilder()
+        branch = builder.AddNamedSystem("aim_branch", AimBranch(period_s))
+        negated = builder.AddNamedSystem("negated_measured", Gain(-1.0, 1))
+        ahead = builder.AddNamedSystem("lead_wanted", Adder(2, 1))
+        lead = builder.AddNamedSystem("lead", Saturation([-max_lead_rad], [max_lead_rad]))
+        command = builder.AddNamedSystem("command", Adder(2, 1))
+        builder.Connect(branch.GetOutputPort("alpha"), ahead.get_input_port(0))
+        builder.Connect(negated.get_output_port(), ahead.get_input_port(1))
+        builder.Connect(ahead.get_output_port(), lead.get_input_port())
+        builder.Connect(lead.get_output_port(), command.get_input_port(1))
+        builder.ExportInput(branch.GetInputPort("steering_aim"), "steering_aim")
+        measured = "steering_angle_measured"
+        builder.ExportInput(branch.GetInputPort(measured), measured)
+        builder.ConnectInput(measured, negated.get_input_port())
+        builder.ConnectInput(measured, command.get_input_port(0))
+        builder.ExportInput(branch.GetInputPort("deadband"), "deadband")
+        builder.ExportOutput(command.get_output_port(), "steering_angle_command")
+        builder.BuildInto(self)
+
+
+class AimBranch(LeafSystem):
+    """SteeringFrame's sampler: alpha, the 2 pi multiple of the aim nearest the previous
+    alpha, moved only when the aim has left the deadband about it.
+
+    .. pydrake_system::
+
+        name: AimBranch
+        input_ports:
+        - steering_aim
+        - steering_angle_measured
+        - deadband (optional)
+        output_ports:
+        - alpha
+
+    Ports as SteeringFrame's [rad]; ``alpha`` (1) is its discrete state, the command before
+    the lead limit, initialised to the measured angle (the estimate may not be valid yet)
+    and updated every ``period_s`` [s].
+    """
+
+    def __init__(self, period_s: float):
         LeafSystem.__init__(self)
-        self._max_lead = max_lead_rad
         self._aim_port = self.DeclareVectorInputPort("steering_aim", 1)
         self._measured_port = self.DeclareVectorInputPort("steering_angle_measured", 1)
         self._deadband_port = self.DeclareVectorInputPort("deadband", 1)
         self._alpha_index = self.DeclareDiscreteState(BasicVector([0.0]))
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
-        self._command_port = self.DeclareVectorOutputPort(
-            "steering_angle_command", 1, self._calc_command,
-            prerequisites_of_calc={self.discrete_state_ticket(self._alpha_index),
-                                   self._measured_port.ticket()})
-
-    def _calc_command(self, context, output):
-        alpha = context.get_discrete_state(self._alpha_index).GetAtIndex(0)
-        measured = self._measured_port.Eval(context)[0]
-        lead = min(self._max_lead, max(-self._max_lead, alpha - measured))
-        output.SetAtIndex(0, measured + lead)
+        self.DeclareStateOutputPort("alpha", self._alpha_index)
 
     def _update(self, context, discrete_state):
         # Called at every steering period: the state read and written in place (the next

@@ -4,6 +4,7 @@ additions each in a module of its own (pause, aiming, rotation_stop, fine_alignm
 from __future__ import annotations
 
 import dataclasses as dc
+import functools
 import math
 import operator
 
@@ -61,6 +62,13 @@ class SupervisorState:
     pause: PauseState = dc.field(default_factory=PauseState)
     alignment: AlignmentState = dc.field(default_factory=AlignmentState)
     drag: DragState = dc.field(default_factory=DragState)
+
+
+@functools.cache
+def _state_layout() -> StateLayout:
+    """SupervisorState's layout, generated once per process (a millisecond of a campaign
+    trial's building) and shared: a StateLayout does not change after it is made."""
+    return StateLayout(SupervisorState)
 
 
 class Algorithm1Supervisor(LeafSystem):
@@ -121,7 +129,7 @@ class Algorithm1Supervisor(LeafSystem):
             raise ValueError(f"cyclic_radius_m = {params.cyclic_radius_m!r}: resolve it for "
                              "the object first (config.cyclic_radius.resolve_cyclic_radius)")
         self._params = params
-        self._layout = StateLayout(SupervisorState)
+        self._layout = _state_layout()
         self._inputs = SupervisorInputs(self)
         initial = self._layout.pack(SupervisorState(RotationState(
             params.coast_deceleration_rad_s2)))
@@ -175,18 +183,14 @@ class Algorithm1Supervisor(LeafSystem):
 
     def _calc_aim(self, context, output):
         # Evaluated at every steering period: a few slots read as python floats, the phase
-        # compared as a number (constructing the enum costs more than the comparisons).
+        # compared as a number (constructing the enum costs more than the comparisons),
+        # and the pose (the filter's estimate, predicted to now) evaluated only where the
+        # aim depends on it, not while a pause holds the shaft or in ALIGN.
         (phase, kick_sign, bearing, align_aim, align_offset, stage, stage_start, stroke,
          paused, released, hold) = self._aim_slots(
             context.get_discrete_state(self._state_index).value().tolist())
-        x, y, psi = self._inputs.pose(context)
         if paused > 0.5 and math.isfinite(hold) and released < 0.5:
             aim = hold  # pause.holds_where_it_was
-        elif phase == _INITIATE_CIRCLE:
-            aim = math.atan2(y, x)
-        elif phase == _KICK or phase == _ROTATE:
-            theta = math.pi if phase == _ROTATE else kick_sign * self._params.kick_angle_rad
-            aim = circle.rotation_aim(psi, bearing, theta)
         elif phase == _ALIGN:  # the stroke about the aim
             offset = align_offset
             if stage == _FORWARD:
@@ -194,7 +198,14 @@ class Algorithm1Supervisor(LeafSystem):
                     stroke, context.get_time() - stage_start, self._params)
             aim = align_aim + offset
         else:
-            aim = self._translation_aim(x, y, phase, self._inputs.goal.Eval(context))
+            x, y, psi = self._inputs.pose(context)
+            if phase == _INITIATE_CIRCLE:
+                aim = math.atan2(y, x)
+            elif phase == _KICK or phase == _ROTATE:
+                theta = math.pi if phase == _ROTATE else kick_sign * self._params.kick_angle_rad
+                aim = circle.rotation_aim(psi, bearing, theta)
+            else:
+                aim = self._translation_aim(x, y, phase, self._inputs.goal.Eval(context))
         output.SetAtIndex(0, aim)
 
     def _update(self, context, discrete_state):

@@ -140,7 +140,11 @@ class FusedVfmDynamics(LeafSystem):
         """Whether ``context`` ends at a drop and ``object_state``, its object state (the
         last block's end), has dropped."""
         return (self._outline is not None and not object_has_contact(self._outline, object_state)
-                and context.get_numeric_parameter(self._end_on_drop_index).GetAtIndex(0) > 0.5)
+                and self._ends_on_drop(context))
+
+    def _ends_on_drop(self, context) -> bool:
+        """Whether end_on_drop was called for ``context``."""
+        return context.get_numeric_parameter(self._end_on_drop_index).GetAtIndex(0) > 0.5
 
     def set_object_state(self, context, state) -> None:
         """Places the object in ``context`` (this system's) at ``state`` = (x [m], y [m],
@@ -155,9 +159,12 @@ class FusedVfmDynamics(LeafSystem):
 
     def _update_compiled(self, context, discrete_state):
         # The next state arrives initialised to the current one (the drop test reads the
-        # last block's end there): run_block updates it in place.
+        # last block's end there): run_block updates it in place. Called at every block:
+        # the drop test (_dropped) inline, its geometry first (in contact, mostly at once).
         object_state = discrete_state.get_mutable_value(self._object_index)
-        if self._dropped(context, object_state):
+        outline = self._outline
+        if (outline is not None and not object_has_contact(outline, object_state)
+                and self._ends_on_drop(context)):
             return EventStatus.ReachedTermination(self, "object dropped")
         motor = self._motor_port.Eval(context)
         if self._entry(discrete_state.get_mutable_value(self._state_index), object_state,
