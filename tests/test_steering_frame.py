@@ -2,6 +2,7 @@
 wraps, held when asked, and leads the measured shaft by at most max_lead."""
 
 import math
+import random
 
 import pytest
 from pydrake.systems.analysis import Simulator
@@ -116,3 +117,22 @@ def test_a_lead_limited_slew_is_as_fast_and_winds_the_firmware_loop_up_less():
     assert limited_s <= 1.1 * unlimited_s
     assert abs(unlimited_error) > math.radians(1.0)  # wound up: still off after 2 s
     assert abs(limited_error) < abs(unlimited_error) / 3.0
+
+
+def test_the_lead_limit_is_measured_plus_the_clamped_lead_exactly():
+    """The command is measured + clamp(alpha - measured, -max_lead, max_lead) to the last
+    bit (Drake's primitives compute it in the same operations), on any branch and either
+    side of the limit."""
+    lead = math.radians(20.0)
+    frame = SteeringFrame(PERIOD, max_lead_rad=lead)
+    context = frame.CreateDefaultContext()
+    rng = random.Random(5)
+    for _ in range(200):
+        measured, alpha = rng.uniform(-20.0, 20.0), rng.uniform(-20.0, 20.0)
+        if rng.random() < 0.5:
+            alpha = measured + rng.uniform(-1.5 * lead, 1.5 * lead)
+        frame.GetInputPort("steering_angle_measured").FixValue(context, [measured])
+        frame.GetSubsystemByName("aim_branch").GetMyMutableContextFromRoot(
+            context).SetDiscreteState([alpha])
+        command = frame.GetOutputPort("steering_angle_command").Eval(context)[0]
+        assert command == measured + min(lead, max(-lead, alpha - measured))
