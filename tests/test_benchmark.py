@@ -4,7 +4,13 @@ integrated by solve_ivp."""
 
 import pytest
 
-from vfm_drake.experiments.benchmark import compile_times, format_benchmark, run_benchmark
+from vfm_drake.experiments.benchmark import (
+    compile_times,
+    format_benchmark,
+    run_benchmark,
+    sil_url,
+)
+from vfm_drake.hardware.lcm_url import check_lcm_url
 
 KERNELS = {"compiled", "python"}
 
@@ -50,3 +56,13 @@ def test_the_averaged_model_without_resistance_integrates_eqs_11_to_13():
 def test_the_numba_cache_is_reused_by_the_next_process():
     pytest.importorskip("numba")
     assert compile_times(("averaged",))["from_cache"] is True
+
+
+def test_the_sil_benchmark_listens_on_a_port_of_its_own():
+    """Two benchmarks at once (two processes) do not count each other's SIL messages, nor
+    those of a SIL on the default port 7667: each has its own valid, host-only URL."""
+    urls = [sil_url(pid) for pid in (1, 2, 4242, 123_456)]
+    assert len(set(urls)) == len(urls)
+    for url in urls:
+        check_lcm_url(url)
+        assert url.endswith("?ttl=0") and ":7667?" not in url

@@ -55,8 +55,18 @@ CAMPAIGNS = (("averaged", "compiled"), ("averaged", "python"), ("cycle", "compil
 TARGETS = {"open_loop_cycle": 300.0, "open_loop_averaged": 1000.0, "closed_loop_cycle": 100.0,
            "closed_loop_averaged": 300.0, "campaign_averaged_wall_s": 15.0,
            "campaign_cycle_wall_s": 90.0, "quick_start_wall_s": 0.5, "sil_status_rate_hz": 95.0}
-# The SIL's LCM: multicast on this host only.
-SIL_URL = "udpm://239.255.76.67:7667?ttl=0"
+# The SIL's LCM: multicast on this host only, on a port of this process's own (sil_url).
+SIL_GROUP, SIL_FIRST_PORT, SIL_PORTS = "239.255.76.67", 7700, 20000
+
+
+def sil_url(pid: int | None = None) -> str:
+    """The SIL benchmark's LCM URL: multicast on this host only (ttl=0), on a port given by
+    the process id ``pid`` (default this process's), away from the LCM default 7667: a
+    SIL of another session (or ``vfm-drake sil`` on its default URL) running meanwhile
+    would add its messages to the rates counted (the status and camera rates read double
+    when two run at once)."""
+    pid = os.getpid() if pid is None else pid
+    return f"udpm://{SIL_GROUP}:{SIL_FIRST_PORT + pid % SIL_PORTS}?ttl=0"
 
 
 def machine_description() -> dict:
@@ -306,7 +316,7 @@ def run_benchmark(**options) -> dict:
         say(f"sil: {o['sil_seconds']:g} s with each camera renderer "
             f"({', '.join(o['sil_renderers'])}) ...")
         with tempfile.TemporaryDirectory() as workdir:
-            out["sil"] = sil_rates(url=SIL_URL, seconds=o["sil_seconds"], workdir=workdir,
+            out["sil"] = sil_rates(url=sil_url(), seconds=o["sil_seconds"], workdir=workdir,
                                    renderers=o["sil_renderers"])
     out["machine"]["load_average_after"] = list(os.getloadavg())
     return out
