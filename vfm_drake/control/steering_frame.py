@@ -102,9 +102,12 @@ class AimBranch(LeafSystem):
 
     def _update(self, context, discrete_state):
         # Called at every steering period: the state read and written in place (the next
-        # state arrives initialised to the current one), the aim's branch inline.
+        # state arrives initialised to the current one), the aim's branch inline; the aim
+        # not evaluated at all while the deadband holds the shaft (no aim leaves it).
         deadband = (self._deadband_port.Eval(context)[0]
                     if self._deadband_port.HasValue(context) else 0.0)
+        if deadband == math.inf:
+            return
         state = discrete_state.get_mutable_value(self._alpha_index)
         alpha = float(state[0])
         aim = self._aim_port.Eval(context)[0]
