@@ -59,7 +59,7 @@ def test_the_supervisor_s_reused_record_gives_the_same_updates_as_unpacking_afre
         for bench in (reused, afresh):
             bench.set(r=r, phi=phi, psi=psi, psidot=0.15)
             bench.shaft(phi + math.pi)
-        afresh.system._last_state = None  # each update unpacks its state and writes all
+        afresh.system._record.forget()  # each update unpacks its state and writes all
         for bench in (reused, afresh):
             bench.advance(bench.params.period_s)
         for name in OUTPUTS:
@@ -68,3 +68,24 @@ def test_the_supervisor_s_reused_record_gives_the_same_updates_as_unpacking_afre
         view = reused.system.phase_view(reused.context)
         assert view[0] == reused.out("phase")[0]
     assert {Phase.MOVE_TO_COM, Phase.INITIATE_CIRCLE, Phase.KICK} <= phases
+
+
+def test_a_supervisor_state_set_in_its_context_is_where_its_next_update_starts():
+    """A context's state restored from an earlier one (a checkpoint) is what the next
+    update starts from, not the record the supervisor kept from its latest tick."""
+    bench = Bench()
+    period = bench.params.period_s
+    bench.set(r=0.0005, phi=0.0, psi=4.0)  # at O, far from psi_g: the rotation comes next
+    bench.advance(period)
+    checkpoint = bench.context.Clone()
+    expected = []
+    for _ in range(3):
+        bench.advance(period)
+        expected.append({name: bench.out(name).copy() for name in OUTPUTS})
+    bench.until(lambda: bench.phase == Phase.INITIATE_CIRCLE and bench.motor > 0.0)
+    bench.context.SetTimeStateAndParametersFrom(checkpoint)
+    bench.simulator.Initialize()
+    for outputs in expected:
+        bench.advance(period)
+        for name in OUTPUTS:
+            np.testing.assert_array_equal(bench.out(name), outputs[name])

@@ -4,7 +4,6 @@ additions each in a module of its own (pause, aiming, rotation_stop, fine_alignm
 from __future__ import annotations
 
 import dataclasses as dc
-import functools
 import math
 import operator
 
@@ -14,13 +13,18 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from vfm_drake.config import ControllerParams
 from vfm_drake.control import aiming, circle, fine_alignment, pause, rotation_stop, slew_drag
 from vfm_drake.control.fine_alignment import AlignmentState, Stroke
-from vfm_drake.control.named_state import StateLayout
 from vfm_drake.control.pause import PauseState
 from vfm_drake.control.phases import Failure, Phase
 from vfm_drake.control.position_law import position_law_aim
 from vfm_drake.control.rotation_stop import RotationState
 from vfm_drake.control.slew_drag import DragState
-from vfm_drake.control.supervisor_ports import Readings, SupervisorInputs, SupervisorOutputs
+from vfm_drake.control.supervisor_ports import (
+    Readings,
+    RecordCache,
+    SupervisorInputs,
+    SupervisorOutputs,
+    shared_layout,
+)
 from vfm_drake.systems.state_view import state_view
 
 _ROTATION_PHASES = (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
@@ -62,13 +66,6 @@ class SupervisorState:
     pause: PauseState = dc.field(default_factory=PauseState)
     alignment: AlignmentState = dc.field(default_factory=AlignmentState)
     drag: DragState = dc.field(default_factory=DragState)
-
-
-@functools.cache
-def _state_layout() -> StateLayout:
-    """SupervisorState's layout, generated once per process (a millisecond of a campaign
-    trial's building) and shared: a StateLayout does not change after it is made."""
-    return StateLayout(SupervisorState)
 
 
 class Algorithm1Supervisor(LeafSystem):
@@ -129,7 +126,7 @@ class Algorithm1Supervisor(LeafSystem):
             raise ValueError(f"cyclic_radius_m = {params.cyclic_radius_m!r}: resolve it for "
                              "the object first (config.cyclic_radius.resolve_cyclic_radius)")
         self._params = params
-        self._layout = _state_layout()
+        self._layout = shared_layout(SupervisorState)
         self._inputs = SupervisorInputs(self)
         initial = self._layout.pack(SupervisorState(RotationState(
             params.coast_deceleration_rad_s2)))
@@ -137,9 +134,7 @@ class Algorithm1Supervisor(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(params.period_s, 0.0, self._update)
         ticket = {self.discrete_state_ticket(self._state_index)}
         self._aim_slots = operator.itemgetter(*(self._layout.index(f) for f in _AIM_FIELDS))
-        # The state as unpacked by the last update, and the bytes and the values of the
-        # vector it packed to (_unpacked; None: unknown).
-        self._last_state, self._last_bytes, self._last_values = None, b"", None
+        self._record = RecordCache(self._layout)  # the update's record, tick to tick
         self._aim_port = self.DeclareVectorOutputPort(
             "steering_aim", 1, self._calc_aim,
             prerequisites_of_calc=ticket | self._inputs.tickets())
@@ -158,19 +153,6 @@ class Algorithm1Supervisor(LeafSystem):
 
     def _state(self, context) -> SupervisorState:
         return self._layout.unpack(context.get_discrete_state(self._state_index).value())
-
-    def _unpacked(self, context) -> SupervisorState:
-        """The state of ``context``, for an update to change: the record the last update
-        packed when ``context`` holds exactly (bitwise) the vector it packed to, as it does
-        from one tick to the next in a simulation (unpacking is a third of an update),
-        else unpacked afresh (and the outputs' states then all written). Every field
-        round-trips exactly (named_state), so either record gives the same update."""
-        vector = context.get_discrete_state(self._state_index).value()
-        state, self._last_state = self._last_state, None  # not reused if the update fails
-        if state is not None and vector.tobytes() == self._last_bytes:
-            return state
-        self._last_values = None  # the outputs' states may differ from their slots
-        return self._layout.unpack(vector)
 
     @staticmethod
     def _translation_aim(x: float, y: float, phase: Phase | float, goal) -> float:
@@ -210,7 +192,7 @@ class Algorithm1Supervisor(LeafSystem):
 
     def _update(self, context, discrete_state):
         p = self._params
-        s = self._unpacked(context)
+        s = self._record.unpack(context.get_discrete_state(self._state_index).value())
         now = self._inputs.read(
             context, lambda x, y, goal: self._translation_aim(x, y, s.phase, goal))
         s.last_valid_s = now.t if now.valid else s.last_valid_s
@@ -233,8 +215,8 @@ class Algorithm1Supervisor(LeafSystem):
             self._run_phase(s, now)
         packed = self._layout.pack(s)
         discrete_state.set_value(self._state_index, packed)
-        values = self._outputs.write(discrete_state, packed, self._last_values)
-        self._last_state, self._last_bytes, self._last_values = s, packed.tobytes(), values
+        self._record.keep(s, packed, self._outputs.write(discrete_state, packed,
+                                                         self._record.values))
 
     def _pause_over(self, s: SupervisorState, now: Readings) -> bool:
         """One period of the pause before the current phase (pause.py), the motor off;

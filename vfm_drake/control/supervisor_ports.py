@@ -1,13 +1,18 @@
-"""Algorithm1Supervisor's ports: how the values it decides by reach it (its input ports and
-one update's readings of them) and how the slots of its state leave it (the state output
-ports): the plumbing, apart from the decisions in supervisor.py."""
+"""Algorithm1Supervisor's ports and state: how the values it decides by reach it (its input
+ports and one update's readings of them), how its state record is unpacked (once per
+process its layout, from tick to tick the record itself) and how the slots of its state
+leave it (the state output ports): the plumbing, apart from the decisions in
+supervisor.py."""
 
 from __future__ import annotations
 
+import functools
 import math
 import typing
 
 from pydrake.systems.framework import BasicVector, LeafSystem
+
+from vfm_drake.control.named_state import StateLayout
 
 # The outputs that copy slots of the supervisor's state: (port, first slot's field, size).
 COPIED_OUTPUTS = (("steering_deadband", "steering_deadband_rad", 1),
@@ -74,6 +79,42 @@ class SupervisorInputs:
             context.get_time(), valid > 0.5, math.hypot(x, y), math.atan2(y, x), psi,
             psi_rate, goal[0] * math.cos(goal[1]), goal[0] * math.sin(goal[1]), goal[2], x, y,
             vx, vy, translation_aim(x, y, goal), shaft)
+
+
+@functools.cache
+def shared_layout(record_type: type) -> StateLayout:
+    """StateLayout(record_type), generated once per process and shared (a layout does not
+    change once made; generating one is a millisecond of each campaign trial's building)."""
+    return StateLayout(record_type)
+
+
+class RecordCache:
+    """An update's state record reused from one tick to the next: ``unpack(vector)`` gives
+    the record last ``keep``-ed when ``vector`` (a context's state) holds exactly, bitwise,
+    the vector packed from it, as it does from one tick to the next in a simulation
+    (unpacking is a third of an update), else unpacks it afresh. Every field round-trips
+    exactly (named_state), so either record gives the same update. ``values`` holds the
+    kept vector's values while that vector is the one reused, else None (the output
+    copies of such a context may differ from its slots: SupervisorOutputs.write)."""
+
+    def __init__(self, layout: StateLayout):
+        self._layout, self._record, self._bytes, self.values = layout, None, b"", None
+
+    def unpack(self, vector):
+        """The record of state ``vector`` (a numpy array), for an update to change."""
+        record, self._record = self._record, None  # not reused if the update fails
+        if record is not None and vector.tobytes() == self._bytes:
+            return record
+        self.values = None
+        return self._layout.unpack(vector)
+
+    def keep(self, record, packed, values: list) -> None:
+        """Keeps ``record``, as packed to ``packed`` (a numpy array) with ``values``."""
+        self._record, self._bytes, self.values = record, packed.tobytes(), values
+
+    def forget(self) -> None:
+        """The next ``unpack`` unpacks afresh."""
+        self._record, self.values = None, None
 
 
 class SupervisorOutputs:
