@@ -1,13 +1,18 @@
-"""Algorithm1Supervisor's ports: how the values it decides by reach it (its input ports and
-one update's readings of them) and how the slots of its state leave it (the state output
-ports): the plumbing, apart from the decisions in supervisor.py."""
+"""Algorithm1Supervisor's ports and state: how the values it decides by reach it (its input
+ports and one update's readings of them), how its state record is unpacked (once per
+process its layout, from tick to tick the record itself) and how the slots of its state
+leave it (the state output ports): the plumbing, apart from the decisions in
+supervisor.py."""
 
 from __future__ import annotations
 
+import functools
 import math
 import typing
 
 from pydrake.systems.framework import BasicVector, LeafSystem
+
+from vfm_drake.control.named_state import StateLayout
 
 # The outputs that copy slots of the supervisor's state: (port, first slot's field, size).
 COPIED_OUTPUTS = (("steering_deadband", "steering_deadband_rad", 1),
@@ -76,6 +81,42 @@ class SupervisorInputs:
             vx, vy, translation_aim(x, y, goal), shaft)
 
 
+@functools.cache
+def shared_layout(record_type: type) -> StateLayout:
+    """StateLayout(record_type), generated once per process and shared (a layout does not
+    change once made; generating one is a millisecond of each campaign trial's building)."""
+    return StateLayout(record_type)
+
+
+class RecordCache:
+    """An update's state record reused from one tick to the next: ``unpack(vector)`` gives
+    the record last ``keep``-ed when ``vector`` (a context's state) holds exactly, bitwise,
+    the vector packed from it, as it does from one tick to the next in a simulation
+    (unpacking is a third of an update), else unpacks it afresh. Every field round-trips
+    exactly (named_state), so either record gives the same update. ``values`` holds the
+    kept vector's values while that vector is the one reused, else None (the output
+    copies of such a context may differ from its slots: SupervisorOutputs.write)."""
+
+    def __init__(self, layout: StateLayout):
+        self._layout, self._record, self._bytes, self.values = layout, None, b"", None
+
+    def unpack(self, vector):
+        """The record of state ``vector`` (a numpy array), for an update to change."""
+        record, self._record = self._record, None  # not reused if the update fails
+        if record is not None and vector.tobytes() == self._bytes:
+            return record
+        self.values = None
+        return self._layout.unpack(vector)
+
+    def keep(self, record, packed, values: list) -> None:
+        """Keeps ``record``, as packed to ``packed`` (a numpy array) with ``values``."""
+        self._record, self._bytes, self.values = record, packed.tobytes(), values
+
+    def forget(self) -> None:
+        """The next ``unpack`` unpacks afresh."""
+        self._record, self.values = None, None
+
+
 class SupervisorOutputs:
     """Declares COPIED_OUTPUTS on ``system`` as state output ports, each over a discrete
     state group of its own holding a copy of its slots of the state vector laid out by
@@ -85,15 +126,24 @@ class SupervisorOutputs:
     port is evaluated by Drake alone, with the same values at the same times."""
 
     def __init__(self, system: LeafSystem, layout, initial):
-        self._groups = []
+        self._groups, self.state_index = [], {}
         for name, field, size in COPIED_OUTPUTS:
             start = layout.index(field)
             index = system.DeclareDiscreteState(BasicVector(initial[start:start + size]))
             system.DeclareStateOutputPort(name, index)
             self._groups.append((index, start, size))
+            self.state_index[name] = index
 
-    def write(self, discrete_state, packed) -> None:
-        """Copies the slots of ``packed`` (the state vector just computed) to the output
-        groups of ``discrete_state``."""
+    def write(self, discrete_state, packed, previous: list | None) -> list:
+        """Copies the slots of ``packed`` (the state vector just computed, a numpy array)
+        to the output groups of ``discrete_state``: those whose slots differ from
+        ``previous`` (the values of the state vector whose copies the output groups hold
+        now: the next state arrives initialised to the current one), or all of them
+        without it. Returns ``packed``'s values. At most ticks a phase's drive and
+        deadband stay, so this writes none or one of the four."""
+        values = packed.tolist()
         for index, start, size in self._groups:
-            discrete_state.set_value(index, packed[start:start + size])
+            end = start + size
+            if previous is None or values[start:end] != previous[start:end]:
+                discrete_state.set_value(index, packed[start:end])
+        return values
