@@ -3,7 +3,6 @@ additions each in a module of its own (pause, aiming, rotation_stop, fine_alignm
 
 from __future__ import annotations
 
-import dataclasses as dc
 import math
 import operator
 
@@ -12,12 +11,10 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from vfm_drake.config import ControllerParams
 from vfm_drake.control import aiming, circle, fine_alignment, pause, rotation_stop, slew_drag
-from vfm_drake.control.fine_alignment import AlignmentState, Stroke
-from vfm_drake.control.pause import PauseState
+from vfm_drake.control.fine_alignment import Stroke
 from vfm_drake.control.phases import Failure, Phase
 from vfm_drake.control.position_law import position_law_aim
 from vfm_drake.control.rotation_stop import RotationState
-from vfm_drake.control.slew_drag import DragState
 from vfm_drake.control.supervisor_ports import (
     Readings,
     RecordCache,
@@ -25,6 +22,7 @@ from vfm_drake.control.supervisor_ports import (
     SupervisorOutputs,
     shared_layout,
 )
+from vfm_drake.control.supervisor_state import MotorCommand, SupervisorState
 from vfm_drake.systems.state_view import state_view
 
 _ROTATION_PHASES = (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
@@ -38,34 +36,6 @@ _AIM_FIELDS = ("phase", "kick_sign", "bearing_rad", "alignment.aim_rad", "alignm
 _INITIATE_CIRCLE, _KICK, _ROTATE, _ALIGN = (
     float(phase) for phase in (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE, Phase.ALIGN))
 _FORWARD = float(Stroke.FORWARD)
-
-
-@dc.dataclass
-class MotorCommand:
-    """The station's motor_command; off is frequency 0 (duty and period kept)."""
-
-    frequency_hz: float = 0.0
-    duty_cycle: float = 0.0
-    pulse_period_s: float = 0.0
-
-
-@dc.dataclass
-class SupervisorState:
-    """The supervisor's discrete state (laid out by StateLayout)."""
-
-    rotation: RotationState
-    phase: Phase = Phase.MOVE_TO_COM
-    phase_start_s: float = 0.0   # when the phase, or its pause's current rest, began
-    failure: Failure = Failure.NONE
-    last_valid_s: float = 0.0    # when the estimate was last fresh
-    rate_known_s: float = 0.0    # when psidot_hat was last known
-    motor: MotorCommand = dc.field(default_factory=MotorCommand)
-    steering_deadband_rad: float = math.inf  # held until the first valid estimate
-    kick_sign: float = 1.0
-    bearing_rad: float = 0.0     # c_bar: the COM's bearing in the body (circle.py)
-    pause: PauseState = dc.field(default_factory=PauseState)
-    alignment: AlignmentState = dc.field(default_factory=AlignmentState)
-    drag: DragState = dc.field(default_factory=DragState)
 
 
 class Algorithm1Supervisor(LeafSystem):
