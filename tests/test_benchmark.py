@@ -54,8 +54,15 @@ def test_the_averaged_model_without_resistance_integrates_eqs_11_to_13():
 
 
 def test_the_numba_cache_is_reused_by_the_next_process():
+    """The station's block loop and the pose filter's kernels alike: compiled in the first
+    fresh process, loaded from the cache in the next, where loading is faster than
+    compiling."""
     pytest.importorskip("numba")
-    assert compile_times(("averaged",))["from_cache"] is True
+    times = compile_times(("averaged",))
+    assert times["from_cache"] is True
+    assert set(times["cold_seconds"]) == {"averaged", "pose filter"}
+    for part, cold in times["cold_seconds"].items():
+        assert times["warm_seconds"][part] < cold
 
 
 def test_the_sil_benchmark_listens_on_a_port_of_its_own():

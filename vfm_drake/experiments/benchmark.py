@@ -3,8 +3,9 @@ kernels, side by side in one run, with the machine it ran on. A benchmark, never
 these machines are shared and noisy, so each figure is the best of a few runs, taken in
 turn with its counterpart, and the load average is recorded.
 
-- compile: the first-use compile time of each fidelity's block loop in a fresh process
-  with an empty numba cache, and the time to load it from that cache in the next process.
+- compile: the first-use compile time of each fidelity's block loop and of the pose
+  filter's kernels in a fresh process with an empty numba cache, and the time to load
+  them from that cache in the next process.
 - open_loop: the ``drift`` job, the disk from rest at O, the shaft along +x, the motor at
   240 Hz (the paper's constant-drive translation), through the whole station with its
   logger and drop monitor (experiments.open_loop); 3 s of the cycle model, 60 s averaged.
@@ -206,14 +207,19 @@ def peer_run(repeats: int) -> dict:
 COMPILE_PROGRAM = """
 import json, sys
 from vfm_drake.config import load_scenario
+from vfm_drake.estimation.pose_filter import PoseFilter
+from vfm_drake.estimation.pose_filter_params import PoseFilterParams
 from vfm_drake.physics import jit
 from vfm_drake.station import make_simulation_station
 for fidelity in sys.argv[1:]:
     scenario = load_scenario()
     scenario.simulation.fidelity = fidelity
     make_simulation_station(scenario)
+PoseFilter(PoseFilterParams(), 60.0)
 print(json.dumps(jit.STATUS))
 """
+# The pose filter's kernels (estimation/pose_filter.py), timed together.
+POSE_FILTER_KERNELS = ("pose filter update", "pose filter estimate", "pose filter covariance")
 
 
 def compile_times(fidelities=FIDELITIES) -> dict:
@@ -235,12 +241,17 @@ def compile_times(fidelities=FIDELITIES) -> dict:
     if statuses[0]["numba"] is None:
         return out
     cold, warm = (status["kernels"] for status in statuses)
-    names = {f: f"run_block ({f})" for f in fidelities}
+    names = {f: (f"run_block ({f})",) for f in fidelities}
+    names["pose filter"] = POSE_FILTER_KERNELS
+
+    def seconds(kernels, part):
+        return sum(kernels[name]["seconds"] for name in names[part])
+
     return {"numba_import_seconds": statuses[1]["import_seconds"],
-            "cold_seconds": {f: cold[names[f]]["seconds"] for f in fidelities},
-            "warm_seconds": {f: warm[names[f]]["seconds"] for f in fidelities},
-            "from_cache": all(warm[names[f]]["from_cache"] and not cold[names[f]]["from_cache"]
-                              for f in fidelities)}
+            "cold_seconds": {part: seconds(cold, part) for part in names},
+            "warm_seconds": {part: seconds(warm, part) for part in names},
+            "from_cache": all(warm[name]["from_cache"] and not cold[name]["from_cache"]
+                              for part in names for name in names[part])}
 
 
 # run_benchmark's options and their defaults.
@@ -329,7 +340,7 @@ def format_benchmark(out: dict) -> str:
     if compiled and compiled["cold_seconds"]:
         lines.append("first use (compile): " + ", ".join(
             f"{f} {compiled['cold_seconds'][f]:.1f} s cold, {compiled['warm_seconds'][f]:.2f} s"
-            " from the cache" for f in FIDELITIES)
+            " from the cache" for f in compiled["cold_seconds"])
             + f" (numba's import {compiled['numba_import_seconds']:.2f} s)")
     lines.append(f"{'x real time':<30}{'compiled':>10}{'python':>10}{'ratio':>8}{'target':>8}")
     for part in ("open_loop", "closed_loop"):
