@@ -10,7 +10,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from vfm_drake.config import ControllerParams
-from vfm_drake.control.steering_frame import SteeringFrame
+from vfm_drake.control.steering_frame import LeadLimit
 from vfm_drake.control.supervisor import Algorithm1Supervisor
 from vfm_drake.estimation.pose_filter import PoseFilter, PoseFilterParams, pose_filter_params
 
@@ -24,22 +24,23 @@ class Controller:
 
     supervisor: Algorithm1Supervisor
     pose_filter: PoseFilter
-    steering_frame: SteeringFrame
+    lead_limit: LeadLimit
     goal: ConstantVectorSource
 
 
 def make_controller(builder: DiagramBuilder, *, station, estimator, params: ControllerParams,
                     goal, camera=None, erm=None, drift_speed=None,
                     kernels: str = "compiled") -> Controller:
-    """Adds a PoseFilter, the Algorithm1Supervisor and a SteeringFrame to ``builder`` and
+    """Adds a PoseFilter, the Algorithm1Supervisor and a LeadLimit to ``builder`` and
     connects them:
 
     - from ``estimator``: ``estimated_state``, ``measurement_valid`` and
       ``measurement_time`` to the PoseFilter, whose ``estimate`` (pose, rates, valid) the
       supervisor decides and steers by;
-    - from ``station``: ``steering_angle_measured`` (to SteeringFrame and the
-      supervisor); to ``station``: ``steering_angle_command`` (SteeringFrame's, from the
-      supervisor's aim and deadband) and ``motor_command`` (the supervisor's, which the
+    - from ``station``: ``steering_angle_measured`` (to the LeadLimit, the supervisor and
+      the PoseFilter); to ``station``: ``steering_angle_command`` (the LeadLimit's, of the
+      supervisor's ``steering_alpha``: its aim sampled as a SteeringFrame would, in the
+      supervisor's own callback) and ``motor_command`` (the supervisor's, which the
       PoseFilter also takes: the drive is its known input).
 
     ``goal`` is (r_g [m], phi_g [rad], psi_g [rad]). ``camera`` (a scenario's
@@ -62,24 +63,20 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
                                          PoseFilter(filter_params, rate_hz, drift_speed,
                                                     kernels=kernels))
     supervisor = builder.AddNamedSystem("algorithm1_supervisor", Algorithm1Supervisor(params))
-    frame = builder.AddNamedSystem("steering_frame", SteeringFrame(
-        params.steering_period_s, params.steering_max_lead_rad))
+    lead = builder.AddNamedSystem("lead_limit", LeadLimit(params.steering_max_lead_rad))
     goal_source = builder.AddNamedSystem("goal", ConstantVectorSource(list(goal)))
     for name in _MEASURED:
         builder.Connect(estimator.GetOutputPort(name), pose_filter.GetInputPort(name))
     builder.Connect(pose_filter.GetOutputPort("estimate"), supervisor.GetInputPort("estimate"))
     builder.Connect(goal_source.get_output_port(), supervisor.GetInputPort("goal"))
-    builder.Connect(supervisor.GetOutputPort("steering_aim"),
-                    frame.GetInputPort("steering_aim"))
-    builder.Connect(supervisor.GetOutputPort("steering_deadband"),
-                    frame.GetInputPort("deadband"))
-    for sink in (frame.GetInputPort("steering_angle_measured"),
+    builder.Connect(supervisor.GetOutputPort("steering_alpha"), lead.GetInputPort("alpha"))
+    for sink in (lead.GetInputPort("steering_angle_measured"),
                  supervisor.GetInputPort("steering_angle_measured"),
                  pose_filter.GetInputPort("steering_angle_measured")):
         builder.Connect(station.GetOutputPort("steering_angle_measured"), sink)
-    builder.Connect(frame.GetOutputPort("steering_angle_command"),
+    builder.Connect(lead.GetOutputPort("steering_angle_command"),
                     station.GetInputPort("steering_angle_command"))
     for sink in (station.GetInputPort("motor_command"),
                  pose_filter.GetInputPort("motor_command")):
         builder.Connect(supervisor.GetOutputPort("motor_command"), sink)
-    return Controller(supervisor, pose_filter, frame, goal_source)
+    return Controller(supervisor, pose_filter, lead, goal_source)

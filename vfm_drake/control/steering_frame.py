@@ -43,32 +43,72 @@ class SteeringFrame(Diagram):
     integral term, which then leaves the shaft off its command for seconds.
 
     Sampled every ``period_s`` [s] (and at initialisation) by an AimBranch, whose state is
-    the command before the lead limit; the command is held in between. The lead limit,
-    measured + clamp(alpha - measured, -max_lead, max_lead), is Drake's primitives
-    (negation, sum, saturation, sum): evaluated at every block of the station's
-    dynamics, it costs no Python callback there (the same floating-point operations).
+    the command before the lead limit; the command is held in between. The lead limit is
+    a LeadLimit (Drake's primitives). The closed loop (control/controller.py) samples in
+    the supervisor itself (supervisor_steering.py, the same branch_alpha) and uses the
+    LeadLimit alone: one Python callback a steering period instead of three.
     """
 
     def __init__(self, period_s: float, max_lead_rad: float = math.inf):
         Diagram.__init__(self)
         builder = DiagramBuilder()
         branch = builder.AddNamedSystem("aim_branch", AimBranch(period_s))
+        lead = builder.AddNamedSystem("lead_limit", LeadLimit(max_lead_rad))
+        builder.Connect(branch.GetOutputPort("alpha"), lead.GetInputPort("alpha"))
+        builder.ExportInput(branch.GetInputPort("steering_aim"), "steering_aim")
+        measured = "steering_angle_measured"
+        builder.ExportInput(branch.GetInputPort(measured), measured)
+        builder.ConnectInput(measured, lead.GetInputPort(measured))
+        builder.ExportInput(branch.GetInputPort("deadband"), "deadband")
+        builder.ExportOutput(lead.GetOutputPort("steering_angle_command"),
+                             "steering_angle_command")
+        builder.BuildInto(self)
+
+
+class LeadLimit(Diagram):
+    """SteeringFrame's lead limit: the command alpha, but never more than ``max_lead_rad``
+    [rad] from the measured shaft angle, by Drake's primitives.
+
+    .. pydrake_system::
+
+        name: LeadLimit
+        input_ports:
+        - alpha
+        - steering_angle_measured
+        output_ports:
+        - steering_angle_command
+
+    ``alpha`` (1) [rad]: the sampled command (AimBranch's, or the supervisor's
+    ``steering_alpha`` in the closed loop); ``steering_angle_measured`` (1) [rad]: the
+    shaft's encoder angle; ``steering_angle_command`` (1) [rad]: measured + clamp(alpha -
+    measured, -max_lead, max_lead), direct feedthrough from both (negation, sum,
+    saturation, sum: no Python callback when the dynamics read it at every block).
+    """
+
+    def __init__(self, max_lead_rad: float = math.inf):
+        Diagram.__init__(self)
+        builder = DiagramBuilder()
         negated = builder.AddNamedSystem("negated_measured", Gain(-1.0, 1))
         ahead = builder.AddNamedSystem("lead_wanted", Adder(2, 1))
         lead = builder.AddNamedSystem("lead", Saturation([-max_lead_rad], [max_lead_rad]))
         command = builder.AddNamedSystem("command", Adder(2, 1))
-        builder.Connect(branch.GetOutputPort("alpha"), ahead.get_input_port(0))
+        builder.ExportInput(ahead.get_input_port(0), "alpha")
         builder.Connect(negated.get_output_port(), ahead.get_input_port(1))
         builder.Connect(ahead.get_output_port(), lead.get_input_port())
         builder.Connect(lead.get_output_port(), command.get_input_port(1))
-        builder.ExportInput(branch.GetInputPort("steering_aim"), "steering_aim")
         measured = "steering_angle_measured"
-        builder.ExportInput(branch.GetInputPort(measured), measured)
-        builder.ConnectInput(measured, negated.get_input_port())
+        builder.ExportInput(negated.get_input_port(), measured)
         builder.ConnectInput(measured, command.get_input_port(0))
-        builder.ExportInput(branch.GetInputPort("deadband"), "deadband")
         builder.ExportOutput(command.get_output_port(), "steering_angle_command")
         builder.BuildInto(self)
+
+
+def branch_alpha(alpha: float, aim: float, deadband: float) -> float | None:
+    """The sampler's next alpha [rad] from the current ``alpha``, the ``aim`` [rad] (any 2 pi
+    branch) and the ``deadband`` [rad]: the 2 pi multiple of the aim nearest alpha, or None
+    (alpha stays) while that is within the deadband."""
+    wanted = aim + _TWO_PI * round((alpha - aim) / _TWO_PI)
+    return wanted if abs(wanted - alpha) > deadband else None
 
 
 class AimBranch(LeafSystem):
@@ -109,10 +149,8 @@ class AimBranch(LeafSystem):
         if deadband == math.inf:
             return
         state = discrete_state.get_mutable_value(self._alpha_index)
-        alpha = float(state[0])
-        aim = self._aim_port.Eval(context)[0]
-        wanted = aim + _TWO_PI * round((alpha - aim) / _TWO_PI)
-        if abs(wanted - alpha) > deadband:
+        wanted = branch_alpha(float(state[0]), self._aim_port.Eval(context)[0], deadband)
+        if wanted is not None:
             state[0] = wanted
 
     def _initialize(self, context, discrete_state):

@@ -23,6 +23,7 @@ from vfm_drake.control.supervisor_ports import (
     shared_layout,
 )
 from vfm_drake.control.supervisor_state import MotorCommand, SupervisorState
+from vfm_drake.control.supervisor_steering import SupervisorSteering
 from vfm_drake.systems.state_view import state_view
 
 _ROTATION_PHASES = (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
@@ -56,6 +57,7 @@ class Algorithm1Supervisor(LeafSystem):
         - motor_command
         - phase
         - failure
+        - steering_alpha
 
     Inputs (frame O; supervisor_ports.py): ``estimate`` (7), PoseFilter's pose (x [m],
     y [m], psi [rad], psi unwrapped: every decision and every aim is taken from it), rates
@@ -79,6 +81,9 @@ class Algorithm1Supervisor(LeafSystem):
       (aiming.drag_hold_distance_m, k learnt by slew_drag.py).
     - ``motor_command`` (3): frequency_hz, duty_cycle, pulse_period_s (the station's).
     - ``phase`` (1): the Phase; ``failure`` (1): the Failure.
+    - ``steering_alpha`` (1) [rad]: the shaft command before the lead limit, as a
+      SteeringFrame fed by ``steering_aim`` and ``steering_deadband`` would sample it
+      every ``params.steering_period_s`` (supervisor_steering.py), for a LeadLimit.
 
     Updated every ``params.period_s`` (the camera rate). Every phase starts through a pause
     with the motor off (pause.py), but for ROTATE, into which the kick runs at omega_o; a
@@ -111,6 +116,9 @@ class Algorithm1Supervisor(LeafSystem):
             "steering_aim", 1, self._calc_aim,
             prerequisites_of_calc=ticket | self._inputs.tickets())
         self._outputs = SupervisorOutputs(self, self._layout, initial)
+        self._steering = SupervisorSteering(
+            self, params.steering_period_s, shaft=self._inputs.shaft, read=self._read_state,
+            deadband_slot=self._layout.index("steering_deadband_rad"), aim=self._aim)
 
     def coast_deceleration(self, context) -> float:
         """The coast deceleration beta [rad/s^2] learnt so far (initially
@@ -136,31 +144,35 @@ class Algorithm1Supervisor(LeafSystem):
         return position_law_aim(x, y, *target)
 
     def _calc_aim(self, context, output):
-        # Evaluated at every steering period: a few slots read as python floats, the phase
-        # compared as a number (constructing the enum costs more than the comparisons),
-        # and the pose (the filter's estimate, predicted to now) evaluated only where the
-        # aim depends on it, not while a pause holds the shaft or in ALIGN.
+        output.SetAtIndex(0, self._aim(context, self._read_state(context)))
+
+    def _read_state(self, context) -> list:
+        """This system's state vector in ``context``, as python floats."""
+        return context.get_discrete_state(self._state_index).value().tolist()
+
+    def _aim(self, context, values: list) -> float:
+        """The ``steering_aim`` [rad] by ``values`` (_read_state's). A few slots read as
+        python floats, the phase compared as a number (constructing the enum costs more
+        than the comparisons), and the pose (the filter's estimate, predicted to now)
+        evaluated only where the aim depends on it, not while a pause holds the shaft or
+        in ALIGN."""
         (phase, kick_sign, bearing, align_aim, align_offset, stage, stage_start, stroke,
-         paused, released, hold) = self._aim_slots(
-            context.get_discrete_state(self._state_index).value().tolist())
+         paused, released, hold) = self._aim_slots(values)
         if paused > 0.5 and math.isfinite(hold) and released < 0.5:
-            aim = hold  # pause.holds_where_it_was
-        elif phase == _ALIGN:  # the stroke about the aim
+            return hold  # pause.holds_where_it_was
+        if phase == _ALIGN:  # the stroke about the aim
             offset = align_offset
             if stage == _FORWARD:
                 offset = fine_alignment.forward_offset(
                     stroke, context.get_time() - stage_start, self._params)
-            aim = align_aim + offset
-        else:
-            x, y, psi = self._inputs.pose(context)
-            if phase == _INITIATE_CIRCLE:
-                aim = math.atan2(y, x)
-            elif phase == _KICK or phase == _ROTATE:
-                theta = math.pi if phase == _ROTATE else kick_sign * self._params.kick_angle_rad
-                aim = circle.rotation_aim(psi, bearing, theta)
-            else:
-                aim = self._translation_aim(x, y, phase, self._inputs.goal.Eval(context))
-        output.SetAtIndex(0, aim)
+            return align_aim + offset
+        x, y, psi = self._inputs.pose(context)
+        if phase == _INITIATE_CIRCLE:
+            return math.atan2(y, x)
+        if phase == _KICK or phase == _ROTATE:
+            theta = math.pi if phase == _ROTATE else kick_sign * self._params.kick_angle_rad
+            return circle.rotation_aim(psi, bearing, theta)
+        return self._translation_aim(x, y, phase, self._inputs.goal.Eval(context))
 
     def _update(self, context, discrete_state):
         p = self._params
