@@ -21,14 +21,17 @@ import time
 from pydrake.systems.framework import LeafSystem
 
 import vfm_drake.trial as trial
+from vfm_drake.control.supervisor_steering import SupervisorSteering
 from vfm_drake.experiments.benchmark import closed_loop_run
 
 PACKAGES = ("vfm_drake.systems", "vfm_drake.estimation", "vfm_drake.control")
+# Classes whose methods are a system's callbacks though they are no LeafSystem.
+HELPERS = (SupervisorSteering,)
 
 
 def instrument(totals: dict, counts: collections.Counter) -> None:
-    """Wraps the private methods of every LeafSystem in PACKAGES, and the trial monitor,
-    with an exclusive timer adding into ``totals`` [s] and ``counts``."""
+    """Wraps the private methods of every LeafSystem (and HELPERS) in PACKAGES, and the
+    trial monitor, with an exclusive timer adding into ``totals`` [s] and ``counts``."""
     stack = [0.0]
 
     def timed(name, method):
@@ -50,7 +53,7 @@ def instrument(totals: dict, counts: collections.Counter) -> None:
         for info in pkgutil.iter_modules(importlib.import_module(package).__path__):
             module = importlib.import_module(f"{package}.{info.name}")
             for cls in vars(module).values():
-                if not (inspect.isclass(cls) and issubclass(cls, LeafSystem)
+                if not (inspect.isclass(cls) and (issubclass(cls, LeafSystem) or cls in HELPERS)
                         and cls.__module__ == module.__name__):
                     continue
                 for name, method in list(vars(cls).items()):
