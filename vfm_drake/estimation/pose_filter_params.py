@@ -6,6 +6,8 @@ from __future__ import annotations
 import dataclasses as dc
 import math
 
+from vfm_drake.config.schema import ErmParams, PoseNoiseParams
+
 
 @dc.dataclass
 class PoseFilterParams:
@@ -51,8 +53,8 @@ class PoseFilterParams:
       its settle rate, so that a still object is told from a turning one at two sigma.
     """
 
-    position_sigma_m: float = 0.00056
-    orientation_sigma_rad: float = math.radians(0.47)
+    position_sigma_m: float = PoseNoiseParams.position_sigma_m
+    orientation_sigma_rad: float = math.radians(PoseNoiseParams.orientation_sigma_deg)
     acceleration_density_m2_s3: float = 3.5e-6
     angular_acceleration_density_rad2_s3: float = 2.0e-3
     initial_speed_sigma_m_s: float = 0.03
@@ -61,8 +63,8 @@ class PoseFilterParams:
     max_rejected_frames: int = 6
     position_sigma_bound_m: float = 0.001
     spin_sigma_bound_rad_s: float = math.radians(2.5)
-    spin_up_time_constant_s: float = 0.020
-    spin_down_time_constant_s: float = 0.040
+    spin_up_time_constant_s: float = ErmParams.spin_up_time_constant_s
+    spin_down_time_constant_s: float = ErmParams.spin_down_time_constant_s
     drift_prior_fraction: float = 0.3
 
 
