@@ -29,6 +29,7 @@ from vfm_drake.config.cyclic_radius import resolve_cyclic_radius, shaft_drift_sp
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.control.controller import make_controller
 from vfm_drake.control.phases import Failure, Phase
+from vfm_drake.errors import raise_if_signalled
 from vfm_drake.estimation import add_pose_estimator
 from vfm_drake.lcmtypes import lcmt_vfm_command
 from vfm_drake.lcmtypes.channels import with_receive_buffer
@@ -207,14 +208,16 @@ def advance(simulator: Simulator, end_s: float, *, chunk_s: float, progress=None
             progress_span_s: float | None = None) -> float:
     """Initializes ``simulator`` and advances it to ``end_s`` [s] in chunks of ``chunk_s``,
     calling ``progress`` after each with the fraction done (time / ``progress_span_s``,
-    default ``end_s``, at most 1); stops early at a termination (the monitor's). Returns
-    the wall seconds it took."""
+    default ``end_s``, at most 1); stops early at a termination (the monitor's), and with
+    the signal's exception after a chunk in which a signal's was swallowed
+    (errors.raise_if_signalled). Returns the wall seconds it took."""
     context = simulator.get_context()
     span = progress_span_s or end_s
     wall_start = time.perf_counter()
     simulator.Initialize()
     while context.get_time() < end_s:
         status = simulator.AdvanceTo(min(context.get_time() + chunk_s, end_s))
+        raise_if_signalled()
         if progress:
             progress(min(1.0, context.get_time() / span))
         if status.reason() != status.ReturnReason.kReachedBoundaryTime:

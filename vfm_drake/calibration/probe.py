@@ -53,7 +53,7 @@ from vfm_drake.calibration.protocol import MAX_PROTOCOL_S, probe_protocol
 from vfm_drake.calibration.script import TICK_S, ProbeScript
 from vfm_drake.config import Scenario
 from vfm_drake.config.objects import thin_object_from_params
-from vfm_drake.errors import InputError
+from vfm_drake.errors import InputError, raise_if_signalled
 from vfm_drake.estimation import add_pose_estimator
 from vfm_drake.estimation.factory import make_marker_solver
 from vfm_drake.hardware.lcm_log import DrakeLcmLogRecorder, LcmLogRecorder
@@ -179,6 +179,7 @@ def _advance_on_the_stations_clock(simulator, script, progress) -> float:
     last, since = _elapsed(simulator, script), root.get_time()
     while last < end_s:
         status = simulator.AdvanceTo(root.get_time() + _CHUNK_S)
+        raise_if_signalled()
         elapsed = _elapsed(simulator, script)
         if progress:
             progress(min(1.0, elapsed / end_s))

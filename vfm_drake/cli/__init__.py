@@ -29,7 +29,7 @@ from vfm_drake.cli import (
     perception,
 )
 from vfm_drake.cli.arguments import SCENARIO_TEXT_EXAMPLE, Parser
-from vfm_drake.errors import InputError, Terminated, sigterm_raises
+from vfm_drake.errors import InputError, Terminated, signals_raise
 
 FAMILIES = (manipulation, experiments, cyclic_radius, open_loop, perception, hardware,
             calibration, bench)
@@ -62,7 +62,7 @@ def main(argv=None) -> int:
             raise
         return EXIT_INPUT_ERROR
     try:
-        with sigterm_raises():
+        with signals_raise():
             return args.func(args)
     except InputError as e:
         return _fail(args, f"error: {e}", EXIT_INPUT_ERROR)
