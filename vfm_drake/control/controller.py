@@ -36,7 +36,8 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
 
     - from ``estimator``: ``estimated_state``, ``measurement_valid`` and
       ``measurement_time`` to the PoseFilter, whose ``estimate`` (pose, rates, valid) the
-      supervisor decides and steers by;
+      supervisor decides and steers by (predicting it itself from the filter's
+      ``filter_state``: the same numbers, without a callback of the filter each time);
     - from ``station``: ``steering_angle_measured`` (to the LeadLimit, the supervisor and
       the PoseFilter); to ``station``: ``steering_angle_command`` (the LeadLimit's, of the
       supervisor's ``steering_alpha``: its aim sampled as a SteeringFrame would, in the
@@ -62,12 +63,14 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     pose_filter = builder.AddNamedSystem("pose_filter",
                                          PoseFilter(filter_params, rate_hz, drift_speed,
                                                     kernels=kernels))
-    supervisor = builder.AddNamedSystem("algorithm1_supervisor", Algorithm1Supervisor(params))
+    supervisor = builder.AddNamedSystem("algorithm1_supervisor",
+                                        Algorithm1Supervisor(params, pose_filter))
     lead = builder.AddNamedSystem("lead_limit", LeadLimit(params.steering_max_lead_rad))
     goal_source = builder.AddNamedSystem("goal", ConstantVectorSource(list(goal)))
     for name in _MEASURED:
         builder.Connect(estimator.GetOutputPort(name), pose_filter.GetInputPort(name))
-    builder.Connect(pose_filter.GetOutputPort("estimate"), supervisor.GetInputPort("estimate"))
+    for name in ("estimate", "filter_state"):
+        builder.Connect(pose_filter.GetOutputPort(name), supervisor.GetInputPort(name))
     builder.Connect(goal_source.get_output_port(), supervisor.GetInputPort("goal"))
     builder.Connect(supervisor.GetOutputPort("steering_alpha"), lead.GetInputPort("alpha"))
     for sink in (lead.GetInputPort("steering_angle_measured"),

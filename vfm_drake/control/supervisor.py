@@ -51,6 +51,7 @@ class Algorithm1Supervisor(LeafSystem):
         - estimate
         - goal
         - steering_angle_measured (optional)
+        - filter_state (optional)
         output_ports:
         - steering_aim
         - steering_deadband
@@ -63,7 +64,10 @@ class Algorithm1Supervisor(LeafSystem):
     y [m], psi [rad], psi unwrapped: every decision and every aim is taken from it), rates
     (vx, vy [m/s], psidot [rad/s], nan until known) and valid flag, predicted to the
     evaluation's time; ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]);
-    ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad].
+    ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad];
+    ``filter_state`` (optional, with ``pose_filter``, the PoseFilter feeding ``estimate``
+    and driven by ``motor_command``): that filter's state, from which the supervisor then
+    predicts the same estimate itself (SupervisorInputs).
 
     Outputs:
 
@@ -97,25 +101,25 @@ class Algorithm1Supervisor(LeafSystem):
     becomes FAILED and the motor stays off.
     """
 
-    def __init__(self, params: ControllerParams):
+    def __init__(self, params: ControllerParams, pose_filter=None):
         LeafSystem.__init__(self)
         if isinstance(params.cyclic_radius_m, str):
             raise ValueError(f"cyclic_radius_m = {params.cyclic_radius_m!r}: resolve it for "
                              "the object first (config.cyclic_radius.resolve_cyclic_radius)")
         self._params = params
         self._layout = shared_layout(SupervisorState)
-        self._inputs = SupervisorInputs(self)
+        self._inputs = SupervisorInputs(self, pose_filter)
         initial = self._layout.pack(SupervisorState(RotationState(
             params.coast_deceleration_rad_s2)))
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(params.period_s, 0.0, self._update)
-        ticket = {self.discrete_state_ticket(self._state_index)}
         self._aim_slots = operator.itemgetter(*(self._layout.index(f) for f in _AIM_FIELDS))
         self._record = RecordCache(self._layout)  # the update's record, tick to tick
         self._aim_port = self.DeclareVectorOutputPort(
             "steering_aim", 1, self._calc_aim,
-            prerequisites_of_calc=ticket | self._inputs.tickets())
+            prerequisites_of_calc={self.all_state_ticket()} | self._inputs.tickets())
         self._outputs = SupervisorOutputs(self, self._layout, initial)
+        self._inputs.command = self.GetOutputPort("motor_command")
         self._steering = SupervisorSteering(
             self, params.steering_period_s, shaft=self._inputs.shaft, read=self._read_state,
             deadband_slot=self._layout.index("steering_deadband_rad"), aim=self._aim)

@@ -52,25 +52,49 @@ class SupervisorInputs:
       covariance is within bound. One port, so that an update evaluates the filter once.
     - ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]).
     - ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad].
+
+    - ``filter_state`` (optional, declared with ``pose_filter``): that PoseFilter's
+      output of the name. While it is connected, the estimate read is
+      ``pose_filter.predict_estimate`` of it, driven by the value of ``command`` (the
+      system's output port feeding the filter's ``motor_command``, set by the system),
+      not ``estimate``'s value: the same numbers where ``estimate`` is that filter's (the
+      same kernel on the same values), and no Python callback of the filter at each
+      reading (make_controller's wiring).
     """
 
-    def __init__(self, system: LeafSystem):
+    def __init__(self, system: LeafSystem, pose_filter=None):
         self.estimate = system.DeclareVectorInputPort("estimate", 7)
         self.goal = system.DeclareVectorInputPort("goal", 3)
         self.shaft = system.DeclareVectorInputPort("steering_angle_measured", 1)
+        self._filter_state = self._predict = self.command = None
+        if pose_filter is not None:
+            self._filter_state = system.DeclareVectorInputPort("filter_state",
+                                                               pose_filter.state_size)
+            self._predict = pose_filter.predict_estimate
 
     def tickets(self) -> set:
-        """The dependency tickets of the pose and the goal (what the aim is computed by)."""
-        return {self.estimate.ticket(), self.goal.ticket()}
+        """The dependency tickets of the pose and the goal (what the aim is computed by,
+        with the system's state: ``command``'s)."""
+        tickets = {self.estimate.ticket(), self.goal.ticket()}
+        if self._filter_state is not None:
+            tickets.add(self._filter_state.ticket())
+        return tickets
+
+    def _estimate(self, context) -> list:
+        """``estimate``'s 7 values now (predicted from ``filter_state`` if connected)."""
+        if self._predict is not None and self._filter_state.HasValue(context):
+            return self._predict(self._filter_state.Eval(context), context.get_time(),
+                                 self.command.Eval(context))
+        return self.estimate.Eval(context).tolist()
 
     def pose(self, context) -> list:
         """(x [m], y [m], psi [rad]) of the COM now."""
-        return self.estimate.Eval(context)[:3].tolist()
+        return self._estimate(context)[:3]
 
     def read(self, context, translation_aim) -> Readings:
         """The readings now; ``translation_aim(x, y, goal)`` gives eq. 14's aim [rad] from
         the COM at (x, y) [m] by the goal (r_g, phi_g, psi_g)."""
-        x, y, psi, vx, vy, psi_rate, valid = self.estimate.Eval(context).tolist()
+        x, y, psi, vx, vy, psi_rate, valid = self._estimate(context)
         goal = self.goal.Eval(context).tolist()
         shaft = math.nan
         if self.shaft.HasValue(context):

@@ -61,6 +61,7 @@ class PoseFilter(LeafSystem):
         - valid
         - covariance
         - rejected_frames
+        - filter_state
 
     Inputs, from a pose estimator (vfm_drake.estimation.sampled_pose_estimator):
 
@@ -108,6 +109,10 @@ class PoseFilter(LeafSystem):
     - ``covariance`` (36): the 6 x 6 covariance of (x, y, psi, vx, vy, psidot) now,
       row-major (infinite diagonal before the first frame).
     - ``rejected_frames`` (1): frames rejected by the gate so far.
+    - ``filter_state`` (``state_size``): the filter's state (pose_filter_kernels.py's
+      layout), from which ``predict_estimate`` gives ``estimate`` at any time: for a reader
+      that would evaluate ``estimate`` several times a frame, since each evaluation of a
+      Python output costs a callback; this one Drake evaluates alone.
 
     ``kernels`` is "compiled" (the arithmetic, estimation/pose_filter_kernels.py, compiled
     by numba; vfm_drake.physics.jit says what happens when numba cannot be used) or
@@ -150,10 +155,17 @@ class PoseFilter(LeafSystem):
             prerequisites_of_calc=depends)
         self.DeclareVectorOutputPort("rejected_frames", 1, self._calc_rejected,
                                      prerequisites_of_calc={self.all_state_ticket()})
+        self.DeclareStateOutputPort("filter_state", self._state_index)
+        self._estimate_out = np.zeros(7)  # predict_estimate's scratch
 
     @property
     def params(self) -> PoseFilterParams:
         return self._params
+
+    @property
+    def state_size(self) -> int:
+        """The size of the ``filter_state`` output."""
+        return kernel.SIZE
 
     @property
     def kernels(self) -> str:
@@ -247,6 +259,21 @@ class PoseFilter(LeafSystem):
         function(state.tolist(), context.get_time(), command.tolist(), driven,
                  self._list_params, values)
         output.SetFromVector(values)
+
+    def predict_estimate(self, state, time_s: float, command) -> list:
+        """The ``estimate`` output (7 floats) at ``time_s`` [s] of a filter in ``state`` (its
+        ``filter_state`` output's value, a numpy array, flagged read-only here) with
+        ``command`` on its ``motor_command`` input (a float64 array of 3): the same kernel
+        on the same values, so the same numbers as the output evaluated then."""
+        if self._estimate_entry is None:
+            values = [0.0] * 7
+            kernel.estimate(state.tolist(), time_s, command.tolist(), True,
+                            self._list_params, values)
+            return values
+        state.flags.writeable = False  # the type the entry was compiled for
+        self._estimate_entry(state, time_s, command, True, self._kernel_params,
+                             self._estimate_out)
+        return self._estimate_out.tolist()
 
     def _calc_rejected(self, context, output):
         output.SetAtIndex(0, context.get_discrete_state_vector().GetAtIndex(kernel.CLOCK + 1))
