@@ -33,7 +33,8 @@ _TO_GOAL = (Phase.ALIGN, Phase.MOVE_TO_GOAL, Phase.DONE)  # the phases whose tar
 # The slots the steering aim reads, and the phases it tells apart as floats (its state slots).
 _AIM_FIELDS = ("phase", "kick_sign", "bearing_rad", "alignment.aim_rad", "alignment.offset_rad",
                "alignment.stage", "alignment.stage_start_s", "alignment.stroke_rad",
-               "pause.paused", "pause.released", "pause.hold_rad")
+               "pause.paused", "pause.released", "pause.hold_rad", "motor.frequency_hz",
+               "motor.duty_cycle", "motor.pulse_period_s")
 _INITIATE_CIRCLE, _KICK, _ROTATE, _ALIGN = (
     float(phase) for phase in (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE, Phase.ALIGN))
 _FORWARD = float(Stroke.FORWARD)
@@ -67,7 +68,8 @@ class Algorithm1Supervisor(LeafSystem):
     ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad];
     ``filter_state`` (optional, with ``pose_filter``, the PoseFilter feeding ``estimate``
     and driven by ``motor_command``): that filter's state, from which the supervisor then
-    predicts the same estimate itself (SupervisorInputs).
+    predicts the same estimate itself, under the motor command of its own state, which
+    ``motor_command`` copies (SupervisorInputs).
 
     Outputs:
 
@@ -119,7 +121,6 @@ class Algorithm1Supervisor(LeafSystem):
             "steering_aim", 1, self._calc_aim,
             prerequisites_of_calc={self.all_state_ticket()} | self._inputs.tickets())
         self._outputs = SupervisorOutputs(self, self._layout, initial)
-        self._inputs.command = self.GetOutputPort("motor_command")
         self._steering = SupervisorSteering(
             self, params.steering_period_s, shaft=self._inputs.shaft, read=self._read_state,
             deadband_slot=self._layout.index("steering_deadband_rad"), aim=self._aim)
@@ -161,7 +162,7 @@ class Algorithm1Supervisor(LeafSystem):
         evaluated only where the aim depends on it, not while a pause holds the shaft or
         in ALIGN."""
         (phase, kick_sign, bearing, align_aim, align_offset, stage, stage_start, stroke,
-         paused, released, hold) = self._aim_slots(values)
+         paused, released, hold, *motor) = self._aim_slots(values)
         if paused > 0.5 and math.isfinite(hold) and released < 0.5:
             return hold  # pause.holds_where_it_was
         if phase == _ALIGN:  # the stroke about the aim
@@ -170,7 +171,7 @@ class Algorithm1Supervisor(LeafSystem):
                 offset = fine_alignment.forward_offset(
                     stroke, context.get_time() - stage_start, self._params)
             return align_aim + offset
-        x, y, psi = self._inputs.pose(context)
+        x, y, psi = self._inputs.pose(context, motor)
         if phase == _INITIATE_CIRCLE:
             return math.atan2(y, x)
         if phase == _KICK or phase == _ROTATE:
@@ -180,9 +181,12 @@ class Algorithm1Supervisor(LeafSystem):
 
     def _update(self, context, discrete_state):
         p = self._params
-        s = self._record.unpack(context.get_discrete_state(self._state_index).value())
+        # The next state arrives initialised to the current one, and no other event
+        # writes this group: the current state read there, for less than from context.
+        s = self._record.unpack(discrete_state.get_value(self._state_index))
         now = self._inputs.read(
-            context, lambda x, y, goal: self._translation_aim(x, y, s.phase, goal))
+            context, lambda x, y, goal: self._translation_aim(x, y, s.phase, goal),
+            (s.motor.frequency_hz, s.motor.duty_cycle, s.motor.pulse_period_s))
         s.last_valid_s = now.t if now.valid else s.last_valid_s
         s.rate_known_s = now.t if math.isfinite(now.psi_rate) else s.rate_known_s
         if s.phase in (Phase.KICK, Phase.ROTATE):

@@ -10,6 +10,7 @@ import functools
 import math
 import typing
 
+import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from vfm_drake.control.named_state import StateLayout
@@ -55,52 +56,58 @@ class SupervisorInputs:
 
     - ``filter_state`` (optional, declared with ``pose_filter``): that PoseFilter's
       output of the name. While it is connected, the estimate read is
-      ``pose_filter.predict_estimate`` of it, driven by the value of ``command`` (the
-      system's output port feeding the filter's ``motor_command``, set by the system),
-      not ``estimate``'s value: the same numbers where ``estimate`` is that filter's (the
-      same kernel on the same values), and no Python callback of the filter at each
-      reading (make_controller's wiring).
+      ``pose_filter.predict_estimate`` of it under the motor command the reader gives
+      (the system's state slots its ``motor_command`` output copies, to which the filter's
+      ``motor_command`` is connected), not ``estimate``'s value: the same numbers where
+      ``estimate`` is that filter's (the same kernel on the same values), and no Python
+      callback of the filter at each reading (make_controller's wiring).
     """
 
     def __init__(self, system: LeafSystem, pose_filter=None):
         self.estimate = system.DeclareVectorInputPort("estimate", 7)
         self.goal = system.DeclareVectorInputPort("goal", 3)
         self.shaft = system.DeclareVectorInputPort("steering_angle_measured", 1)
-        self._filter_state = self._predict = self.command = None
+        self._filter_state = self._predict = None
         if pose_filter is not None:
             self._filter_state = system.DeclareVectorInputPort("filter_state",
                                                                pose_filter.state_size)
             self._predict = pose_filter.predict_estimate
+        self._command = np.zeros(3)  # the motor command predict_estimate is given
 
     def tickets(self) -> set:
         """The dependency tickets of the pose and the goal (what the aim is computed by,
-        with the system's state: ``command``'s)."""
+        with the system's state: the motor command's)."""
         tickets = {self.estimate.ticket(), self.goal.ticket()}
         if self._filter_state is not None:
             tickets.add(self._filter_state.ticket())
         return tickets
 
-    def _estimate(self, context) -> list:
-        """``estimate``'s 7 values now (predicted from ``filter_state`` if connected)."""
+    def _estimate(self, context, t: float, command) -> list:
+        """``estimate``'s 7 values at ``t`` [s], the context's time (predicted from
+        ``filter_state`` if connected, under ``command``: the 3 motor command slots)."""
         if self._predict is not None and self._filter_state.HasValue(context):
-            return self._predict(self._filter_state.Eval(context), context.get_time(),
-                                 self.command.Eval(context))
+            drive = self._command
+            drive[0], drive[1], drive[2] = command
+            return self._predict(self._filter_state.Eval(context), t, drive)
         return self.estimate.Eval(context).tolist()
 
-    def pose(self, context) -> list:
-        """(x [m], y [m], psi [rad]) of the COM now."""
-        return self._estimate(context)[:3]
+    def pose(self, context, command) -> list:
+        """(x [m], y [m], psi [rad]) of the COM now; ``command``: the system's motor
+        command slots (3 floats)."""
+        return self._estimate(context, context.get_time(), command)[:3]
 
-    def read(self, context, translation_aim) -> Readings:
+    def read(self, context, translation_aim, command) -> Readings:
         """The readings now; ``translation_aim(x, y, goal)`` gives eq. 14's aim [rad] from
-        the COM at (x, y) [m] by the goal (r_g, phi_g, psi_g)."""
-        x, y, psi, vx, vy, psi_rate, valid = self._estimate(context)
+        the COM at (x, y) [m] by the goal (r_g, phi_g, psi_g); ``command``: the system's
+        motor command slots (3 floats)."""
+        t = context.get_time()
+        x, y, psi, vx, vy, psi_rate, valid = self._estimate(context, t, command)
         goal = self.goal.Eval(context).tolist()
         shaft = math.nan
         if self.shaft.HasValue(context):
             shaft = float(self.shaft.Eval(context)[0])
         return Readings(
-            context.get_time(), valid > 0.5, math.hypot(x, y), math.atan2(y, x), psi,
+            t, valid > 0.5, math.hypot(x, y), math.atan2(y, x), psi,
             psi_rate, goal[0] * math.cos(goal[1]), goal[0] * math.sin(goal[1]), goal[2], x, y,
             vx, vy, translation_aim(x, y, goal), shaft)
 
