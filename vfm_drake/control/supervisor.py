@@ -177,7 +177,7 @@ class Algorithm1Supervisor(LeafSystem):
         if phase == _KICK or phase == _ROTATE:
             theta = math.pi if phase == _ROTATE else kick_sign * self._params.kick_angle_rad
             return circle.rotation_aim(psi, bearing, theta)
-        return self._translation_aim(x, y, phase, self._inputs.goal.Eval(context))
+        return self._translation_aim(x, y, phase, self._inputs.goal.Eval(context).tolist())
 
     def _update(self, context, discrete_state):
         p = self._params

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import functools
 import math
+import operator
 import typing
 
 import numpy as np
@@ -157,13 +158,15 @@ class SupervisorOutputs:
     port is evaluated by Drake alone, with the same values at the same times."""
 
     def __init__(self, system: LeafSystem, layout, initial):
-        self._groups, self.state_index = [], {}
+        self._groups, self.state_index, slots = [], {}, []
         for name, field, size in COPIED_OUTPUTS:
             start = layout.index(field)
             index = system.DeclareDiscreteState(BasicVector(initial[start:start + size]))
             system.DeclareStateOutputPort(name, index)
             self._groups.append((index, start, size))
             self.state_index[name] = index
+            slots += range(start, start + size)
+        self._copied = operator.itemgetter(*slots)  # all the copied slots, to compare at once
 
     def write(self, discrete_state, packed, previous: list | None) -> list:
         """Copies the slots of ``packed`` (the state vector just computed, a numpy array)
@@ -173,6 +176,8 @@ class SupervisorOutputs:
         without it. Returns ``packed``'s values. At most ticks a phase's drive and
         deadband stay, so this writes none or one of the four."""
         values = packed.tolist()
+        if previous is not None and self._copied(values) == self._copied(previous):
+            return values
         for index, start, size in self._groups:
             end = start + size
             if previous is None or values[start:end] != previous[start:end]:

@@ -262,15 +262,16 @@ class PoseFilter(LeafSystem):
 
     def predict_estimate(self, state, time_s: float, command) -> list:
         """The ``estimate`` output (7 floats) at ``time_s`` [s] of a filter in ``state`` (its
-        ``filter_state`` output's value, a numpy array, flagged read-only here) with
-        ``command`` on its ``motor_command`` input (a float64 array of 3): the same kernel
-        on the same values, so the same numbers as the output evaluated then."""
+        ``filter_state`` output's value, a float64 array) with ``command`` on its
+        ``motor_command`` input (a float64 array of 3): the same kernel on the same values,
+        so the same numbers as the output evaluated then."""
         if self._estimate_entry is None:
             values = [0.0] * 7
             kernel.estimate(state.tolist(), time_s, command.tolist(), True,
                             self._list_params, values)
             return values
-        state.flags.writeable = False  # the type the entry was compiled for
+        # A writable state passes for the read-only one the entry was compiled for (which
+        # it only reads).
         self._estimate_entry(state, time_s, command, True, self._kernel_params,
                              self._estimate_out)
         return self._estimate_out.tolist()
