@@ -21,17 +21,21 @@ import time
 from pydrake.systems.framework import LeafSystem
 
 import vfm_drake.trial as trial
+from vfm_drake.control.named_state import StateLayout
+from vfm_drake.control.supervisor_ports import RecordCache, SupervisorInputs, SupervisorOutputs
 from vfm_drake.control.supervisor_steering import SupervisorSteering
 from vfm_drake.experiments.benchmark import closed_loop_run
 
 PACKAGES = ("vfm_drake.systems", "vfm_drake.estimation", "vfm_drake.control")
-# Classes whose methods are a system's callbacks though they are no LeafSystem.
-HELPERS = (SupervisorSteering,)
+# Classes whose methods are a system's callbacks, or the parts of one, though they are no
+# LeafSystem: their public methods timed too (the supervisor's reading, packing and
+# writing of its state).
+HELPERS = (SupervisorSteering, SupervisorInputs, SupervisorOutputs, RecordCache, StateLayout)
 
 
 def instrument(totals: dict, counts: collections.Counter) -> None:
-    """Wraps the private methods of every LeafSystem (and HELPERS) in PACKAGES, and the
-    trial monitor, with an exclusive timer adding into ``totals`` [s] and ``counts``."""
+    """Wraps the private methods of every LeafSystem in PACKAGES, every method of HELPERS
+    and the trial monitor, with an exclusive timer adding into ``totals`` [s] and ``counts``."""
     stack = [0.0]
 
     def timed(name, method):
@@ -57,8 +61,8 @@ def instrument(totals: dict, counts: collections.Counter) -> None:
                         and cls.__module__ == module.__name__):
                     continue
                 for name, method in list(vars(cls).items()):
-                    if (name.startswith("_") and not name.startswith("__")
-                            and inspect.isfunction(method)):
+                    if (not name.startswith("__") and inspect.isfunction(method)
+                            and (name.startswith("_") or cls in HELPERS)):
                         setattr(cls, name, timed(f"{cls.__name__}.{name}", method))
     trial.RunMonitor.__call__ = timed("RunMonitor.__call__", trial.RunMonitor.__call__)
 

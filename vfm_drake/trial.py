@@ -22,7 +22,7 @@ import numpy as np
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
-from pydrake.systems.primitives import LogVectorOutput
+from pydrake.systems.primitives import LogVectorOutput, Multiplexer
 
 from vfm_drake.config import InitialState, Scenario
 from vfm_drake.config.cyclic_radius import resolve_cyclic_radius, shaft_drift_speed
@@ -271,9 +271,9 @@ def run_trial(*, scenario: Scenario, goal, hardware: bool = False,
     truth = station.HasOutputPort("object_state")
     pose_port = station.GetOutputPort("object_state") if truth else estimator.GetOutputPort(
         "estimated_state")
-    logs = {name: LogVectorOutput(port, builder, log_period_s) for name, port in (
-        ("states", pose_port), ("estimates", estimator.GetOutputPort("estimated_state")),
-        ("phases", supervisor.GetOutputPort("phase")))}
+    log = _log_together(builder, log_period_s, pose_port,
+                        estimator.GetOutputPort("estimated_state"),
+                        supervisor.GetOutputPort("phase"))
     if meshcat is not None:
         start_recording(builder, meshcat, scenario=scenario, station=station,
                         pose_port=pose_port, goal=goal)
@@ -293,14 +293,14 @@ def run_trial(*, scenario: Scenario, goal, hardware: bool = False,
             publish_motor_off(lcm, config, station, root, scenario)
     if meshcat is not None:
         publish_recording(meshcat)
-    data = {name: log.FindLog(root).data() for name, log in logs.items()}
-    phases = data["phases"][0].copy()
+    states, estimates, phases = _split_log(log.FindLog(root).data(), pose_port.size(), 3)
+    phases = phases[0].copy()
     phase, failure = monitor.phase(), monitor.failure()
     final_estimate = estimator.GetOutputPort("estimated_state").Eval(
         estimator.GetMyContextFromRoot(root)).copy()
     final_state = pose_port.Eval(station.GetMyContextFromRoot(root)).copy() if truth else (
         np.concatenate([final_estimate, np.zeros(3)]))
-    states = data["states"].T.copy()
+    states = states.T.copy()
     return ManipulationResult(
         goal=tuple(float(g) for g in goal), final_state=final_state,
         final_estimate=final_estimate, success=phase == Phase.DONE and not monitor.dropped,
@@ -309,10 +309,26 @@ def run_trial(*, scenario: Scenario, goal, hardware: bool = False,
         phase_durations_s={p.name.lower(): float(np.sum(phases[:-1] == p) * log_period_s)
                            for p in Phase if p < Phase.DONE},
         sim_seconds=root.get_time(), wall_seconds=wall,
-        times=logs["phases"].FindLog(root).sample_times().copy(),
+        times=log.FindLog(root).sample_times().copy(),
         states=states if truth else np.hstack([states, np.zeros_like(states)]),
-        estimates=data["estimates"].T.copy(), phases=phases,
+        estimates=estimates.T.copy(), phases=phases,
         state_source=GROUND_TRUTH if truth else ESTIMATE_ONLY)
+
+
+def _log_together(builder: DiagramBuilder, period_s: float, *ports):
+    """One logger of ``ports`` (vector output ports) side by side, every ``period_s`` [s]:
+    the values and times separate loggers would record, for one publish each time instead
+    of one per port (a logger's publish costs about a microsecond)."""
+    mux = builder.AddSystem(Multiplexer([port.size() for port in ports]))
+    for k, port in enumerate(ports):
+        builder.Connect(port, mux.get_input_port(k))
+    return LogVectorOutput(mux.get_output_port(), builder, period_s)
+
+
+def _split_log(data: np.ndarray, *sizes: int) -> list:
+    """The rows of ``data`` (a _log_together log's) of each port: the first ``sizes``, then
+    the rest."""
+    return np.split(data, np.cumsum(sizes))
 
 
 def publish_motor_off(lcm: DrakeLcm, config: HardwareConfig, station, root, scenario):
