@@ -52,3 +52,42 @@ def test_the_controller_aims_the_shaft_from_the_com_at_o_first(scenario):
     assert miss < scenario.controller.position_tolerance_m + 0.0005
     assert abs(wrap_to_pi(shaft - (phi + math.pi))) < 0.5 * math.pi  # towards O, not away
     assert shaft == pytest.approx(phi0 + math.pi - 2.0 * math.pi, abs=math.pi)  # short way
+
+
+@pytest.mark.parametrize("kernels", ["compiled", "python"])
+def test_the_supervisor_predicts_the_filter_s_estimate_bit_for_bit(scenario, kernels):
+    """The supervisor reads the pose filter's estimate by predicting it from the filter's
+    state under its own motor command (PoseFilter.predict_estimate, SupervisorInputs): at
+    every step of the Quick start's first 12 s (the pauses, the translation to O and the
+    rotation phases), what it predicts is exactly what the filter's ``estimate`` output
+    gives, and the motor command it predicts under is the filter's ``motor_command``."""
+    scenario = resolve_cyclic_radius(scenario)
+    scenario.simulation = dc.replace(scenario.simulation, fidelity="averaged", kernels=kernels)
+    scenario.initial_state = InitialState(r_m=0.01, phi_rad=math.radians(-30.0),
+                                          shaft_angle_rad=math.radians(150.0))
+    builder = DiagramBuilder()
+    station = builder.AddSystem(make_simulation_station(scenario))
+    estimator = add_pose_estimator(builder, station, scenario)
+    controller = make_controller(builder, station=station, estimator=estimator,
+                                 params=scenario.controller, camera=scenario.camera,
+                                 goal=(0.015, math.radians(60.0), math.radians(45.0)),
+                                 erm=scenario.erm, kernels=kernels)
+    simulator = Simulator(builder.Build())
+    root = simulator.get_mutable_context()
+    pose_filter, supervisor = controller.pose_filter, controller.supervisor
+    filter_context = pose_filter.GetMyContextFromRoot(root)
+    supervisor_context = supervisor.GetMyContextFromRoot(root)
+    motor = supervisor.GetOutputPort("motor_command")
+    filter_state = supervisor.GetInputPort("filter_state")
+    phases = set()
+    simulator.Initialize()
+    while root.get_time() < 12.0:
+        simulator.AdvanceTo(root.get_time() + 0.004)  # between and at the ticks
+        command = pose_filter.GetInputPort("motor_command").Eval(filter_context)
+        assert list(command) == list(motor.Eval(supervisor_context))
+        predicted = pose_filter.predict_estimate(filter_state.Eval(supervisor_context),
+                                                 root.get_time(), command)
+        wanted = pose_filter.GetOutputPort("estimate").Eval(filter_context).tolist()
+        assert predicted == pytest.approx(wanted, abs=0.0, rel=0.0, nan_ok=True)
+        phases.add(Phase(int(supervisor.GetOutputPort("phase").Eval(supervisor_context)[0])))
+    assert {Phase.MOVE_TO_COM, Phase.INITIATE_CIRCLE} <= phases
