@@ -35,9 +35,10 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     connects them:
 
     - from ``estimator``: ``estimated_state``, ``measurement_valid`` and
-      ``measurement_time`` to the PoseFilter, whose ``estimate`` (pose, rates, valid) the
-      supervisor decides and steers by (predicting it itself from the filter's
-      ``filter_state``: the same numbers, without a callback of the filter each time);
+      ``measurement_time`` to the PoseFilter, whose estimate (pose, rates, valid) the
+      supervisor decides and steers by, predicting it itself from the filter's
+      ``filter_state`` (the same numbers as the filter's ``estimate`` output, without a
+      callback of the filter each time);
     - from ``station``: ``steering_angle_measured`` (to the LeadLimit, the supervisor and
       the PoseFilter); to ``station``: ``steering_angle_command`` (the LeadLimit's, of the
       supervisor's ``steering_alpha``: its aim sampled as a SteeringFrame would, in the
@@ -69,8 +70,8 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     goal_source = builder.AddNamedSystem("goal", ConstantVectorSource(list(goal)))
     for name in _MEASURED:
         builder.Connect(estimator.GetOutputPort(name), pose_filter.GetInputPort(name))
-    for name in ("estimate", "filter_state"):
-        builder.Connect(pose_filter.GetOutputPort(name), supervisor.GetInputPort(name))
+    builder.Connect(pose_filter.GetOutputPort("filter_state"),
+                    supervisor.GetInputPort("filter_state"))
     builder.Connect(goal_source.get_output_port(), supervisor.GetInputPort("goal"))
     builder.Connect(supervisor.GetOutputPort("steering_alpha"), lead.GetInputPort("alpha"))
     for sink in (lead.GetInputPort("steering_angle_measured"),

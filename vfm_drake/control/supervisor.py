@@ -52,7 +52,7 @@ class Algorithm1Supervisor(LeafSystem):
         - estimate
         - goal
         - steering_angle_measured (optional)
-        - filter_state (optional)
+        - filter_state (with pose_filter)
         output_ports:
         - steering_aim
         - steering_deadband
@@ -66,10 +66,11 @@ class Algorithm1Supervisor(LeafSystem):
     (vx, vy [m/s], psidot [rad/s], nan until known) and valid flag, predicted to the
     evaluation's time; ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]);
     ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad];
-    ``filter_state`` (optional, with ``pose_filter``, the PoseFilter feeding ``estimate``
-    and driven by ``motor_command``): that filter's state, from which the supervisor then
-    predicts the same estimate itself, under the motor command of its own state, which
-    ``motor_command`` copies (SupervisorInputs).
+    ``filter_state`` (declared with ``pose_filter``, the PoseFilter feeding ``estimate``
+    and driven by ``motor_command``, and then required): that filter's state, from which
+    the supervisor then predicts the same estimate itself, under the motor command of its
+    own state, which ``motor_command`` copies (SupervisorInputs); ``estimate`` is then
+    not read.
 
     Outputs:
 

@@ -54,14 +54,13 @@ class SupervisorInputs:
       covariance is within bound. One port, so that an update evaluates the filter once.
     - ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]).
     - ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad].
-
-    - ``filter_state`` (optional, declared with ``pose_filter``): that PoseFilter's
-      output of the name. While it is connected, the estimate read is
-      ``pose_filter.predict_estimate`` of it under the motor command the reader gives
-      (the system's state slots its ``motor_command`` output copies, to which the filter's
-      ``motor_command`` is connected), not ``estimate``'s value: the same numbers where
-      ``estimate`` is that filter's (the same kernel on the same values), and no Python
-      callback of the filter at each reading (make_controller's wiring).
+    - ``filter_state`` (declared with ``pose_filter``, and then read instead of
+      ``estimate``): that PoseFilter's output of the name, of which the estimate read is
+      ``pose_filter.predict_estimate`` under the motor command the reader gives (the
+      system's state slots that its ``motor_command`` output copies, to which the
+      filter's ``motor_command`` is connected): the same numbers as the filter's
+      ``estimate`` (the same kernel on the same values), without a Python callback of
+      the filter at each reading (make_controller's wiring).
     """
 
     def __init__(self, system: LeafSystem, pose_filter=None):
@@ -85,8 +84,8 @@ class SupervisorInputs:
 
     def _estimate(self, context, t: float, command) -> list:
         """``estimate``'s 7 values at ``t`` [s], the context's time (predicted from
-        ``filter_state`` if connected, under ``command``: the 3 motor command slots)."""
-        if self._predict is not None and self._filter_state.HasValue(context):
+        ``filter_state`` if declared, under ``command``: the 3 motor command slots)."""
+        if self._predict is not None:
             drive = self._command
             drive[0], drive[1], drive[2] = command
             return self._predict(self._filter_state.Eval(context), t, drive)
