@@ -33,8 +33,8 @@ _TO_GOAL = (Phase.ALIGN, Phase.MOVE_TO_GOAL, Phase.DONE)  # the phases whose tar
 # The slots the steering aim reads, and the phases it tells apart as floats (its state slots).
 _AIM_FIELDS = ("phase", "kick_sign", "bearing_rad", "alignment.aim_rad", "alignment.offset_rad",
                "alignment.stage", "alignment.stage_start_s", "alignment.stroke_rad",
-               "pause.paused", "pause.released", "pause.hold_rad", "motor.frequency_hz",
-               "motor.duty_cycle", "motor.pulse_period_s")
+               "pause.paused", "pause.released", "pause.hold_rad", "goal.x_m", "goal.y_m",
+               "motor.frequency_hz", "motor.duty_cycle", "motor.pulse_period_s")
 _INITIATE_CIRCLE, _KICK, _ROTATE, _ALIGN = (
     float(phase) for phase in (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE, Phase.ALIGN))
 _FORWARD = float(Stroke.FORWARD)
@@ -64,7 +64,8 @@ class Algorithm1Supervisor(LeafSystem):
     Inputs (frame O; supervisor_ports.py): ``estimate`` (7), PoseFilter's pose (x [m],
     y [m], psi [rad], psi unwrapped: every decision and every aim is taken from it), rates
     (vx, vy [m/s], psidot [rad/s], nan until known) and valid flag, predicted to the
-    evaluation's time; ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]);
+    evaluation's time; ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]), read at
+    initialisation (a trial's goal is constant);
     ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad];
     ``filter_state`` (declared with ``pose_filter``, the PoseFilter feeding ``estimate``
     and driven by ``motor_command``, and then required): that filter's state, from which
@@ -116,6 +117,7 @@ class Algorithm1Supervisor(LeafSystem):
             params.coast_deceleration_rad_s2)))
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(params.period_s, 0.0, self._update)
+        self._inputs.read_goal_at_initialization(self, self._state_index, self._layout)
         self._aim_slots = operator.itemgetter(*(self._layout.index(f) for f in _AIM_FIELDS))
         self._record = RecordCache(self._layout)  # the update's record, tick to tick
         self._aim_port = self.DeclareVectorOutputPort(
@@ -141,13 +143,13 @@ class Algorithm1Supervisor(LeafSystem):
         return self._layout.unpack(context.get_discrete_state(self._state_index).value())
 
     @staticmethod
-    def _translation_aim(x: float, y: float, phase: Phase | float, goal) -> float:
+    def _translation_aim(x: float, y: float, phase: Phase | float, goal_x: float,
+                         goal_y: float) -> float:
         """Eq. 14's shaft direction [rad] from the COM at (x, y) [m] to ``phase``'s target
-        (a Phase or its value), the goal being (r_g [m], phi_g [rad], psi_g [rad])."""
-        target = (0.0, 0.0)
+        (a Phase or its value), the goal being at (goal_x, goal_y) [m] in O."""
         if phase in _TO_GOAL:
-            target = (goal[0] * math.cos(goal[1]), goal[0] * math.sin(goal[1]))
-        return position_law_aim(x, y, *target)
+            return position_law_aim(x, y, goal_x, goal_y)
+        return position_law_aim(x, y, 0.0, 0.0)
 
     def _calc_aim(self, context, output):
         output.SetAtIndex(0, self._aim(context, self._read_state(context)))
@@ -163,7 +165,7 @@ class Algorithm1Supervisor(LeafSystem):
         evaluated only where the aim depends on it, not while a pause holds the shaft or
         in ALIGN."""
         (phase, kick_sign, bearing, align_aim, align_offset, stage, stage_start, stroke,
-         paused, released, hold, *motor) = self._aim_slots(values)
+         paused, released, hold, goal_x, goal_y, *motor) = self._aim_slots(values)
         if paused > 0.5 and math.isfinite(hold) and released < 0.5:
             return hold  # pause.holds_where_it_was
         if phase == _ALIGN:  # the stroke about the aim
@@ -178,16 +180,17 @@ class Algorithm1Supervisor(LeafSystem):
         if phase == _KICK or phase == _ROTATE:
             theta = math.pi if phase == _ROTATE else kick_sign * self._params.kick_angle_rad
             return circle.rotation_aim(psi, bearing, theta)
-        return self._translation_aim(x, y, phase, self._inputs.goal.Eval(context).tolist())
+        return self._translation_aim(x, y, phase, goal_x, goal_y)
 
     def _update(self, context, discrete_state):
         p = self._params
         # The next state arrives initialised to the current one, and no other event
         # writes this group: the current state read there, for less than from context.
         s = self._record.unpack(discrete_state.get_value(self._state_index))
+        goal = s.goal
         now = self._inputs.read(
-            context, lambda x, y, goal: self._translation_aim(x, y, s.phase, goal),
-            (s.motor.frequency_hz, s.motor.duty_cycle, s.motor.pulse_period_s))
+            context, lambda x, y: self._translation_aim(x, y, s.phase, goal.x_m, goal.y_m),
+            (s.motor.frequency_hz, s.motor.duty_cycle, s.motor.pulse_period_s), goal)
         s.last_valid_s = now.t if now.valid else s.last_valid_s
         s.rate_known_s = now.t if math.isfinite(now.psi_rate) else s.rate_known_s
         if s.phase in (Phase.KICK, Phase.ROTATE):

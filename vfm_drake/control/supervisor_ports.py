@@ -52,7 +52,9 @@ class SupervisorInputs:
       psidot [rad/s], valid), predicted to the evaluation's time (PoseFilter's
       ``estimate``): psi unwrapped, psidot nan until known, valid 1 while the estimate's
       covariance is within bound. One port, so that an update evaluates the filter once.
-    - ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]).
+    - ``goal`` (3): (r_g [m], phi_g [rad], psi_g [rad]), read once, at initialisation,
+      into the state (``read_goal_at_initialization``): a trial's goal is constant, and
+      the readings and the aim then take it from the state they read anyway.
     - ``steering_angle_measured`` (1, optional): the shaft's encoder angle [rad].
     - ``filter_state`` (declared with ``pose_filter``, and then read instead of
       ``estimate``): that PoseFilter's output of the name, of which the estimate read is
@@ -74,10 +76,23 @@ class SupervisorInputs:
             self._predict = pose_filter.predict_estimate
         self._command = np.zeros(3)  # the motor command predict_estimate is given
 
+    def read_goal_at_initialization(self, system: LeafSystem, state_index, layout) -> None:
+        """Declares on ``system`` an initialisation event writing the goal, as its
+        GoalState, into the slots ``goal.*`` of its state group ``state_index`` (laid out
+        by ``layout``)."""
+        x, y, psi = (layout.index(f"goal.{name}") for name in ("x_m", "y_m", "psi_rad"))
+
+        def initialize(context, discrete_state):
+            r_g, phi_g, psi_g = self.goal.Eval(context).tolist()
+            state = discrete_state.get_mutable_value(state_index)
+            state[x], state[y], state[psi] = r_g * math.cos(phi_g), r_g * math.sin(phi_g), psi_g
+
+        system.DeclareInitializationDiscreteUpdateEvent(initialize)
+
     def tickets(self) -> set:
-        """The dependency tickets of the pose and the goal (what the aim is computed by,
-        with the system's state: the motor command's)."""
-        tickets = {self.estimate.ticket(), self.goal.ticket()}
+        """The dependency tickets of the pose (what the aim is computed by, with the
+        system's state: the motor command's and the goal's)."""
+        tickets = {self.estimate.ticket()}
         if self._filter_state is not None:
             tickets.add(self._filter_state.ticket())
         return tickets
@@ -96,20 +111,19 @@ class SupervisorInputs:
         command slots (3 floats)."""
         return self._estimate(context, context.get_time(), command)[:3]
 
-    def read(self, context, translation_aim, command) -> Readings:
-        """The readings now; ``translation_aim(x, y, goal)`` gives eq. 14's aim [rad] from
-        the COM at (x, y) [m] by the goal (r_g, phi_g, psi_g); ``command``: the system's
-        motor command slots (3 floats)."""
+    def read(self, context, translation_aim, command, goal) -> Readings:
+        """The readings now; ``translation_aim(x, y)`` gives eq. 14's aim [rad] from the
+        COM at (x, y) [m]; ``command``: the system's motor command slots (3 floats);
+        ``goal``: its GoalState."""
         t = context.get_time()
         x, y, psi, vx, vy, psi_rate, valid = self._estimate(context, t, command)
-        goal = self.goal.Eval(context).tolist()
         shaft = math.nan
         if self.shaft.HasValue(context):
             shaft = float(self.shaft.Eval(context)[0])
         return Readings(
             t, valid > 0.5, math.hypot(x, y), math.atan2(y, x), psi,
-            psi_rate, goal[0] * math.cos(goal[1]), goal[0] * math.sin(goal[1]), goal[2], x, y,
-            vx, vy, translation_aim(x, y, goal), shaft)
+            psi_rate, goal.x_m, goal.y_m, goal.psi_rad, x, y, vx, vy, translation_aim(x, y),
+            shaft)
 
 
 @functools.cache

@@ -23,6 +23,16 @@ class MotorCommand:
 
 
 @dc.dataclass
+class GoalState:
+    """The goal as read at initialisation (SupervisorInputs): the COM's (x, y) [m] in O
+    and psi_g [rad]."""
+
+    x_m: float = 0.0
+    y_m: float = 0.0
+    psi_rad: float = 0.0
+
+
+@dc.dataclass
 class SupervisorState:
     """The supervisor's discrete state (laid out by StateLayout)."""
 
@@ -39,3 +49,4 @@ class SupervisorState:
     pause: PauseState = dc.field(default_factory=PauseState)
     alignment: AlignmentState = dc.field(default_factory=AlignmentState)
     drag: DragState = dc.field(default_factory=DragState)
+    goal: GoalState = dc.field(default_factory=GoalState)
