@@ -132,7 +132,15 @@ class RunMonitor:
     (``end_on_drop``: the run ends where and when the monitor would end it), and no
     monitor is installed; else the monitor tests the drop and the phase after every step
     (with a supervisor, whose decisions at the drop's tick would be applied before the
-    dynamics' update ended the run)."""
+    dynamics' update ended the run).
+
+    Why the supervisor's own update does not end the run at DONE or FAILED (returning
+    EventStatus.ReachedTermination): Drake's simulator then stops at that update's time,
+    with every update of that time applied, while the monitor stops at the end of the
+    next step, before that step's updates: the same states, but an end time up to a block
+    earlier, the final estimate predicted to that time and a log sample fewer. Ending
+    where the monitor does needs a test at the end of every step, which is what a monitor
+    is."""
 
     def __init__(self, simulator: Simulator, *, station, thin_object=None, supervisor=None):
         root = simulator.get_mutable_context()
