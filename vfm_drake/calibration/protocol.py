@@ -128,13 +128,17 @@ def recentre() -> Segment:
 
 def probe_protocol(name: str = "full") -> list[Segment]:
     """The segments of the protocol ``name``: "full" (the lab's, under 2 minutes) or
-    "short" (half a minute: one drift per frequency; for tests and a quick check).
+    "short" (a minute: one drift per frequency; for tests and a quick check). The short
+    one's second, 3 s drift at 130 Hz, nearer eq. 9's threshold than 140 Hz, pins mu_s,
+    its flattest field: with the pose_noise camera the fit's mu_s sigma from 4.1 % to
+    2.7 % (docs/calibration.md, "Through the SIL").
 
     Each drift is followed by a recentring, which leaves the shaft along the drift's
     opposite direction; the next segment starts there or a quarter turn away, so that
     the rests' shaft moves stay short."""
     if name == "short":
-        body = [drift(140.0, 0.0, 2.0), drift(280.0, 180.0, 1.2), drift(200.0, 90.0, 1.5),
+        body = [drift(140.0, 0.0, 2.0), drift(130.0, 180.0, 3.0), drift(280.0, 180.0, 1.2),
+                drift(200.0, 90.0, 1.5),
                 drift(220.0, 270.0, 1.5, duty=0.5, period_s=0.1),
                 stroke(90.0, 30.0, start_deg=90.0),
                 stroke(90.0, 90.0, start_deg=90.0, hold_s=0.3, frequency_hz=200.0),
