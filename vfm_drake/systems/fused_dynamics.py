@@ -92,10 +92,14 @@ class FusedVfmDynamics(LeafSystem):
         x0 = [*cartesian_state(s.r_m, s.phi_rad, s.psi_rad, s.rdot_m_s, s.phidot_rad_s,
                                s.psidot_rad_s), 0.0, 0.0, s.shaft_angle_rad, 0.0, 0.0,
               contact_law.params.rest_gap, 0.0]
-        self._state_index = self.DeclareDiscreteState(BasicVector(x0))
-        self._object_index = self.DeclareDiscreteState(BasicVector(polar_state(*x0[:6])))
-        self._measured_index = self.DeclareDiscreteState(BasicVector(
+        state_index = self.DeclareDiscreteState(BasicVector(x0))
+        object_index = self.DeclareDiscreteState(BasicVector(polar_state(*x0[:6])))
+        measured_index = self.DeclareDiscreteState(BasicVector(
             [loop.measured_angle(s.shaft_angle_rad)]))
+        # The groups' indices as plain ints: the bindings take an int in a fifth of a
+        # microsecond less than a DiscreteStateIndex (three calls at every block).
+        self._state_index, self._object_index, self._measured_index = (
+            int(state_index), int(object_index), int(measured_index))
         self._outline = outline
         # 1 where the run ends at a drop (end_on_drop), else 0.
         self._end_on_drop_index = self.DeclareNumericParameter(BasicVector([0.0]))
@@ -113,9 +117,8 @@ class FusedVfmDynamics(LeafSystem):
         update = self._update_python if self._entry is None else self._update_compiled
         self.DeclarePeriodicDiscreteUpdateEvent(block_period_s, 0.0, update)
         self._measured_port = self.DeclareStateOutputPort("steering_angle_measured",
-                                                          self._measured_index)
-        self._object_state_port = self.DeclareStateOutputPort("object_state",
-                                                              self._object_index)
+                                                          measured_index)
+        self._object_state_port = self.DeclareStateOutputPort("object_state", object_index)
 
     @property
     def kernels(self) -> str:
