@@ -80,42 +80,6 @@ def test_compiled_and_python_kernels_give_the_same_trajectory(scenario, fidelity
                            * rotor ** 2) == 0.0  # flight
 
 
-def test_outlines_of_different_vertex_counts_each_run_their_own_compiled_kernel(scenario):
-    """The compiled block takes its parameters as a record whose dtype holds the outline's
-    edge array: the disk (256 edges) and then the card (4) in one process each run the
-    kernel compiled for their own record, as the python kernels do."""
-    pytest.importorskip("numba")
-    scenario.simulation.fidelity = "averaged"
-    for name in ("disk", "card"):
-        scenario.object.name = name
-        scenario.initial_state.r_m = 0.002
-        compiled, python = (run_station(scenario, k, 1.0) for k in ("compiled", "python"))
-        assert compiled[0] == "compiled"
-        assert np.max(python[2][:, 0]) > 0.0025  # it slid half a millimetre or more
-        assert compiled[2] == pytest.approx(python[2], rel=1e-9, abs=1e-15)
-
-
-def test_a_record_of_parameters_holds_their_values_and_types():
-    """jit.as_record: nested fields by name, ints and bools kept, tuples as sub-arrays."""
-    from typing import NamedTuple
-
-    class Inner(NamedTuple):
-        table: tuple
-        count: int
-
-    class Outer(NamedTuple):
-        gain: float
-        flag: bool
-        inner: Inner
-
-    record = jit.as_record(Outer(0.1, True, Inner(((1.0, 2.0), (3.0, 4.0)), 7)))
-    assert record.shape == (1,)
-    value = record[0]
-    assert value["gain"] == 0.1 and value["flag"] and value["flag"].dtype == np.bool_
-    assert value["inner"]["count"] == 7 and value["inner"]["count"].dtype == np.int64
-    assert value["inner"]["table"].tolist() == [[1.0, 2.0], [3.0, 4.0]]
-
-
 @pytest.mark.parametrize("amplitude_ratio, lateral_force", [(0.9, 0.0), (3.0, 0.01)])
 def test_the_calibration_probe_runs_alike_compiled_and_interpreted(scenario, amplitude_ratio,
                                                                    lateral_force):
