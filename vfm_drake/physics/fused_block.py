@@ -4,8 +4,7 @@
 in the order Drake runs the separate systems' simultaneous discrete updates (every step
 uses the states at its start), and writes the outputs. It is the loop of
 vfm_drake.systems.fused_dynamics.FusedVfmDynamics, interpreted with lists (the reference)
-or compiled by numba (vfm_drake.physics.jit.compile_kernel), its parameters then records
-(``run_block_on_records``): the same code.
+or compiled by numba with arrays (vfm_drake.physics.jit.compile_kernel): the same code.
 """
 
 from __future__ import annotations
@@ -22,7 +21,6 @@ from vfm_drake.physics.erm import (
     target_rotor_speed,
     vibration_forces,
 )
-from vfm_drake.physics.jit import jitable
 from vfm_drake.physics.normal_contact import COMPLIANT, pad_motion
 from vfm_drake.physics.planar_body import polar_state, step_planar_body
 from vfm_drake.physics.steering import SteeringParams, measured_angle, steering_ticks
@@ -47,7 +45,6 @@ class BlockParams(NamedTuple):
     ticks_per_step: int
 
 
-@jitable
 def run_block(state, object_state, measured, steering_command, motor_command, t0, steps, p,
               averaged):
     """Advances ``state`` (STATE_SIZE values, overwritten) by ``steps`` steps of p.contact.h
@@ -104,15 +101,3 @@ def run_block(state, object_state, measured, steering_command, motor_command, t0
         object_state[k] = value
     measured[0] = measured_angle(alpha, p.loop)
     return 0
-
-
-def run_block_on_records(state, object_state, measured, steering_command, motor_command, t0,
-                         steps, p, averaged):
-    """run_block with ``p`` and ``averaged`` as one-element record arrays
-    (vfm_drake.physics.jit.as_record; ``averaged`` None for the cycle-resolved law): the
-    entry point compiled for FusedVfmDynamics."""
-    if averaged is None:
-        return run_block(state, object_state, measured, steering_command, motor_command, t0,
-                         steps, p[0], None)
-    return run_block(state, object_state, measured, steering_command, motor_command, t0,
-                     steps, p[0], averaged[0])

@@ -112,42 +112,6 @@ def cpython_hypot(x, y):
     return unscale * (h / scale)
 
 
-def as_record(params) -> np.ndarray:
-    """``params`` (a NamedTuple of floats, ints, bools, tuples of floats at any depth and
-    NamedTuples of those) as a one-element numpy record array with the same field names,
-    a tuple as a float64 sub-array of its shape: what a compiled kernel takes its
-    parameters as (indexed [0] inside). numba unboxes it in one step where a NamedTuple
-    costs one per field, about 0.4 us for the fused block's 45, and the kernels read its
-    fields in place rather than from a copy of the whole tuple passed to each call."""
-    record = np.zeros(1, _record_dtype(params))
-    _fill_record(record[0], params)
-    return record
-
-
-def _record_dtype(params) -> np.dtype:
-    fields = []
-    for name, value in zip(params._fields, params):
-        if hasattr(value, "_fields"):
-            fields.append((name, _record_dtype(value)))
-        elif isinstance(value, (tuple, np.ndarray)):
-            fields.append((name, np.float64, np.shape(value)))
-        elif isinstance(value, (bool, np.bool_)):
-            fields.append((name, np.bool_))
-        elif isinstance(value, (int, np.integer)):
-            fields.append((name, np.int64))
-        else:
-            fields.append((name, np.float64))
-    return np.dtype(fields, align=True)
-
-
-def _fill_record(record, params) -> None:
-    for name, value in zip(params._fields, params):
-        if hasattr(value, "_fields"):
-            _fill_record(record[name], value)
-        else:
-            record[name] = value
-
-
 def say_once(text: str) -> None:
     """One line on stderr, once per process."""
     if text not in _SAID:
@@ -228,12 +192,9 @@ def compile_kernel(function, example_args, name: str):
     be), or None when numba is not importable or fails to compile it (after one line on
     stderr: the caller runs ``function`` interpreted). Calling the entry point skips
     numba's type dispatch, which costs microseconds for tuple arguments: the caller
-    passes arguments of exactly those types (for an array: dtype and ndim; a record
-    array's dtype holds its sub-arrays' shapes, so each shape compiles once). STATUS
-    records the seconds it took under ``name``."""
-    # An array's numba type is its dtype (a record's sub-array shapes included) and ndim.
-    key = (function, tuple((type(a), getattr(a, "dtype", None), getattr(a, "ndim", None))
-                           for a in example_args))
+    passes arguments of exactly those types. STATUS records the seconds it took under
+    ``name``."""
+    key = (function, tuple(type(a) for a in example_args))
     if key in _ENTRIES:
         return _ENTRIES[key]
     numba = load_numba()

@@ -16,13 +16,8 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
 from vfm_drake.physics.erm import RotorLag, check_motor_command
-from vfm_drake.physics.fused_block import (
-    STATE_SIZE,
-    BlockParams,
-    run_block,
-    run_block_on_records,
-)
-from vfm_drake.physics.jit import as_record, compile_kernel
+from vfm_drake.physics.fused_block import STATE_SIZE, BlockParams, run_block
+from vfm_drake.physics.jit import compile_kernel
 from vfm_drake.physics.planar_body import cartesian_state, polar_state
 from vfm_drake.physics.steering import SteeringLoop
 from vfm_drake.physics.workspace import object_has_contact
@@ -30,6 +25,19 @@ from vfm_drake.systems.state_view import state_view
 
 KERNELS = ("compiled", "python")
 _FIDELITIES = ("cycle", "averaged")
+
+
+def with_arrays(params):
+    """``params`` (a NamedTuple) with every plain tuple in it, at any depth, as a float64
+    array: what the compiled kernels take."""
+    values = []
+    for value in params:
+        if hasattr(value, "_fields"):
+            value = with_arrays(value)
+        elif isinstance(value, tuple):
+            value = np.array(value, dtype=float)
+        values.append(value)
+    return type(params)(*values)
 
 
 class FusedVfmDynamics(LeafSystem):
@@ -99,10 +107,10 @@ class FusedVfmDynamics(LeafSystem):
         self._motor_port = self.DeclareVectorInputPort("motor_command", 3)
         self._entry = None
         if kernels == "compiled":
-            self._compiled_params = as_record(self._params)
+            self._compiled_params = with_arrays(self._params)
             self._compiled_averaged = (None if self._averaged is None
-                                       else as_record(self._averaged))
-            self._entry = compile_kernel(run_block_on_records, (
+                                       else with_arrays(self._averaged))
+            self._entry = compile_kernel(run_block, (
                 np.zeros(STATE_SIZE), np.zeros(6), np.zeros(1), np.zeros(1), np.zeros(3), 0.0,
                 self._steps, self._compiled_params, self._compiled_averaged),
                 name=f"run_block ({contact_law.fidelity})")
