@@ -45,26 +45,30 @@ class BlockParams(NamedTuple):
     ticks_per_step: int
 
 
-def run_block(state, object_state, measured, steering_command, motor_command, t0, steps, p,
-              averaged):
+# run_block's return value when the encoder reading has not changed over the block.
+READING_UNCHANGED = math.inf
+
+
+def run_block(state, object_state, steering_command, motor_command, t0, steps, p, averaged):
     """Advances ``state`` (STATE_SIZE values, overwritten) by ``steps`` steps of p.contact.h
     from time t0 [s] with the inputs held, the station's steering_angle_command (1 value
     [rad]) and motor_command (frequency [Hz], duty, pulse period [s]); writes object_state
-    (r, phi, psi, rdot, phidot, psidot) and measured (the encoder reading [rad]) at the
-    block's end. Returns motor_command_error of the motor command: unless it is 0,
-    nothing is written.
+    (r, phi, psi, rdot, phidot, psidot) at the block's end. Returns the encoder reading
+    [rad] at the block's end (steering_angle_measured) if it differs from the one at its
+    start, else READING_UNCHANGED (a shaft at rest: the caller need not write it again);
+    NaN if motor_command_error rejects the motor command, nothing written.
 
     ``averaged`` is the AveragedParams of the averaged law, whose drive is the rotor's
     speed, or None for the cycle-resolved law, driven by the force of eqs. 3-4.
     """
     command = steering_command[0]
     frequency_hz, duty, period = motor_command[0], motor_command[1], motor_command[2]
-    error = motor_command_error(frequency_hz, duty, period)
-    if error != 0:
-        return error
+    if motor_command_error(frequency_hz, duty, period) != 0:
+        return math.nan
     x, y, psi, vx, vy, w = state[0], state[1], state[2], state[3], state[4], state[5]
     speed, phase, alpha, rate, integral = state[6], state[7], state[8], state[9], state[10]
     gap, gap_rate = state[11], state[12]
+    start_reading = measured_angle(alpha, p.loop)
     c = p.contact
     h = c.h
     cos_alpha, sin_alpha = math.cos(alpha), math.sin(alpha)
@@ -99,5 +103,5 @@ def run_block(state, object_state, measured, steering_command, motor_command, t0
         state[k] = value
     for k, value in enumerate(polar_state(x, y, psi, vx, vy, w)):
         object_state[k] = value
-    measured[0] = measured_angle(alpha, p.loop)
-    return 0
+    reading = measured_angle(alpha, p.loop)
+    return READING_UNCHANGED if reading == start_reading else reading

@@ -12,11 +12,18 @@ tests/test_station.py checks that both stations give the same trajectory.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
 from vfm_drake.physics.erm import RotorLag, check_motor_command
-from vfm_drake.physics.fused_block import STATE_SIZE, BlockParams, run_block
+from vfm_drake.physics.fused_block import (
+    READING_UNCHANGED,
+    STATE_SIZE,
+    BlockParams,
+    run_block,
+)
 from vfm_drake.physics.jit import compile_kernel
 from vfm_drake.physics.planar_body import cartesian_state, polar_state
 from vfm_drake.physics.steering import SteeringLoop
@@ -111,8 +118,8 @@ class FusedVfmDynamics(LeafSystem):
             self._compiled_averaged = (None if self._averaged is None
                                        else with_arrays(self._averaged))
             self._entry = compile_kernel(run_block, (
-                np.zeros(STATE_SIZE), np.zeros(6), np.zeros(1), np.zeros(1), np.zeros(3), 0.0,
-                self._steps, self._compiled_params, self._compiled_averaged),
+                np.zeros(STATE_SIZE), np.zeros(6), np.zeros(1), np.zeros(3), 0.0, self._steps,
+                self._compiled_params, self._compiled_averaged),
                 name=f"run_block ({contact_law.fidelity})")
         update = self._update_python if self._entry is None else self._update_compiled
         self.DeclarePeriodicDiscreteUpdateEvent(block_period_s, 0.0, update)
@@ -162,19 +169,20 @@ class FusedVfmDynamics(LeafSystem):
 
     def _update_compiled(self, context, discrete_state):
         # The next state arrives initialised to the current one (the drop test reads the
-        # last block's end there): run_block updates it in place. Called at every block:
-        # the drop test (_dropped) inline, its geometry first (in contact, mostly at once).
+        # last block's end there; the encoder reading stays while the shaft is at rest):
+        # run_block updates it in place. Called at every block: the drop test (_dropped)
+        # inline, its geometry first (in contact, mostly at once).
         object_state = discrete_state.get_mutable_value(self._object_index)
         outline = self._outline
         if (outline is not None and not object_has_contact(outline, object_state)
                 and self._ends_on_drop(context)):
             return EventStatus.ReachedTermination(self, "object dropped")
         motor = self._motor_port.Eval(context)
-        if self._entry(discrete_state.get_mutable_value(self._state_index), object_state,
-                       discrete_state.get_mutable_value(self._measured_index),
-                       self._steering_port.Eval(context), motor, context.get_time(),
-                       self._steps, self._compiled_params, self._compiled_averaged):
-            check_motor_command(*motor.tolist())
+        reading = self._entry(discrete_state.get_mutable_value(self._state_index), object_state,
+                              self._steering_port.Eval(context), motor, context.get_time(),
+                              self._steps, self._compiled_params, self._compiled_averaged)
+        if reading != READING_UNCHANGED:
+            self._write_reading(discrete_state, reading, motor)
         return None
 
     def _update_python(self, context, discrete_state):
@@ -182,12 +190,22 @@ class FusedVfmDynamics(LeafSystem):
             return EventStatus.ReachedTermination(self, "object dropped")
         # Python floats: arithmetic on numpy scalars is several times slower.
         state = context.get_discrete_state(self._state_index).value().tolist()
-        object_state, measured = [0.0] * 6, [0.0]
+        object_state = [0.0] * 6
         motor = self._motor_port.Eval(context).tolist()
-        if run_block(state, object_state, measured, self._steering_port.Eval(context).tolist(),
-                     motor, context.get_time(), self._steps, self._params, self._averaged):
-            check_motor_command(*motor)
+        reading = run_block(state, object_state, self._steering_port.Eval(context).tolist(),
+                            motor, context.get_time(), self._steps, self._params,
+                            self._averaged)
+        if math.isnan(reading):
+            check_motor_command(*motor)  # raises
         discrete_state.set_value(self._state_index, state)
         discrete_state.set_value(self._object_index, object_state)
-        discrete_state.set_value(self._measured_index, measured)
+        if reading != READING_UNCHANGED:
+            self._write_reading(discrete_state, reading, motor)
         return None
+
+    def _write_reading(self, discrete_state, reading: float, motor) -> None:
+        """Writes run_block's new encoder ``reading`` [rad] into ``discrete_state``; for NaN
+        (the motor command ``motor`` rejected), raises check_motor_command's ValueError."""
+        if math.isnan(reading):
+            check_motor_command(*(float(value) for value in motor))
+        discrete_state.get_mutable_value(self._measured_index)[0] = reading
