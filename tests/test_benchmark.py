@@ -17,7 +17,7 @@ KERNELS = {"compiled", "python"}
 
 def test_a_tiny_run_has_every_figure():
     out = run_benchmark(cycle_seconds=0.05, averaged_seconds=0.5, repeats=1,
-                        closed_loop_timeout_s=0.3, trials=2, workers=1,
+                        open_loop_repeats=3, closed_loop_timeout_s=0.3, trials=2, workers=1,
                         campaigns=(("averaged", "compiled"),), compile_time=False,
                         sil_seconds=0.2, sil_renderers=("sprite",))
     assert set(out) == {"machine", "targets", "compile", "open_loop", "closed_loop",
@@ -25,7 +25,12 @@ def test_a_tiny_run_has_every_figure():
     assert {"processor", "cpus", "python", "drake", "numba", "scipy", "load_average",
             "load_average_after"} <= set(out["machine"])
     for fidelity in ("cycle", "averaged"):
-        assert set(out["open_loop"][fidelity]) == KERNELS | {"sim_seconds", "ratio", "samples"}
+        open_loop = out["open_loop"][fidelity]
+        assert set(open_loop) == KERNELS | {"sim_seconds", "ratio", "median", "samples"}
+        for kernels in KERNELS:  # the best of the three runs and their median
+            assert len(open_loop["samples"][kernels]) == 3
+            assert open_loop[kernels] == max(open_loop["samples"][kernels])
+            assert open_loop["median"][kernels] == sorted(open_loop["samples"][kernels])[1]
         closed = out["closed_loop"][fidelity]
         assert set(closed) == KERNELS | {"ratio"}
         # The kernels do not change the trial's result.
@@ -42,6 +47,7 @@ def test_a_tiny_run_has_every_figure():
                                          "start_cpu_seconds"}
     text = format_benchmark(out)
     assert "campaign, averaged, compiled: 2 trials" in text and "sil, sprite camera" in text
+    assert "open loop, the median of the 3 runs" in text
 
 
 def test_the_averaged_model_without_resistance_integrates_eqs_11_to_13():

@@ -29,6 +29,7 @@ import json
 import math
 import os
 import platform
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -258,6 +259,7 @@ def compile_times(fidelities=FIDELITIES) -> dict:
 DEFAULTS = {
     "cycle_seconds": CYCLE_SECONDS, "averaged_seconds": AVERAGED_SECONDS,
     "repeats": 3,                   # runs per real-time factor (the best is reported)
+    "open_loop_repeats": 7,         # the open loops' runs: short, so more, and their median
     "closed_loop": True,
     "closed_loop_timeout_s": None,  # None: the scenario's
     "trials": 100, "workers": 2,    # the campaigns; 0 trials: none
@@ -271,8 +273,8 @@ DEFAULTS = {
 
 def run_benchmark(**options) -> dict:
     """All figures in one dict with fixed keys (a part not run is None); ``options`` as in
-    DEFAULTS. Real-time factors are the best of ``repeats`` runs, compiled and python in
-    turn."""
+    DEFAULTS. Real-time factors are the best of ``repeats`` runs (``open_loop_repeats``
+    for the open loops, whose median is given too), compiled and python in turn."""
     unknown = set(options) - set(DEFAULTS)
     if unknown:
         raise TypeError(f"run_benchmark: unknown options {sorted(unknown)}")
@@ -280,6 +282,7 @@ def run_benchmark(**options) -> dict:
     say = o["progress"] or (lambda text: None)
     seconds = {"cycle": o["cycle_seconds"], "averaged": o["averaged_seconds"]}
     repeats, trials, workers = o["repeats"], o["trials"], o["workers"]
+    open_repeats = o["open_loop_repeats"]
     out = {"machine": machine_description(), "targets": TARGETS, "compile": None,
            "open_loop": {}, "closed_loop": {}, "campaign": None, "peer": None, "sil": None}
     if o["compile_time"]:
@@ -287,15 +290,16 @@ def run_benchmark(**options) -> dict:
         out["compile"] = compile_times()
     for fidelity in FIDELITIES:
         say(f"open loop: {seconds[fidelity]:g} s of the {fidelity} model, "
-            f"{repeats} x each kernels ...")
+            f"{open_repeats} x each kernels ...")
         samples = {k: [] for k in KERNELS}
-        for _ in range(repeats):
+        for _ in range(open_repeats):
             for kernels in KERNELS:
                 samples[kernels].append(open_loop_realtime_factor(fidelity, kernels,
                                                                   seconds[fidelity]))
         out["open_loop"][fidelity] = {
             "sim_seconds": seconds[fidelity], **{k: max(samples[k]) for k in KERNELS},
             "ratio": max(samples["compiled"]) / max(samples["python"]),
+            "median": {k: statistics.median(samples[k]) for k in KERNELS},
             "samples": samples}
     for fidelity in FIDELITIES:
         out["closed_loop"][fidelity] = None
@@ -352,6 +356,13 @@ def format_benchmark(out: dict) -> str:
                     for k in KERNELS)
             lines.append(f"{part.replace('_', ' ') + ', ' + fidelity:<30}{c:>10.1f}{p:>10.1f}"
                          f"{row['ratio']:>8.1f}{out['targets'][part + '_' + fidelity]:>8.0f}")
+    medians = [f"{fidelity} {row['median']['compiled']:.1f} compiled, "
+               f"{row['median']['python']:.1f} python"
+               for fidelity, row in out["open_loop"].items()]
+    if medians:
+        runs = len(next(iter(out["open_loop"].values()))["samples"]["compiled"])
+        lines.append(f"open loop, the median of the {runs} runs (the table: the best): "
+                     + "; ".join(medians))
     campaign = out["campaign"]
     if campaign:
         for fidelity in FIDELITIES:
