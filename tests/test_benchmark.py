@@ -47,7 +47,7 @@ def test_a_tiny_run_has_every_figure():
                                          "start_cpu_seconds"}
     text = format_benchmark(out)
     assert "campaign, averaged, compiled: 2 trials" in text and "sil, sprite camera" in text
-    assert "open loop, the median of the 3 runs" in text
+    assert "open loop, averaged, the median of 3 runs" in text
 
 
 def test_the_averaged_model_without_resistance_integrates_eqs_11_to_13():

@@ -258,8 +258,7 @@ def compile_times(fidelities=FIDELITIES) -> dict:
 # run_benchmark's options and their defaults.
 DEFAULTS = {
     "cycle_seconds": CYCLE_SECONDS, "averaged_seconds": AVERAGED_SECONDS,
-    "repeats": 3,                   # runs per real-time factor (the best is reported)
-    "open_loop_repeats": 7,         # the open loops' runs: short, so more, and their median
+    "repeats": 3, "open_loop_repeats": 7,  # runs per figure (the best; the open loops' median)
     "closed_loop": True,
     "closed_loop_timeout_s": None,  # None: the scenario's
     "trials": 100, "workers": 2,    # the campaigns; 0 trials: none
@@ -282,7 +281,6 @@ def run_benchmark(**options) -> dict:
     say = o["progress"] or (lambda text: None)
     seconds = {"cycle": o["cycle_seconds"], "averaged": o["averaged_seconds"]}
     repeats, trials, workers = o["repeats"], o["trials"], o["workers"]
-    open_repeats = o["open_loop_repeats"]
     out = {"machine": machine_description(), "targets": TARGETS, "compile": None,
            "open_loop": {}, "closed_loop": {}, "campaign": None, "peer": None, "sil": None}
     if o["compile_time"]:
@@ -290,9 +288,9 @@ def run_benchmark(**options) -> dict:
         out["compile"] = compile_times()
     for fidelity in FIDELITIES:
         say(f"open loop: {seconds[fidelity]:g} s of the {fidelity} model, "
-            f"{open_repeats} x each kernels ...")
+            f"{o['open_loop_repeats']} x each kernels ...")
         samples = {k: [] for k in KERNELS}
-        for _ in range(open_repeats):
+        for _ in range(o["open_loop_repeats"]):
             for kernels in KERNELS:
                 samples[kernels].append(open_loop_realtime_factor(fidelity, kernels,
                                                                   seconds[fidelity]))
@@ -356,13 +354,10 @@ def format_benchmark(out: dict) -> str:
                     for k in KERNELS)
             lines.append(f"{part.replace('_', ' ') + ', ' + fidelity:<30}{c:>10.1f}{p:>10.1f}"
                          f"{row['ratio']:>8.1f}{out['targets'][part + '_' + fidelity]:>8.0f}")
-    medians = [f"{fidelity} {row['median']['compiled']:.1f} compiled, "
-               f"{row['median']['python']:.1f} python"
-               for fidelity, row in out["open_loop"].items()]
-    if medians:
-        runs = len(next(iter(out["open_loop"].values()))["samples"]["compiled"])
-        lines.append(f"open loop, the median of the {runs} runs (the table: the best): "
-                     + "; ".join(medians))
+    for fidelity, row in out["open_loop"].items():
+        lines.append(f"open loop, {fidelity}, the median of {len(row['samples']['compiled'])} runs"
+                     f" (above: the best): {row['median']['compiled']:.1f} compiled, "
+                     f"{row['median']['python']:.1f} python")
     campaign = out["campaign"]
     if campaign:
         for fidelity in FIDELITIES:
