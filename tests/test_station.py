@@ -57,3 +57,14 @@ def test_fused_and_separate_systems_give_the_same_trajectory(scenario, fidelity,
     assert moved > 1e-3
     assert fused_run.cartesian() == pytest.approx(separate_run.cartesian(), rel=1e-9,
                                                   abs=1e-12)
+
+
+@pytest.mark.parametrize("kernels", ["compiled", "python"])
+def test_a_motor_command_out_of_range_stops_the_fused_station_naming_the_field(scenario,
+                                                                             kernels):
+    """The firmware rejects a duty cycle above 1; so does the fused block, before it steps."""
+    scenario.simulation.fidelity = "averaged"
+    scenario.simulation.kernels = kernels
+    with pytest.raises(ValueError, match=r"motor_command duty_cycle = 1.5 is not allowed"):
+        simulate_open_loop(scenario=scenario, frequency_hz=200.0, duty_cycle=1.5,
+                           seconds=0.05, alpha_rad=0.0)
