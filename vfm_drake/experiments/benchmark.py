@@ -29,6 +29,7 @@ import json
 import math
 import os
 import platform
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -257,7 +258,7 @@ def compile_times(fidelities=FIDELITIES) -> dict:
 # run_benchmark's options and their defaults.
 DEFAULTS = {
     "cycle_seconds": CYCLE_SECONDS, "averaged_seconds": AVERAGED_SECONDS,
-    "repeats": 3,                   # runs per real-time factor (the best is reported)
+    "repeats": 3, "open_loop_repeats": 7,  # runs per figure (the best; the open loops' median)
     "closed_loop": True,
     "closed_loop_timeout_s": None,  # None: the scenario's
     "trials": 100, "workers": 2,    # the campaigns; 0 trials: none
@@ -271,8 +272,8 @@ DEFAULTS = {
 
 def run_benchmark(**options) -> dict:
     """All figures in one dict with fixed keys (a part not run is None); ``options`` as in
-    DEFAULTS. Real-time factors are the best of ``repeats`` runs, compiled and python in
-    turn."""
+    DEFAULTS. Real-time factors are the best of ``repeats`` runs (``open_loop_repeats``
+    for the open loops, whose median is given too), compiled and python in turn."""
     unknown = set(options) - set(DEFAULTS)
     if unknown:
         raise TypeError(f"run_benchmark: unknown options {sorted(unknown)}")
@@ -287,15 +288,16 @@ def run_benchmark(**options) -> dict:
         out["compile"] = compile_times()
     for fidelity in FIDELITIES:
         say(f"open loop: {seconds[fidelity]:g} s of the {fidelity} model, "
-            f"{repeats} x each kernels ...")
+            f"{o['open_loop_repeats']} x each kernels ...")
         samples = {k: [] for k in KERNELS}
-        for _ in range(repeats):
+        for _ in range(o["open_loop_repeats"]):
             for kernels in KERNELS:
                 samples[kernels].append(open_loop_realtime_factor(fidelity, kernels,
                                                                   seconds[fidelity]))
         out["open_loop"][fidelity] = {
             "sim_seconds": seconds[fidelity], **{k: max(samples[k]) for k in KERNELS},
             "ratio": max(samples["compiled"]) / max(samples["python"]),
+            "median": {k: statistics.median(samples[k]) for k in KERNELS},
             "samples": samples}
     for fidelity in FIDELITIES:
         out["closed_loop"][fidelity] = None
@@ -352,6 +354,10 @@ def format_benchmark(out: dict) -> str:
                     for k in KERNELS)
             lines.append(f"{part.replace('_', ' ') + ', ' + fidelity:<30}{c:>10.1f}{p:>10.1f}"
                          f"{row['ratio']:>8.1f}{out['targets'][part + '_' + fidelity]:>8.0f}")
+    for fidelity, row in out["open_loop"].items():
+        lines.append(f"open loop, {fidelity}, the median of {len(row['samples']['compiled'])} runs"
+                     f" (above: the best): {row['median']['compiled']:.1f} compiled, "
+                     f"{row['median']['python']:.1f} python")
     campaign = out["campaign"]
     if campaign:
         for fidelity in FIDELITIES:
