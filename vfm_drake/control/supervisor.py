@@ -115,7 +115,8 @@ class Algorithm1Supervisor(LeafSystem):
         self._inputs = SupervisorInputs(self, pose_filter)
         initial = self._layout.pack(SupervisorState(RotationState(
             params.coast_deceleration_rad_s2)))
-        self._state_index = self.DeclareDiscreteState(BasicVector(initial))
+        # An int: the bindings take it faster than a DiscreteStateIndex, at every tick.
+        self._state_index = int(self.DeclareDiscreteState(BasicVector(initial)))
         self.DeclarePeriodicDiscreteUpdateEvent(params.period_s, 0.0, self._update)
         self._inputs.read_goal_at_initialization(self, self._state_index, self._layout)
         self._aim_slots = operator.itemgetter(*(self._layout.index(f) for f in _AIM_FIELDS))

@@ -176,7 +176,7 @@ class SupervisorOutputs:
             start = layout.index(field)
             index = system.DeclareDiscreteState(BasicVector(initial[start:start + size]))
             system.DeclareStateOutputPort(name, index)
-            self._groups.append((index, start, size))
+            self._groups.append((int(index), start, size))  # an int: cheaper to pass
             self.state_index[name] = index
             slots += range(start, start + size)
         self._copied = operator.itemgetter(*slots)  # all the copied slots, to compare at once

@@ -32,10 +32,11 @@ class SupervisorSteering:
                  deadband_slot: int, aim):
         self._shaft, self._read, self._deadband_slot, self._aim = (
             shaft, read, deadband_slot, aim)
-        self.alpha_index = system.DeclareDiscreteState(BasicVector([0.0]))
+        alpha_index = system.DeclareDiscreteState(BasicVector([0.0]))
+        self.alpha_index = int(alpha_index)  # an int: cheaper to pass at every period
         system.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         system.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
-        system.DeclareStateOutputPort("steering_alpha", self.alpha_index)
+        system.DeclareStateOutputPort("steering_alpha", alpha_index)
 
     def _update(self, context, discrete_state):
         # Called at every steering period: only the alpha group written (the next state

@@ -133,7 +133,8 @@ class PoseFilter(LeafSystem):
         self._time_in_port = self.DeclareVectorInputPort("measurement_time", 1)
         self._motor_port = self.DeclareVectorInputPort("motor_command", 3)
         self._shaft_port = self.DeclareVectorInputPort("steering_angle_measured", 1)
-        self._state_index = self.DeclareDiscreteState(BasicVector(kernel.initial_state()))
+        state_index = self.DeclareDiscreteState(BasicVector(kernel.initial_state()))
+        self._state_index = int(state_index)  # an int: cheaper to pass at every frame
         self._update_entry = self._estimate_entry = self._covariance_entry = None
         if kernels == "compiled":
             self._compile()
@@ -155,7 +156,7 @@ class PoseFilter(LeafSystem):
             prerequisites_of_calc=depends)
         self.DeclareVectorOutputPort("rejected_frames", 1, self._calc_rejected,
                                      prerequisites_of_calc={self.all_state_ticket()})
-        self.DeclareStateOutputPort("filter_state", self._state_index)
+        self.DeclareStateOutputPort("filter_state", state_index)
         self._estimate_out = np.zeros(7)  # predict_estimate's scratch
 
     @property

@@ -54,6 +54,12 @@ class SampledPoseEstimator(LeafSystem):
                                                           self._estimate_index)
         self._valid_port = self.DeclareStateOutputPort("measurement_valid", self._valid_index)
         self._time_port = self.DeclareStateOutputPort("measurement_time", self._time_index)
+        # The indices as ints from here on: the bindings take an int faster than a
+        # DiscreteStateIndex (three or four calls at every frame).
+        self._estimate_index, self._valid_index, self._time_index = (
+            int(self._estimate_index), int(self._valid_index), int(self._time_index))
+        if self._queue_index is not None:
+            self._queue_index = int(self._queue_index)
 
     @property
     def frame_rate_hz(self) -> float:
