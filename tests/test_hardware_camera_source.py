@@ -59,3 +59,26 @@ def test_missing_video_file_is_an_input_error(tmp_path):
     with pytest.raises(InputError, match="must be a device index or an existing video"):
         VideoCaptureCameraSource(str(tmp_path / "none.avi"), frame_rate_hz=60.0,
                                  width_px=640, height_px=480)
+
+
+def test_a_device_is_asked_for_its_newest_frame_only(monkeypatch):
+    """A camera device's driver queue (V4L2: four frames) would hand a reader that fell
+    behind once a stale frame at every tick after: the source asks for a queue of one."""
+    import vfm_drake.hardware.camera_source as camera_source
+
+    class Device:
+        def __init__(self, source):
+            self.source, self.settings = source, {}
+
+        def isOpened(self):
+            return True
+
+        def set(self, prop, value):
+            self.settings[prop] = value
+            return True
+
+    monkeypatch.setattr(camera_source.cv2, "VideoCapture", Device)
+    source = VideoCaptureCameraSource("0", frame_rate_hz=60.0, width_px=640, height_px=480)
+    assert source._capture.source == 0
+    assert source._capture.settings[cv2.CAP_PROP_BUFFERSIZE] == 1
+    assert source._capture.settings[cv2.CAP_PROP_FPS] == 60.0

@@ -137,7 +137,8 @@ def test_a_lost_guardian_stops_the_vibration():
 def test_a_flood_on_udpm_is_counted_in_full():
     """DrakeLcm's Python subscription holds one message: of a burst on udpm its handler
     sees one. The driver's own subscription must see them all."""
-    url = f"udpm://239.255.76.67:{22000 + os.getpid() % 20000}?ttl=0"
+    # A port of its own: test_probe_sil.py takes 22000 + pid % 20000 in the same process.
+    url = f"udpm://239.255.76.67:{24000 + os.getpid() % 20000}?ttl=0"
     bus = can.Bus(interface="virtual", channel=uuid.uuid4().hex)
     driver = VfmDriver(lcm=lcm.LCM(url), bus=bus, home=False)
     publisher = lcm.LCM(url)

@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from vfm_drake.calibration.hidden_gripper import HIDDEN_FIELDS, TOLERANCE
 from vfm_drake.calibration.identify import identify
 from vfm_drake.calibration.probe import run_probe
 from vfm_drake.calibration.probe_log import read_probe_log
@@ -13,13 +14,9 @@ from vfm_drake.calibration.replay import with_fields
 from vfm_drake.config import load_scenario
 from vfm_drake.experiments.open_loop import simulate_open_loop
 
-# The hidden gripper: eccentric moment x1.3, mu_s 0.5, mu_k 0.42, grip 0.7 N,
-# patch radius 1.2 mm.
-HIDDEN = {"erm.eccentric_moment_kg_m": 1.3 * 1.2e-6, "contact.static_friction": 0.5,
-          "contact.kinetic_friction": 0.42, "contact.grip_force_n": 0.7,
-          "contact.contact_patch_radius_m": 0.0012}
-TOLERANCE = {field: 0.20 if field == "contact.contact_patch_radius_m" else 0.10
-             for field in HIDDEN}
+# The hidden gripper (eccentric moment x1.3, mu_s 0.5, mu_k 0.42, grip 0.7 N, patch
+# radius 1.2 mm) and its accuracy, as the SIL's test has them.
+HIDDEN = HIDDEN_FIELDS
 
 
 @pytest.fixture(scope="module")

@@ -47,8 +47,10 @@ class VideoCaptureCameraSource(LeafSystem):
     A frame is read by an unrestricted update every 1 / ``frame_rate_hz`` s, the first at
     t = 0 (until then the image is black), so an estimator ticking at the same rate
     measures the frame read at its tick (Drake handles unrestricted updates before
-    discrete ones). The capture is a device, not state: re-initialising a context does not
-    rewind a file. Call ``release()`` when done.
+    discrete ones). A device is asked to queue one frame only (CAP_PROP_BUFFERSIZE, where
+    its backend honours it), so that the frame read is the newest. The capture is a
+    device, not state: re-initialising a context does not rewind a file. Call
+    ``release()`` when done.
     """
 
     def __init__(self, source: str | int, *, frame_rate_hz: float, width_px: int,
@@ -59,6 +61,10 @@ class VideoCaptureCameraSource(LeafSystem):
             self._capture.set(cv2.CAP_PROP_FRAME_WIDTH, width_px)
             self._capture.set(cv2.CAP_PROP_FRAME_HEIGHT, height_px)
             self._capture.set(cv2.CAP_PROP_FPS, frame_rate_hz)
+            # One frame queued at most: a read after a stall gets the newest frame, not
+            # the oldest of the driver's queue (V4L2 queues four by default, and reads at
+            # the camera's own rate never catch up once behind).
+            self._capture.set(cv2.CAP_PROP_BUFFERSIZE, 1)
         self._width, self._height = width_px, height_px
         self._image_index = self.DeclareAbstractState(
             AbstractValue.Make(ImageRgba8U(width_px, height_px)))
