@@ -10,7 +10,10 @@ from vfm_drake.config import load_scenario
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.estimation.factory import make_marker_solver
 from vfm_drake.experiments.perception_check import render_frames, sample_survey_poses
+from vfm_drake.perception.camera_model import overhead_camera_model
+from vfm_drake.perception.marker import marker_plane_height_m
 from vfm_drake.station import make_overhead_camera
+from vfm_drake.systems.sprite_renderer import SUPERSAMPLE, plane_to_image
 
 
 def _frames(scenario, renderer, poses):
@@ -59,6 +62,30 @@ def test_both_renderers_give_the_pose_noise_models_errors(renderer):
         sigma.position_sigma_m * math.sqrt(math.pi / 2.0), rel=0.3)
     assert math.sqrt(np.mean(errors[:, 2] ** 2)) == pytest.approx(
         math.radians(sigma.orientation_sigma_deg), rel=0.3)
+
+
+def test_the_disks_picture_is_centred_on_its_projected_com_at_every_orientation():
+    """The disk's picture (the pixels that differ from the background) has its centroid
+    on the projection of the COM at eight orientations, within 0.04 px on each axis. An
+    even box filter of the sprite left uncompensated shifts the picture by half a sprite
+    pixel, 0.5 / SUPERSAMPLE = 0.125 image px along each sprite axis (0.13 mm at 640x480),
+    an offset fixed in the object's frame that turns with it; the binary mask's own
+    quantisation on a disk 60 px across is about 0.01 px."""
+    scenario = load_scenario()
+    thin_object = thin_object_from_params(scenario.object)
+    renderer = make_overhead_camera(scenario, thin_object).GetSubsystemByName(
+        "sprite_renderer")
+    model = overhead_camera_model(scenario.camera)
+    to_image = plane_to_image(np.asarray(model.camera_matrix, float), model.X_CO,
+                              marker_plane_height_m(thin_object))
+    background = renderer.compose(10.0, 10.0, 0.0)[..., :3]  # the disk out of view
+    x, y = 0.01, -0.005
+    com = to_image @ [x, y, 1.0]
+    for psi in np.linspace(0.0, 2.0 * math.pi, 8, endpoint=False):
+        picture = (renderer.compose(x, y, psi)[..., :3] != background).any(axis=2)
+        v, u = np.nonzero(picture)
+        offset = np.array([u.mean(), v.mean()]) - com[:2] / com[2]
+        assert np.abs(offset).max() < 0.04 < 0.5 / SUPERSAMPLE, (psi, offset)
 
 
 def test_an_unknown_renderer_is_refused():

@@ -80,6 +80,16 @@ def sprite_fits(thin_object, camera_model: CameraModel) -> bool:
     return 2 * _sprite_half_width_px(thin_object, camera_model, 1.0) + 1 <= MAX_SPRITE_PX
 
 
+def _box_filter_unshift(box_px: int) -> np.ndarray:
+    """The 3x3 translation of sprite pixels that undoes cv2.blur's shift by a
+    ``box_px``-wide box: its default anchor (box_px // 2) averages pixels i - box_px // 2
+    .. i - box_px // 2 + box_px - 1 into pixel i, centred on i - (box_px // 2 -
+    (box_px - 1) / 2), so the filtered sprite's content sits half a sprite pixel further
+    along both axes when box_px is even (none when odd)."""
+    shift = box_px // 2 - (box_px - 1) / 2.0
+    return np.array([[1.0, 0.0, -shift], [0.0, 1.0, -shift], [0.0, 0.0, 1.0]])
+
+
 def plane_to_image(camera_matrix: np.ndarray, X_CO: RigidTransform, z_m: float):
     """The 3x3 homography from points (x, y, 1) [m] of the plane z = ``z_m`` of O to
     homogeneous pixel coordinates (OpenCV's convention) of a pinhole with intrinsics
@@ -169,7 +179,8 @@ class SpriteRenderer(LeafSystem):
         sprite[:, :, 3] = np.where(mask, 255, 0)
         self._sprite = cv2.blur(sprite, (scale, scale)) if scale > 1 else sprite
         self._to_image = plane_to_image(K, camera_model.X_CO, z)
-        self._from_sprite = np.linalg.inv(plane_to_image(K_sprite, X_OS.inverse(), z))
+        self._from_sprite = (np.linalg.inv(plane_to_image(K_sprite, X_OS.inverse(), z))
+                             @ _box_filter_unshift(scale))
         self._pose_port = self.DeclareVectorInputPort("exposed_pose", 3)
         self.DeclareAbstractOutputPort(
             "rendered_image", lambda: AbstractValue.Make(ImageRgba8U(*size)),
