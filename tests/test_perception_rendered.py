@@ -44,15 +44,29 @@ def render_and_measure(scenario, poses):
     return frames, [solver.measure(f) for f in frames]
 
 
+# Poses of the default run: enough that the 99 % requirement separates a camera that
+# meets it from one that does not (test_marker_is_detected_in_nearly_every_workspace_pose).
+DETECTION_POSES = 600
+
+
 @pytest.fixture(scope="module")
 def default_run():
     scenario = load_scenario()
-    poses = sample_survey_poses(scenario, 150, np.random.default_rng(11))
+    poses = sample_survey_poses(scenario, DETECTION_POSES, np.random.default_rng(11))
     frames, measurements = render_and_measure(scenario, poses)
     return scenario, poses, frames, measurements
 
 
 def test_marker_is_detected_in_nearly_every_workspace_pose(default_run):
+    """The marker is found in at least 99 % of survey poses with the default degradation.
+    The default camera misses about 0.1-0.2 % of frames (perception-check: 4 and 7 of
+    6000, 3000 poses of seeds 1 and 2, before and after the sprite's half-pixel fix), at
+    random among poses and noise draws, so the count of misses in n poses is Poisson. With
+    150 poses 99 % allows a single miss, and a camera missing 0.2 % fails 4 % of seeds (the
+    old seed 11 missed 3 of 150 with the fix and none without, for no real difference); with
+    600 it allows 6 misses: a 0.25 % camera fails with probability 1e-3, a 2 % camera (12
+    expected) passes with probability 5 % (one at the limit, 1 %, passes 61 %: the test
+    catches a clearly poorer camera). 600 poses take about 4.5 s (7.5 ms a frame)."""
     _, poses, _, measurements = default_run
     detected = sum(m is not None for m in measurements)
     assert detected >= 0.99 * len(poses)
