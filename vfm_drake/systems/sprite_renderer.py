@@ -52,8 +52,10 @@ _OUT_OF_VIEW_M = -10.0
 # resolution against the image's: rendered 4x finer and box-filtered over 4x4 sprite
 # pixels before the bilinear warp, each image pixel averages its own area, as a sensor's
 # does (RenderEngineVtk point-samples pixel centres: aliased edges). On undegraded frames
-# of the disk the estimate's mean COM error is 0.24 mm against 0.39 mm rendered directly;
-# with the default degradation 0.62 against 0.75 mm, the orientation's the same 0.55 deg.
+# of the disk the estimate's mean COM error is 0.22 mm against 0.34 mm rendered directly;
+# with the default degradation 0.60 against 0.70 mm, the orientation's mean 0.34 against
+# 0.35 deg (vfm-drake perception-check --frames 500; 0.24 and 0.61 mm before the box
+# filter's half-pixel shift was undone: _box_filter_unshift).
 _MARGIN_PX = 8
 SUPERSAMPLE = 4
 # The largest sprite side [px]: a 4096^2 RGBA sprite is 64 MB. A camera that would need a
