@@ -195,12 +195,10 @@ class FusedVfmDynamics(LeafSystem):
         reading = run_block(state, object_state, self._steering_port.Eval(context).tolist(),
                             motor, context.get_time(), self._steps, self._params,
                             self._averaged)
-        if math.isnan(reading):
-            check_motor_command(*motor)  # raises
+        if reading != READING_UNCHANGED:  # first: a rejected command raises, nothing written
+            self._write_reading(discrete_state, reading, motor)
         discrete_state.set_value(self._state_index, state)
         discrete_state.set_value(self._object_index, object_state)
-        if reading != READING_UNCHANGED:
-            self._write_reading(discrete_state, reading, motor)
         return None
 
     def _write_reading(self, discrete_state, reading: float, motor) -> None:
