@@ -53,28 +53,26 @@ def test_the_rotation_stops_where_the_coast_ends_at_psi_g():
     """Turning towards psi_g at 1 rad/s, beta = 3: the coast is 1/6 rad, so the rotation
     stops 1/6 rad short (to within eps_psi), not at eps_psi (Algorithm 1 as printed)."""
     p = ControllerParams(fine_alignment=False)
-    state = RotationState(BETA)
     goal = 1.0
     eps = p.orientation_tolerance_rad
-    assert not rotation_stop.should_stop(goal - 1.0 / 6.0 - 2.0 * eps, 1.0, goal, state, p)
-    assert rotation_stop.should_stop(goal - 1.0 / 6.0 - 0.5 * eps, 1.0, goal, state, p)
+    assert not rotation_stop.should_stop(goal - 1.0 / 6.0 - 2.0 * eps, 1.0, goal, BETA, p)
+    assert rotation_stop.should_stop(goal - 1.0 / 6.0 - 0.5 * eps, 1.0, goal, BETA, p)
     # Not yet there, but the coast would carry it past: stop too.
-    assert rotation_stop.should_stop(goal - 0.1, 1.0, goal, state, p)
+    assert rotation_stop.should_stop(goal - 0.1, 1.0, goal, BETA, p)
     # Turning away from psi_g (the long way round), it goes on.
-    assert not rotation_stop.should_stop(goal - 1.0, -1.0, goal, state, p)
+    assert not rotation_stop.should_stop(goal - 1.0, -1.0, goal, BETA, p)
     # Within eps_psi it stops whatever the rate; without a rate only there.
-    assert rotation_stop.should_stop(goal + 0.5 * eps, math.nan, goal, state, p)
-    assert not rotation_stop.should_stop(goal - 0.1, math.nan, goal, state, p)
+    assert rotation_stop.should_stop(goal + 0.5 * eps, math.nan, goal, BETA, p)
+    assert not rotation_stop.should_stop(goal - 0.1, math.nan, goal, BETA, p)
 
 
 def test_with_fine_alignment_the_coast_need_only_end_within_the_alignment_range():
     p = ControllerParams()
     assert rotation_stop.rotation_tolerance(p) == p.alignment_range_rad
-    state = RotationState(BETA)
     ends_short = 1.0 - 1.0 / 6.0 - 0.9 * p.alignment_range_rad  # coast ends 0.9 range short
-    assert rotation_stop.should_stop(ends_short, 1.0, 1.0, state, p)
+    assert rotation_stop.should_stop(ends_short, 1.0, 1.0, BETA, p)
     assert not rotation_stop.should_stop(ends_short - 0.2 * p.alignment_range_rad, 1.0, 1.0,
-                                         state, p)
+                                         BETA, p)
     assert rotation_stop.rotation_tolerance(ControllerParams(fine_alignment=False)) == (
         p.orientation_tolerance_rad)
 

@@ -20,13 +20,16 @@ from __future__ import annotations
 import math
 
 from vfm_drake.physics.angles import wrap_to_pi
+from vfm_drake.physics.jit import jitable
 
 
+@jitable
 def bearing_start(phi: float, psi: float) -> float:
     """c_bar [rad] from one estimate: the COM's bearing phi_hat - psi_hat in the body."""
     return wrap_to_pi(phi - psi)
 
 
+@jitable
 def bearing_update(bearing: float, phi: float, psi: float, params) -> float:
     """c_bar [rad] after one supervisor period: the exponential average of
     wrap(phi_hat - psi_hat) with time constant body_bearing_window_s."""
@@ -34,12 +37,14 @@ def bearing_update(bearing: float, phi: float, psi: float, params) -> float:
     return wrap_to_pi(bearing + gain * wrap_to_pi(phi - psi - bearing))
 
 
+@jitable
 def rotation_aim(psi: float, bearing: float, theta: float) -> float:
     """The shaft's absolute direction [rad]: theta from r-hat, r-hat's direction being
     psi_hat + c_bar."""
     return psi + bearing + theta
 
 
+@jitable
 def kick_sign(psi: float, psi_goal: float, params) -> float:
     """+1 as the paper; with kick_short_way the sign that turns the object the short way
     from psi_hat to psi_g."""

@@ -51,8 +51,8 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     ``erm`` (a scenario's ErmParams) gives it the rotor's lag (else PoseFilterParams'),
     ``drift_speed`` (config.cyclic_radius.shaft_drift_speed) its prior for a drive's drift.
     The filter reports psidot unknown while its sigma exceeds half the settle rate;
-    ``kernels`` (a scenario's ``simulation.kernels``) says whether its arithmetic runs
-    compiled or interpreted.
+    ``kernels`` (a scenario's ``simulation.kernels``) says whether the filter's arithmetic
+    and the supervisor's decisions run compiled or interpreted.
     """
     spin_bound = 0.5 * params.settle_rate_rad_s
     if camera is None:
@@ -65,7 +65,8 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
                                          PoseFilter(filter_params, rate_hz, drift_speed,
                                                     kernels=kernels))
     supervisor = builder.AddNamedSystem("algorithm1_supervisor",
-                                        Algorithm1Supervisor(params, pose_filter))
+                                        Algorithm1Supervisor(params, pose_filter,
+                                                             kernels=kernels))
     lead = builder.AddNamedSystem("lead_limit", LeadLimit(params.steering_max_lead_rad))
     goal_source = builder.AddNamedSystem("goal", ConstantVectorSource(list(goal)))
     for name in _MEASURED:

@@ -22,6 +22,7 @@ import math
 from vfm_drake.control import slew_drag
 from vfm_drake.control.slew_drag import DragState
 from vfm_drake.physics.angles import wrap_to_pi
+from vfm_drake.physics.jit import jitable
 
 
 class Stroke(enum.IntEnum):
@@ -55,6 +56,7 @@ def start(state: AlignmentState) -> None:
     state.stage, state.offset_rad, state.strokes, state.aims = Stroke.MEASURE, 0.0, 0, 0
 
 
+@jitable
 def forward_offset(stroke: float, elapsed_s: float, params) -> float:
     """The shaft's turn [rad] from its aim ``elapsed_s`` into a FORWARD stage of ``stroke``
     [rad]: at alignment_rate_rad_s, up to the stroke. The steering samples it between the

@@ -19,6 +19,8 @@ from __future__ import annotations
 import dataclasses as dc
 import math
 
+from vfm_drake.physics.jit import jitable
+
 
 @dc.dataclass
 class PauseState:
@@ -55,6 +57,7 @@ def hold_deadband(state: PauseState) -> float:
     return 0.0 if holds_where_it_was(state) else math.inf
 
 
+@jitable
 def at_rest(elapsed_s: float, psi_rate: float, params) -> bool:
     """Whether a rest that began ``elapsed_s`` [s] ago is over: at least phase_pause_s, then
     until psidot_hat [rad/s] is within settle_rate_rad_s (not while it is nan), at most

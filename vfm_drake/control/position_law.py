@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import math
 
+from vfm_drake.physics.jit import jitable
 
+
+@jitable
 def position_law_aim(x: float, y: float, x_target: float, y_target: float) -> float:
     """Eq. 14 in the shaft's absolute frame: the direction alpha [rad], in (-pi, pi], from
     the COM at (x, y) [m] in O to the target (x_target, y_target) [m] in O.

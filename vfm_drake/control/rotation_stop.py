@@ -16,6 +16,7 @@ import dataclasses as dc
 import math
 
 from vfm_drake.physics.angles import wrap_to_pi
+from vfm_drake.physics.jit import jitable
 
 
 @dc.dataclass
@@ -29,6 +30,7 @@ class RotationState:
     rotations: int = 0                # rotations made
 
 
+@jitable
 def rotation_tolerance(params) -> float:
     """How close to psi_g [rad] the rotation must bring psi: eps_psi, or with fine
     alignment the alignment's range (the strokes at O finish the rest)."""
@@ -37,11 +39,13 @@ def rotation_tolerance(params) -> float:
     return params.orientation_tolerance_rad
 
 
+@jitable
 def rotated(psi: float, psi_goal: float, params) -> bool:
     """Whether psi is within the rotation's tolerance of psi_g."""
     return abs(wrap_to_pi(psi - psi_goal)) <= rotation_tolerance(params)
 
 
+@jitable
 def coast_rad(psi_rate: float, deceleration_rad_s2: float) -> float:
     """The signed turn [rad] of an object spinning at ``psi_rate`` that coasts to rest at a
     constant ``deceleration_rad_s2``: psidot |psidot| / (2 beta); 0 if the rate is not
@@ -50,27 +54,31 @@ def coast_rad(psi_rate: float, deceleration_rad_s2: float) -> float:
     return math.copysign(rate * rate / (2.0 * deceleration_rad_s2), rate)
 
 
-def should_stop(psi: float, psi_rate: float, psi_goal: float, state: RotationState,
+@jitable
+def should_stop(psi: float, psi_rate: float, psi_goal: float, deceleration_rad_s2: float,
                 params) -> bool:
     """Whether to stop rotating now: psi within eps_psi of psi_g (Algorithm 1), or the
     coast at the learnt beta would end within the rotation's tolerance of psi_g, or psi
-    approaches psi_g and the coast would carry it past."""
+    approaches psi_g and the coast would carry it past; ``deceleration_rad_s2``: the
+    learnt beta (RotationState.coast_deceleration_rad_s2)."""
     remaining = wrap_to_pi(psi_goal - psi)
     if abs(remaining) <= params.orientation_tolerance_rad:
         return True
-    coast = coast_rad(psi_rate, state.coast_deceleration_rad_s2)
+    coast = coast_rad(psi_rate, deceleration_rad_s2)
     if abs(wrap_to_pi(remaining - coast)) <= rotation_tolerance(params):
         return True
     rate = psi_rate if math.isfinite(psi_rate) else 0.0
     return rate * remaining > 0.0 and abs(remaining) <= abs(coast)
 
 
+@jitable
 def collapsed(r: float, params) -> bool:
     """Whether the rotation's circle has collapsed into O: r_hat [m] within the hold
     radius, where phi_hat, and so the rotation's aim phi_hat + pi, is mostly noise."""
     return r < params.steering_hold_radius_m
 
 
+@jitable
 def on_circle(r: float, params) -> bool:
     """Whether a rotation may start again from where the object settled, r_hat [m] from
     O: within eps_r beyond r_c. The kick starts the spin from r_c, and r_c leaves the
@@ -81,6 +89,7 @@ def on_circle(r: float, params) -> bool:
     return r <= params.cyclic_radius_m + params.position_tolerance_m
 
 
+@jitable
 def spin_stalled(elapsed_s: float, psi_rate: float, unknown_s: float, params) -> bool:
     """Whether ROTATE, ``elapsed_s`` [s] in, has lost its spin, or sight of it, after
     rotation_stall_s (the kick's slew to theta = pi is over by then): psidot_hat [rad/s]
@@ -96,6 +105,7 @@ def spin_stalled(elapsed_s: float, psi_rate: float, unknown_s: float, params) ->
         lost or abs(psi_rate) <= params.settle_rate_rad_s)
 
 
+@jitable
 def circle_initiation_stalled(elapsed_s: float, params) -> bool:
     """Whether the way out to r_c has taken max_circle_initiation_s without arriving: the
     drive at omega_o is too weak so far out, so no rotation can start."""

@@ -21,6 +21,8 @@ from __future__ import annotations
 import dataclasses as dc
 import math
 
+from vfm_drake.physics.jit import jitable
+
 # k is used once known to this [1]: psi_hat's error, about eps_psi, over the root sum of
 # the slews measured (drag_fraction's min_slew_rad is then eps_psi / RESOLUTION).
 RESOLUTION = 0.1
@@ -66,6 +68,7 @@ def drag_fraction(state: DragState, min_slew_rad: float) -> float:
     return min(max(state.slew_turns_rad2 / state.slew_squares_rad2, 0.0), 1.0)
 
 
+@jitable
 def re_aim_diverges(fraction: float, slew_rad: float, com_radius_m: float,
                     distance_m: float) -> bool:
     """Whether a motor-off slew of ``slew_rad`` would drag the COM, ``com_radius_m`` from

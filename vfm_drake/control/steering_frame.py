@@ -8,6 +8,8 @@ import math
 from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder, Gain, Saturation
 
+from vfm_drake.physics.jit import jitable
+
 _TWO_PI = 2.0 * math.pi
 
 
@@ -103,11 +105,17 @@ class LeadLimit(Diagram):
         builder.BuildInto(self)
 
 
+@jitable
+def nearest_branch(alpha: float, aim: float) -> float:
+    """The 2 pi multiple of ``aim`` [rad] (any 2 pi branch) nearest ``alpha`` [rad]."""
+    return aim + _TWO_PI * round((alpha - aim) / _TWO_PI)
+
+
 def branch_alpha(alpha: float, aim: float, deadband: float) -> float | None:
     """The sampler's next alpha [rad] from the current ``alpha``, the ``aim`` [rad] (any 2 pi
     branch) and the ``deadband`` [rad]: the 2 pi multiple of the aim nearest alpha, or None
     (alpha stays) while that is within the deadband."""
-    wanted = aim + _TWO_PI * round((alpha - aim) / _TWO_PI)
+    wanted = nearest_branch(alpha, aim)
     return wanted if abs(wanted - alpha) > deadband else None
 
 

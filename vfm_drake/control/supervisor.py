@@ -10,11 +10,13 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from vfm_drake.config import ControllerParams
+from vfm_drake.config.schema import KERNELS
 from vfm_drake.control import aiming, circle, fine_alignment, pause, rotation_stop, slew_drag
 from vfm_drake.control.fine_alignment import Stroke
 from vfm_drake.control.phases import Failure, Phase
-from vfm_drake.control.position_law import position_law_aim
+from vfm_drake.control.readings import at_goal, goal_distance, target_distance, translation_aim
 from vfm_drake.control.rotation_stop import RotationState
+from vfm_drake.control.supervisor_compiled import compile_decisions
 from vfm_drake.control.supervisor_ports import (
     Readings,
     RecordCache,
@@ -29,7 +31,6 @@ from vfm_drake.systems.state_view import state_view
 _ROTATION_PHASES = (Phase.INITIATE_CIRCLE, Phase.KICK, Phase.ROTATE)
 _TRANSLATIONS = (Phase.MOVE_TO_COM, Phase.RETURN_TO_COM, Phase.MOVE_TO_GOAL)
 _STOPPED = (Phase.DONE, Phase.FAILED)
-_TO_GOAL = (Phase.ALIGN, Phase.MOVE_TO_GOAL, Phase.DONE)  # the phases whose target is the goal
 # The slots the steering aim reads, and the phases it tells apart as floats (its state slots).
 _AIM_FIELDS = ("phase", "kick_sign", "bearing_rad", "alignment.aim_rad", "alignment.offset_rad",
                "alignment.stage", "alignment.stage_start_s", "alignment.stroke_rad",
@@ -103,10 +104,18 @@ class Algorithm1Supervisor(LeafSystem):
     With fine_alignment, ALIGN (fine_alignment.py) finishes the orientation at O. After
     timeout_s, or with the estimate invalid for longer than max_estimate_loss_s, the phase
     becomes FAILED and the motor stays off.
+
+    ``kernels`` "compiled" (the default) runs the update, the steering and the aim as
+    supervisor_kernel.py's compiled transcription of these methods (supervisor_compiled.py;
+    the same trajectories bit for bit), "python" these methods, the reference.
     """
 
-    def __init__(self, params: ControllerParams, pose_filter=None):
+    def __init__(self, params: ControllerParams, pose_filter=None, *,
+                 kernels: str = "compiled"):
         LeafSystem.__init__(self)
+        if kernels not in KERNELS:
+            raise ValueError(f"kernels = {kernels!r} is not allowed: must be one of "
+                             f"{', '.join(KERNELS)}")
         if isinstance(params.cyclic_radius_m, str):
             raise ValueError(f"cyclic_radius_m = {params.cyclic_radius_m!r}: resolve it for "
                              "the object first (config.cyclic_radius.resolve_cyclic_radius)")
@@ -117,17 +126,30 @@ class Algorithm1Supervisor(LeafSystem):
             params.coast_deceleration_rad_s2)))
         # An int: the bindings take it faster than a DiscreteStateIndex, at every tick.
         self._state_index = int(self.DeclareDiscreteState(BasicVector(initial)))
-        self.DeclarePeriodicDiscreteUpdateEvent(params.period_s, 0.0, self._update)
         self._inputs.read_goal_at_initialization(self, self._state_index, self._layout)
         self._aim_slots = operator.itemgetter(*(self._layout.index(f) for f in _AIM_FIELDS))
         self._record = RecordCache(self._layout)  # the update's record, tick to tick
+        self._compiled = (compile_decisions(params, self._inputs, self._state_index)
+                          if kernels == "compiled" else None)
+        compiled = self._compiled
         self._aim_port = self.DeclareVectorOutputPort(
-            "steering_aim", 1, self._calc_aim,
+            "steering_aim", 1, self._calc_aim if compiled is None else compiled.calc_aim,
             prerequisites_of_calc={self.all_state_ticket()} | self._inputs.tickets())
         self._outputs = SupervisorOutputs(self, self._layout, initial)
+        if compiled is not None:
+            compiled.connect_outputs(self._outputs.groups)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            params.period_s, 0.0, self._update if compiled is None else compiled.update)
         self._steering = SupervisorSteering(
             self, params.steering_period_s, shaft=self._inputs.shaft, read=self._read_state,
-            deadband_slot=self._layout.index("steering_deadband_rad"), aim=self._aim)
+            deadband_slot=self._layout.index("steering_deadband_rad"), aim=self._aim,
+            compiled=compiled)
+
+    @property
+    def kernels(self) -> str:
+        """The decisions' kernels: "compiled", or "python" (asked for, or numba
+        unavailable)."""
+        return "python" if self._compiled is None else "compiled"
 
     def coast_deceleration(self, context) -> float:
         """The coast deceleration beta [rad/s^2] learnt so far (initially
@@ -142,15 +164,6 @@ class Algorithm1Supervisor(LeafSystem):
 
     def _state(self, context) -> SupervisorState:
         return self._layout.unpack(context.get_discrete_state(self._state_index).value())
-
-    @staticmethod
-    def _translation_aim(x: float, y: float, phase: Phase | float, goal_x: float,
-                         goal_y: float) -> float:
-        """Eq. 14's shaft direction [rad] from the COM at (x, y) [m] to ``phase``'s target
-        (a Phase or its value), the goal being at (goal_x, goal_y) [m] in O."""
-        if phase in _TO_GOAL:
-            return position_law_aim(x, y, goal_x, goal_y)
-        return position_law_aim(x, y, 0.0, 0.0)
 
     def _calc_aim(self, context, output):
         output.SetAtIndex(0, self._aim(context, self._read_state(context)))
@@ -181,7 +194,7 @@ class Algorithm1Supervisor(LeafSystem):
         if phase == _KICK or phase == _ROTATE:
             theta = math.pi if phase == _ROTATE else kick_sign * self._params.kick_angle_rad
             return circle.rotation_aim(psi, bearing, theta)
-        return self._translation_aim(x, y, phase, goal_x, goal_y)
+        return translation_aim(x, y, phase, goal_x, goal_y)
 
     def _update(self, context, discrete_state):
         p = self._params
@@ -190,7 +203,7 @@ class Algorithm1Supervisor(LeafSystem):
         s = self._record.unpack(discrete_state.get_value(self._state_index))
         goal = s.goal
         now = self._inputs.read(
-            context, lambda x, y: self._translation_aim(x, y, s.phase, goal.x_m, goal.y_m),
+            context, lambda x, y: translation_aim(x, y, s.phase, goal.x_m, goal.y_m),
             (s.motor.frequency_hz, s.motor.duty_cycle, s.motor.pulse_period_s), goal)
         s.last_valid_s = now.t if now.valid else s.last_valid_s
         s.rate_known_s = now.t if math.isfinite(now.psi_rate) else s.rate_known_s
@@ -253,7 +266,7 @@ class Algorithm1Supervisor(LeafSystem):
         max_aims_per_pause aims)."""
         if s.phase not in _TRANSLATIONS or s.pause.aims >= self._params.max_aims_per_pause:
             return False
-        return aiming.misses_target(now.aim, now.shaft, self._distance(s.phase, now),
+        return aiming.misses_target(now.aim, now.shaft, target_distance(s.phase, now),
                                     self._params)
 
     def _re_aim_diverges(self, s: SupervisorState, now: Readings, deadband_rad: float) -> bool:
@@ -265,22 +278,12 @@ class Algorithm1Supervisor(LeafSystem):
         if s.phase != Phase.MOVE_TO_GOAL or abs(turn) <= deadband_rad:
             return False
         fraction = self._drag_fraction(s)
-        return slew_drag.re_aim_diverges(fraction, turn, now.r, math.hypot(*self._from_goal(now)))
+        return slew_drag.re_aim_diverges(fraction, turn, now.r, goal_distance(now))
 
     def _drag_fraction(self, s: SupervisorState) -> float:
         """The drag fraction k learnt from the pauses' aims (slew_drag.py), nan until known."""
         return slew_drag.drag_fraction(
             s.drag, self._params.orientation_tolerance_rad / slew_drag.RESOLUTION)
-
-    @staticmethod
-    def _from_goal(now: Readings) -> tuple[float, float]:
-        """The COM position now less the goal's, (x, y) [m] in O."""
-        return now.x - now.goal_x, now.y - now.goal_y
-
-    def _distance(self, phase: Phase, now: Readings) -> float:
-        """The COM's distance [m] from ``phase``'s target: from the goal (by the COM now) in
-        MOVE_TO_GOAL, else from O (by r_hat)."""
-        return math.hypot(*self._from_goal(now)) if phase == Phase.MOVE_TO_GOAL else now.r
 
     def _enter(self, s: SupervisorState, phase: Phase, now: Readings):
         """Starts the pause before ``phase``: motor off, the shaft held. At DONE and FAILED
@@ -293,7 +296,7 @@ class Algorithm1Supervisor(LeafSystem):
         if phase == Phase.ALIGN:
             fine_alignment.start(s.alignment)
         elif phase == Phase.MOVE_TO_GOAL and aligned:
-            aim_deadband = aiming.miss_deadband(math.hypot(*self._from_goal(now)),
+            aim_deadband = aiming.miss_deadband(goal_distance(now),
                                                 self._params.position_tolerance_m)
         elif phase == Phase.KICK:
             s.kick_sign = circle.kick_sign(now.psi, now.psi_goal, self._params)
@@ -314,7 +317,7 @@ class Algorithm1Supervisor(LeafSystem):
                 (rotating and (rotation_stop.collapsed(now.r, p) or rotation_stop.spin_stalled(
                     now.t - s.phase_start_s, now.psi_rate, now.t - s.rate_known_s, p)))
                 or rotation_stop.should_stop(now.psi, now.psi_rate, now.psi_goal,
-                                             s.rotation, p)):
+                                             s.rotation.coast_deceleration_rad_s2, p)):
             rotation_stop.record_stop(s.rotation, now.psi, now.psi_rate)
             self._enter(s, Phase.RETURN_TO_COM, now)
             return
@@ -327,7 +330,7 @@ class Algorithm1Supervisor(LeafSystem):
             s.motor.frequency_hz, s.steering_deadband_rad = 0.0, 0.0
             if fine_alignment.step(
                     s.alignment, now.t, now.psi, now.psi_rate, now.psi_goal, p, aim_rad=now.aim,
-                    aim_tolerance_rad=aiming.miss_deadband(math.hypot(*self._from_goal(now)),
+                    aim_tolerance_rad=aiming.miss_deadband(goal_distance(now),
                                                            p.position_tolerance_m)):
                 self._enter(s, Phase.MOVE_TO_GOAL, now)
             return
@@ -342,7 +345,7 @@ class Algorithm1Supervisor(LeafSystem):
         if phase in _TRANSLATIONS and aiming.runaway_spin(now.psi_rate, p):
             self._enter(s, phase, now)
             return
-        near = self._distance(phase, now)
+        near = target_distance(phase, now)
         if near < p.steering_hold_radius_m:  # the direction is mostly noise: hold
             s.steering_deadband_rad = math.inf
         elif phase in _TRANSLATIONS:
@@ -381,19 +384,6 @@ class Algorithm1Supervisor(LeafSystem):
             again = (not rotation_stop.rotated(now.psi, now.psi_goal, p)
                      and s.rotation.rotations < p.max_rotations)
             return Phase.INITIATE_CIRCLE if again else to_goal
-        if s.phase == Phase.MOVE_TO_GOAL and self._at_goal(now):
+        if s.phase == Phase.MOVE_TO_GOAL and at_goal(now, p):
             return Phase.DONE
         return None
-
-    def _at_goal(self, now: Readings) -> bool:
-        """Whether MOVE_TO_GOAL is over: the COM within eps_r of the goal and no longer
-        approaching it (the filter's velocity), or within the hold radius and past it along
-        the held shaft (aiming.past_target). Stopping at the first estimate within eps_r
-        would stop on the noise that first carries the estimate inside, the true COM
-        outside it on average (1.08 mm over the disk's Table I); the line on, which misses
-        the goal by at most eps_r, comes closest where the approach ends."""
-        dx, dy = self._from_goal(now)
-        if (math.hypot(dx, dy) <= self._params.position_tolerance_m
-                and now.vx * dx + now.vy * dy >= 0.0):
-            return True
-        return aiming.past_target(dx, dy, now.shaft, self._params)

@@ -9,40 +9,17 @@ from __future__ import annotations
 import functools
 import math
 import operator
-import typing
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from vfm_drake.control.named_state import StateLayout
+from vfm_drake.control.readings import Readings
 
 # The outputs that copy slots of the supervisor's state: (port, first slot's field, size).
 COPIED_OUTPUTS = (("steering_deadband", "steering_deadband_rad", 1),
                   ("motor_command", "motor.frequency_hz", 3),
                   ("phase", "phase", 1), ("failure", "failure", 1))
-
-
-class Readings(typing.NamedTuple):
-    """One update's readings: time [s]; estimate valid; r_hat [m], phi_hat [rad]; psi_hat
-    unwrapped [rad], psidot_hat [rad/s] (nan until known); the goal (x, y) [m] in O and
-    psi_g [rad]; the COM's (x, y) [m] and (vx, vy) [m/s] in O; the translation's aim [rad]
-    by eq. 14 to the phase's target; the measured shaft angle [rad] (nan if unconnected)."""
-
-    t: float
-    valid: bool
-    r: float
-    phi: float
-    psi: float
-    psi_rate: float
-    goal_x: float
-    goal_y: float
-    psi_goal: float
-    x: float
-    y: float
-    vx: float
-    vy: float
-    aim: float
-    shaft: float
 
 
 class SupervisorInputs:
@@ -70,10 +47,12 @@ class SupervisorInputs:
         self.goal = system.DeclareVectorInputPort("goal", 3)
         self.shaft = system.DeclareVectorInputPort("steering_angle_measured", 1)
         self._filter_state = self._predict = None
+        self._filter_params = np.zeros(0)
         if pose_filter is not None:
             self._filter_state = system.DeclareVectorInputPort("filter_state",
                                                                pose_filter.state_size)
             self._predict = pose_filter.predict_estimate
+            self._filter_params = pose_filter.kernel_params
         self._command = np.zeros(3)  # the motor command predict_estimate is given
 
     def read_goal_at_initialization(self, system: LeafSystem, state_index, layout) -> None:
@@ -88,6 +67,14 @@ class SupervisorInputs:
             state[x], state[y], state[psi] = r_g * math.cos(phi_g), r_g * math.sin(phi_g), psi_g
 
         system.DeclareInitializationDiscreteUpdateEvent(initialize)
+
+    def estimate_source(self) -> tuple:
+        """(the port the estimate is read from, whether that is ``filter_state``, the
+        filter's kernel parameters or an empty array): for the compiled decisions, which
+        predict the estimate from the filter's state with pose_filter_kernels.estimate."""
+        if self._filter_state is not None:
+            return self._filter_state, True, self._filter_params
+        return self.estimate, False, self._filter_params
 
     def tickets(self) -> set:
         """The dependency tickets of the pose (what the aim is computed by, with the
@@ -168,15 +155,16 @@ class SupervisorOutputs:
     ``layout`` (starting from ``initial``), which ``write`` refreshes at every update.
     A Python calc of each port would cost a callback whenever the state changed (the
     station, the steering and the run's monitor read them at every step); a state output
-    port is evaluated by Drake alone, with the same values at the same times."""
+    port is evaluated by Drake alone, with the same values at the same times. ``groups``:
+    the output groups as (state group index, first slot, size), in COPIED_OUTPUTS' order."""
 
     def __init__(self, system: LeafSystem, layout, initial):
-        self._groups, self.state_index, slots = [], {}, []
+        self.groups, self.state_index, slots = [], {}, []
         for name, field, size in COPIED_OUTPUTS:
             start = layout.index(field)
             index = system.DeclareDiscreteState(BasicVector(initial[start:start + size]))
             system.DeclareStateOutputPort(name, index)
-            self._groups.append((int(index), start, size))  # an int: cheaper to pass
+            self.groups.append((int(index), start, size))  # an int: cheaper to pass
             self.state_index[name] = index
             slots += range(start, start + size)
         self._copied = operator.itemgetter(*slots)  # all the copied slots, to compare at once
@@ -191,7 +179,7 @@ class SupervisorOutputs:
         values = packed.tolist()
         if previous is not None and self._copied(values) == self._copied(previous):
             return values
-        for index, start, size in self._groups:
+        for index, start, size in self.groups:
             end = start + size
             if previous is None or values[start:end] != previous[start:end]:
                 discrete_state.set_value(index, packed[start:end])

@@ -25,17 +25,20 @@ class SupervisorSteering:
     in them, and ``aim(context, values)`` the aim [rad] those outputs give. The aim is not
     evaluated while an infinite deadband holds the shaft. At a time when the supervisor's
     own update is due too, both read the state before either update, as two systems
-    would.
+    would. With ``compiled`` (the supervisor's CompiledDecisions) the update is its
+    compiled one, the same operations.
     """
 
     def __init__(self, system: LeafSystem, period_s: float, *, shaft, read,
-                 deadband_slot: int, aim):
+                 deadband_slot: int, aim, compiled=None):
         self._shaft, self._read, self._deadband_slot, self._aim = (
             shaft, read, deadband_slot, aim)
         alpha_index = system.DeclareDiscreteState(BasicVector([0.0]))
         self.alpha_index = int(alpha_index)  # an int: cheaper to pass at every period
         system.DeclareInitializationDiscreteUpdateEvent(self._initialize)
-        system.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
+        update = (self._update if compiled is None
+                  else compiled.connect_steering(self.alpha_index))
+        system.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, update)
         system.DeclareStateOutputPort("steering_alpha", alpha_index)
 
     def _update(self, context, discrete_state):

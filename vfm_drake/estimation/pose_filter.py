@@ -164,6 +164,11 @@ class PoseFilter(LeafSystem):
         return self._params
 
     @property
+    def kernel_params(self) -> np.ndarray:
+        """The kernels' parameters (pose_filter_kernels.kernel_params; not to be written)."""
+        return self._kernel_params
+
+    @property
     def state_size(self) -> int:
         """The size of the ``filter_state`` output."""
         return kernel.SIZE

@@ -184,6 +184,7 @@ def _elapsed(state, now: float, command, driven: bool, params):
                                                  params[_SPIN_UP], params[_SPIN_DOWN])
 
 
+@jitable  # an entry point, and called by the compiled supervisor (control/)
 def estimate(state, now: float, command, driven: bool, params, out) -> None:
     """PoseFilter's ``estimate`` at ``now`` [s] into ``out`` (7): the pose, the rates and
     valid (its class docstring), predicted from the last taken frame."""

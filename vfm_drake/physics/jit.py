@@ -29,6 +29,7 @@ import time
 import numpy as np
 
 _JITABLE = []
+_BAKED_IN = set()  # source files of what compiled kernels hold as constants
 _DISPATCHERS = {}
 _ENTRIES = {}
 _SAID = set()
@@ -42,6 +43,12 @@ def jitable(function):
     """Marks a scalar kernel that compiled loops may call (returned unchanged)."""
     _JITABLE.append(function)
     return function
+
+
+def constants_from(*modules) -> None:
+    """Marks ``modules`` as defining what compiled kernels hold as constants (a state
+    layout, enum values): their sources join the cache key, so editing them recompiles."""
+    _BAKED_IN.update(inspect.getfile(module) for module in modules)
 
 
 def fmod(a: float, b: float) -> float:
@@ -151,7 +158,7 @@ def load_numba():
 
 
 def _kernel_source_digest(function) -> str:
-    files = sorted({__file__, *(inspect.getfile(f) for f in (*_JITABLE, function))})
+    files = sorted({__file__, *_BAKED_IN, *(inspect.getfile(f) for f in (*_JITABLE, function))})
     digest = hashlib.sha256()
     for name in files:
         with open(name, "rb") as f:
