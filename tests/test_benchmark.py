@@ -4,12 +4,8 @@ integrated by solve_ivp."""
 
 import pytest
 
-from vfm_drake.experiments.benchmark import (
-    compile_times,
-    format_benchmark,
-    run_benchmark,
-    sil_url,
-)
+from vfm_drake.experiments.benchmark import format_benchmark, run_benchmark, sil_url
+from vfm_drake.experiments.first_use import compile_times
 from vfm_drake.hardware.lcm_url import check_lcm_url
 
 KERNELS = {"compiled", "python"}
@@ -60,13 +56,13 @@ def test_the_averaged_model_without_resistance_integrates_eqs_11_to_13():
 
 
 def test_the_numba_cache_is_reused_by_the_next_process():
-    """The station's block loop and the pose filter's kernels alike: compiled in the first
-    fresh process, loaded from the cache in the next, where loading is faster than
-    compiling."""
+    """The station's block loop, the pose filter's kernels and the supervisor's alike:
+    compiled in the first fresh process, loaded from the cache in the next, where loading
+    is faster than compiling."""
     pytest.importorskip("numba")
     times = compile_times(("averaged",))
     assert times["from_cache"] is True
-    assert set(times["cold_seconds"]) == {"averaged", "pose filter"}
+    assert set(times["cold_seconds"]) == {"averaged", "pose filter", "supervisor"}
     for part, cold in times["cold_seconds"].items():
         assert times["warm_seconds"][part] < cold
 

@@ -3,9 +3,9 @@ kernels, side by side in one run, with the machine it ran on. A benchmark, never
 these machines are shared and noisy, so each figure is the best of a few runs, taken in
 turn with its counterpart, and the load average is recorded.
 
-- compile: the first-use compile time of each fidelity's block loop and of the pose
-  filter's kernels in a fresh process with an empty numba cache, and the time to load
-  them from that cache in the next process.
+- compile: the first-use compile time of each fidelity's block loop, of the pose
+  filter's kernels and of the supervisor's in a fresh process with an empty numba cache,
+  and the time to load them from that cache in the next process (experiments.first_use).
 - open_loop: the ``drift`` job, the disk from rest at O, the shaft along +x, the motor at
   240 Hz (the paper's constant-drive translation), through the whole station with its
   logger and drop monitor (experiments.open_loop); 3 s of the cycle model, 60 s averaged.
@@ -25,13 +25,10 @@ turn with its counterpart, and the load average is recorded.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import platform
 import statistics
-import subprocess
-import sys
 import tempfile
 import time
 from importlib.metadata import PackageNotFoundError, version
@@ -41,6 +38,7 @@ import numpy as np
 from vfm_drake.config import InitialState, load_scenario
 from vfm_drake.config.objects import thin_object_from_params
 from vfm_drake.experiments.campaign import run_campaign
+from vfm_drake.experiments.first_use import compile_times
 from vfm_drake.experiments.open_loop import simulate_open_loop
 from vfm_drake.experiments.sil_benchmark import sil_rates
 from vfm_drake.physics.averaged import AveragedContactLaw, load_calibration
@@ -203,56 +201,6 @@ def peer_run(repeats: int) -> dict:
     out["max_difference_mm"] = 1e3 * float(np.max(np.hypot(*xy.T)))
     out["drift_mm"] = 1e3 * float(math.hypot(*solution.y[:2, -1]))
     return out
-
-
-COMPILE_PROGRAM = """
-import json, sys
-from vfm_drake.config import load_scenario
-from vfm_drake.estimation.pose_filter import PoseFilter
-from vfm_drake.estimation.pose_filter_params import PoseFilterParams
-from vfm_drake.physics import jit
-from vfm_drake.station import make_simulation_station
-for fidelity in sys.argv[1:]:
-    scenario = load_scenario()
-    scenario.simulation.fidelity = fidelity
-    make_simulation_station(scenario)
-PoseFilter(PoseFilterParams(), 60.0)
-print(json.dumps(jit.STATUS))
-"""
-# The pose filter's kernels (estimation/pose_filter.py), timed together.
-POSE_FILTER_KERNELS = ("pose filter update", "pose filter estimate", "pose filter covariance")
-
-
-def compile_times(fidelities=FIDELITIES) -> dict:
-    """First use in a fresh process with an empty numba cache (cold), then in the next
-    process from that cache (warm): seconds per fidelity, and whether the second process
-    loaded every kernel from the cache; and numba's import (in the warm process, paid
-    once per process besides). All None when numba is not importable."""
-    out = {"numba_import_seconds": None, "cold_seconds": None, "warm_seconds": None,
-           "from_cache": None}
-    with tempfile.TemporaryDirectory() as cache:
-        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
-        statuses = []
-        for _ in range(2):
-            done = subprocess.run([sys.executable, "-c", COMPILE_PROGRAM, *fidelities],
-                                  env=env, capture_output=True, text=True, timeout=600)
-            if done.returncode != 0:
-                raise RuntimeError(done.stderr)
-            statuses.append(json.loads(done.stdout.strip().splitlines()[-1]))
-    if statuses[0]["numba"] is None:
-        return out
-    cold, warm = (status["kernels"] for status in statuses)
-    names = {f: (f"run_block ({f})",) for f in fidelities}
-    names["pose filter"] = POSE_FILTER_KERNELS
-
-    def seconds(kernels, part):
-        return sum(kernels[name]["seconds"] for name in names[part])
-
-    return {"numba_import_seconds": statuses[1]["import_seconds"],
-            "cold_seconds": {part: seconds(cold, part) for part in names},
-            "warm_seconds": {part: seconds(warm, part) for part in names},
-            "from_cache": all(warm[name]["from_cache"] and not cold[name]["from_cache"]
-                              for part in names for name in names[part])}
 
 
 # run_benchmark's options and their defaults.
