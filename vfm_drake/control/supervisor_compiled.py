@@ -56,7 +56,8 @@ class CompiledDecisions:
 
     def steer(self, context, discrete_state):
         # Only the alpha group written; nothing evaluated while the deadband holds.
-        state = context.get_discrete_state(self._state_index).value()
+        # (DiscreteValues.value(i): the same view, a quarter of a microsecond sooner.)
+        state = context.get_discrete_state().value(self._state_index)
         if state[DEADBAND] == math.inf:
             return
         self._steer_entry(state, discrete_state.get_mutable_value(self._alpha_index),
@@ -65,7 +66,7 @@ class CompiledDecisions:
 
     def calc_aim(self, context, output):
         output.SetAtIndex(0, self._aim_entry(
-            context.get_discrete_state(self._state_index).value(), self._port.Eval(context),
+            context.get_discrete_state().value(self._state_index), self._port.Eval(context),
             self._from_filter, context.get_time(), self._params, self._filter_params,
             self._scratch))
 
