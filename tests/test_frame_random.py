@@ -4,7 +4,16 @@ kernel's python and compiled runs alike."""
 import numpy as np
 import pytest
 
-from vfm_drake.estimation.frame_random import FrameRandom, frame_rng, seed_sequence_words
+from vfm_drake.estimation.frame_random import (
+    FrameRandom,
+    frame_rng,
+    link_numpy_random,
+    seed_frame,
+    seed_sequence_words,
+    standard_normal,
+    standard_uniform,
+)
+from vfm_drake.physics.jit import load_numba
 
 CASES = [(0, 1, 0), (0, 2, 17), (3, 2, 2**20 + 5), (2**31 + 7, 1, 123456),
          (2**32 - 1, 2, 2**32 - 1)]
@@ -66,3 +75,27 @@ def test_a_copy_draws_from_its_own_generator():
         assert twin.generator(4).standard_normal(3).tolist() == (
             frame_rng(9, 4, 2).standard_normal(3).tolist())
         assert random.generator(5).random() == frame_rng(9, 5, 2).random()
+
+
+def test_a_compiled_kernel_draws_what_default_rng_draws():
+    """seed_frame, then standard_normal and standard_uniform in a compiled kernel: numpy's
+    own functions on the FrameRandom's generator, so default_rng's numbers, and the
+    Python generator left where the kernel's draws left it."""
+    numba = load_numba()
+    random = FrameRandom(2**31 + 3, 2)
+    if numba is None or random.kernel_state is None or not link_numpy_random(numba):
+        pytest.skip("numba, or numpy's random functions, cannot be used here")
+
+    @numba.njit
+    def draw(seeding, frame, pcg, buffered, bitgen, out):
+        seed_frame(seeding, frame, pcg, buffered)
+        for i in range(len(out) - 1):
+            out[i] = standard_normal(bitgen)
+        out[-1] = standard_uniform(bitgen)
+
+    out = np.zeros(4)
+    for frame in (0, 1, 77, 2**32 - 1):
+        draw(*random.kernel_state[:1], frame, *random.kernel_state[1:], out)
+        reference = frame_rng(2**31 + 3, frame, 2)
+        assert out.tolist() == [*reference.standard_normal(3).tolist(), reference.random()]
+        assert random._generator.random() == reference.random()

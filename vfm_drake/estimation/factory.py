@@ -62,7 +62,8 @@ def make_pose_noise_estimator(scenario) -> PoseNoiseEstimator:
         position_sigma_m=cam.pose_noise.position_sigma_m,
         orientation_sigma_rad=math.radians(cam.pose_noise.orientation_sigma_deg),
         frame_rate_hz=cam.frame_rate_hz, latency_frames=cam.latency_frames,
-        dropout_probability=cam.dropout_probability, seed=cam.seed, visible=visible)
+        dropout_probability=cam.dropout_probability, seed=cam.seed, visible=visible,
+        kernels=scenario.simulation.kernels)
 
 
 def add_pose_estimator(builder, station, scenario):

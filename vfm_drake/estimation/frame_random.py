@@ -11,6 +11,12 @@ kernel, which writes that state into one reused generator's memory (its ctypes s
 address; checked once against the ``state`` setter, which is used instead where the
 layout differs). The draws are bit-identical to default_rng's (tests/test_frame_random.py);
 without numba it calls default_rng itself.
+
+A compiled kernel can also draw a frame's numbers itself (``kernel_state``, ``seed_frame``,
+``standard_normal``, ``standard_uniform``): numpy's own C functions that Generator's
+``standard_normal`` and ``random`` call (random_standard_normal and
+random_standard_uniform, exported by numpy.random._generator), linked into the compiled
+code by name, on the same generator: the same numbers by construction.
 """
 
 from __future__ import annotations
@@ -123,6 +129,69 @@ def frame_pcg64_state(entropy, words, pcg, buffered):
 
 jitable(_product_128)
 jitable(_word_pair)
+jitable(frame_pcg64_state)
+
+
+@jitable
+def seed_frame(seeding, frame, pcg, buffered):
+    """Compiled only: puts the generator of a FrameRandom's ``kernel_state`` (``seeding``,
+    ``pcg``, ``buffered``) in the state of ``frame``, as ``generator(frame)`` does (``frame``
+    in [0, 2**32))."""
+    seeding[2] = frame
+    frame_pcg64_state(seeding[:3], seeding[3:], pcg, buffered)
+
+
+def standard_normal(bitgen: int) -> float:
+    """Compiled only: one draw of Generator.standard_normal from the generator whose
+    ``bitgen_t`` is at address ``bitgen`` (``kernel_state``'s last item)."""
+    raise NotImplementedError("standard_normal runs compiled only")
+
+
+def standard_uniform(bitgen: int) -> float:
+    """Compiled only: one draw of Generator.random, as standard_normal."""
+    raise NotImplementedError("standard_uniform runs compiled only")
+
+
+_LINKED = {}
+
+
+def _calling(external):
+    """An overload's typing function whose implementation calls ``external``."""
+    def typing(bitgen):
+        return lambda bitgen: external(bitgen)
+    return typing
+
+
+def link_numpy_random(numba) -> bool:
+    """Makes ``standard_normal`` and ``standard_uniform`` compile to calls of numpy's
+    random_standard_normal and random_standard_uniform(bitgen_t *), found in
+    numpy.random._generator's exported symbols and registered with LLVM under names of
+    our own (so that cached code links to them in every process); once per process.
+    False when they cannot be found (a numpy built otherwise). The address is passed as
+    a 64-bit integer, which the C calling convention passes as it passes a pointer."""
+    if "linked" in _LINKED:
+        return _LINKED["linked"]
+    _LINKED["linked"] = False
+    try:
+        import llvmlite.binding as llvm
+        import numpy.random._generator as generator_module
+        from numba.extending import overload
+
+        library = ctypes.CDLL(generator_module.__file__)
+        functions = {stub: ctypes.cast(getattr(library, name), ctypes.c_void_p).value
+                     for stub, name in ((standard_normal, "random_standard_normal"),
+                                        (standard_uniform, "random_standard_uniform"))}
+    except (ImportError, OSError, AttributeError):
+        return False
+    if ctypes.sizeof(ctypes.c_void_p) != 8 or None in functions.values():
+        return False
+    for stub, address in functions.items():
+        symbol = f"vfm_drake_numpy_{stub.__name__}"
+        llvm.add_symbol(symbol, address)
+        external = numba.types.ExternalFunction(symbol, numba.types.float64(numba.types.int64))
+        overload(stub)(_calling(external))
+    _LINKED["linked"] = True
+    return True
 
 
 class FrameRandom:
@@ -131,8 +200,10 @@ class FrameRandom:
 
     def __init__(self, seed: int, stream: int):
         self._seed, self._stream = int(seed), int(stream)
-        self._entropy = np.array([self._seed, self._stream, 0], np.int64)
-        self._words = np.zeros(8, np.int64)
+        # The SeedSequence's entropy (seed, stream, frame) and its eight words, in one array.
+        self._seeding = np.zeros(11, np.int64)
+        self._entropy, self._words = self._seeding[:3], self._seeding[3:]
+        self._entropy[:2] = self._seed, self._stream
         self._bit_generator = np.random.PCG64()
         self._generator = np.random.Generator(self._bit_generator)
         # The generator's memory once checked, else scratch arrays.
@@ -171,6 +242,18 @@ class FrameRandom:
             return False
         self._pcg, self._buffered = pcg, buffered
         return True
+
+    @property
+    def kernel_state(self):
+        """(seeding (int64 array), pcg (uint64 array), buffered (uint32 array), bitgen
+        (int)): what a compiled kernel passes to ``seed_frame`` and, for ``bitgen``, to
+        ``standard_normal`` and ``standard_uniform``, to draw a frame's numbers from this
+        FrameRandom's generator; None unless the seeding kernel writes the generator's
+        own memory (``frame`` must then be in [0, 2**32), as ``generator`` checks)."""
+        if not self._in_place:
+            return None
+        return (self._seeding, self._pcg, self._buffered,
+                int(self._bit_generator.ctypes.bit_generator.value))
 
     def generator(self, frame: int) -> np.random.Generator:
         if self._kernel is None or not 0 <= frame <= _M32:

@@ -131,7 +131,8 @@ def marker_visibility(camera_model: CameraModel, marker: MarkerGeometry,
     black square, on an object with its COM at (x, y) in O turned by psi, are in the
     image. A COM whose every possible corner lies in the camera's view disc at the
     marker's height (CameraModel.view_disc_O) is seen without projecting (about 1 us
-    instead of 30-65)."""
+    instead of 30-65): that disc of COMs, (centre x [m], centre y [m], radius [m]) in O,
+    is the function's ``safe_disc`` (a COM strictly inside it is visible)."""
     corners_B = np.array([marker.X_BM.multiply(p) for p in marker.corners_M()])
     corners_B[:, 2] = marker_height_m
     reach = float(np.max(np.hypot(corners_B[:, 0], corners_B[:, 1])))
@@ -147,4 +148,5 @@ def marker_visibility(camera_model: CameraModel, marker: MarkerGeometry,
         p_O[:, 1] = y + s * corners_B[:, 0] + c * corners_B[:, 1]
         return camera_model.sees_O(p_O)
 
+    visible.safe_disc = (centre_x, centre_y, safe_radius)
     return visible
