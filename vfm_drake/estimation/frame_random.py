@@ -15,8 +15,9 @@ without numba it calls default_rng itself.
 A compiled kernel can also draw a frame's numbers itself (``kernel_state``, ``seed_frame``,
 ``standard_normal``, ``standard_uniform``): numpy's own C functions that Generator's
 ``standard_normal`` and ``random`` call (random_standard_normal and
-random_standard_uniform, exported by numpy.random._generator), linked into the compiled
-code by name, on the same generator: the same numbers by construction.
+random_standard_uniform, numpy's C API for extensions, numpy/random/c_distributions.pxd,
+exported by numpy.random._generator), linked into the compiled code by name, on the same
+generator: the same numbers by construction.
 """
 
 from __future__ import annotations
