@@ -130,9 +130,14 @@ class RunMonitor:
     physics. So without a supervisor, on a fused station (FusedVfmDynamics, the default)
     from a pose in contact, the dynamics' own block update tests the drop
     (``end_on_drop``: the run ends where and when the monitor would end it), and no
-    monitor is installed; else the monitor tests the drop and the phase after every step
-    (with a supervisor, whose decisions at the drop's tick would be applied before the
-    dynamics' update ended the run).
+    monitor is installed. With a supervisor the monitor is installed by the update that
+    makes the end: the supervisor's entering DONE or FAILED (``call_on_stop``), the fused
+    dynamics' block that leaves the outline (``call_on_drop``); Drake calls a monitor at
+    the end of every step, so it is first called at the end of that step, where one
+    called after every step finds the end (not the dynamics' own end at its next block:
+    the supervisor's decisions at that tick would be applied first). Else (a station of
+    separate systems, a start out of contact) it tests the drop and the phase after
+    every step.
 
     Why the supervisor's own update does not end the run at DONE or FAILED (returning
     EventStatus.ReachedTermination): Drake's simulator then stops at that update's time,
@@ -148,18 +153,23 @@ class RunMonitor:
         self._supervisor = supervisor
         self._dropped, self._thin_object = False, thin_object
         state = station_context = phase = supervisor_context = dynamics = None
+        every_step, arm = False, functools.partial(simulator.set_monitor, self)
         if thin_object is not None:
             station_context = station.GetMyContextFromRoot(root)
             self._final_state = station.GetOutputPort("object_state"), station_context
             dynamics = (station.GetSubsystemByName("vfm_dynamics")
                         if station.HasSubsystemNamed("vfm_dynamics") else None)
-            if supervisor is None and isinstance(dynamics, FusedVfmDynamics) and (
-                    object_has_contact(thin_object,
-                                       self._final_state[0].Eval(station_context))):
-                dynamics.end_on_drop(dynamics.GetMyMutableContextFromRoot(root))
+            if isinstance(dynamics, FusedVfmDynamics) and object_has_contact(
+                    thin_object, self._final_state[0].Eval(station_context)):
+                if supervisor is None:
+                    dynamics.end_on_drop(dynamics.GetMyMutableContextFromRoot(root))
+                else:
+                    dynamics.call_on_drop(arm)
+                    state = self._final_state[0]
             else:  # tested after every step, from the start
-                state = self._final_state[0]
+                state, every_step = self._final_state[0], True
         if supervisor is not None:
+            supervisor.call_on_stop(arm)
             supervisor_context = supervisor.GetMyContextFromRoot(root)
             phase = supervisor.GetOutputPort("phase")
             self._failure_port = supervisor.GetOutputPort("failure")
@@ -171,7 +181,7 @@ class RunMonitor:
         self._bound = (thin_object, _reader(state, station_context, dynamics, root, "object_state"),
                        _reader(phase, supervisor_context, supervisor, root, "phase"),
                        EventStatus.Succeeded())
-        if state is not None or phase is not None:
+        if every_step:
             simulator.set_monitor(self)
 
     @property

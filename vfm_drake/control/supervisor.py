@@ -131,6 +131,7 @@ class Algorithm1Supervisor(LeafSystem):
         self._record = RecordCache(self._layout)  # the update's record, tick to tick
         self._compiled = (compile_decisions(params, self._inputs, self._state_index)
                           if kernels == "compiled" else None)
+        self._on_stop = None
         compiled = self._compiled
         self._aim_port = self.DeclareVectorOutputPort(
             "steering_aim", 1, self._calc_aim if compiled is None else compiled.calc_aim,
@@ -144,6 +145,14 @@ class Algorithm1Supervisor(LeafSystem):
             self, params.steering_period_s, shaft=self._inputs.shaft, read=self._read_state,
             deadband_slot=self._layout.index("steering_deadband_rad"), aim=self._aim,
             compiled=compiled)
+
+    def call_on_stop(self, callback) -> None:
+        """Has the update that enters DONE or FAILED call ``callback()`` (a run arms its
+        monitor there, trial.RunMonitor: Drake calls it at the end of that step, where a
+        monitor called after every step finds the phase)."""
+        self._on_stop = callback
+        if self._compiled is not None:
+            self._compiled.call_on_stop(callback)
 
     @property
     def kernels(self) -> str:
@@ -201,7 +210,7 @@ class Algorithm1Supervisor(LeafSystem):
         # The next state arrives initialised to the current one, and no other event
         # writes this group: the current state read there, for less than from context.
         s = self._record.unpack(discrete_state.get_value(self._state_index))
-        goal = s.goal
+        stopped, goal = s.phase in _STOPPED, s.goal
         now = self._inputs.read(
             context, lambda x, y: translation_aim(x, y, s.phase, goal.x_m, goal.y_m),
             (s.motor.frequency_hz, s.motor.duty_cycle, s.motor.pulse_period_s), goal)
@@ -227,6 +236,8 @@ class Algorithm1Supervisor(LeafSystem):
         discrete_state.set_value(self._state_index, packed)
         self._record.keep(s, packed, self._outputs.write(discrete_state, packed,
                                                          self._record.values))
+        if self._on_stop is not None and s.phase in _STOPPED and not stopped:
+            self._on_stop()
 
     def _pause_over(self, s: SupervisorState, now: Readings) -> bool:
         """One period of the pause before the current phase (pause.py), the motor off;

@@ -12,9 +12,16 @@ import math
 import numpy as np
 
 from vfm_drake.control import supervisor_kernel as kernel
+from vfm_drake.control.phases import Phase
 from vfm_drake.control.supervisor_kernel_params import supervisor_kernel_params
-from vfm_drake.control.supervisor_slots import DEADBAND, SIZE
+from vfm_drake.control.supervisor_ports import COPIED_OUTPUTS
+from vfm_drake.control.supervisor_slots import DEADBAND, PHASE, SIZE
 from vfm_drake.physics.jit import compile_kernel
+
+# The output group copying the phase (its bit in the update's result), and DONE: the
+# phases from it on stop the run.
+_PHASE_GROUP = [name for name, _, _ in COPIED_OUTPUTS].index("phase")
+_DONE = float(Phase.DONE)
 
 
 class CompiledDecisions:
@@ -30,12 +37,16 @@ class CompiledDecisions:
         self._shaft = inputs.shaft
         self._state_index = state_index
         self._scratch = np.full(kernel.SCRATCH, math.nan)  # the last state: none yet
-        self._groups, self._alpha_index = (), None
+        self._groups, self._alpha_index, self._on_stop = (), None, None
 
     def connect_outputs(self, groups) -> None:
         """``groups``: the output groups as (state group index, first slot, size), in
         COPIED_OUTPUTS' order (SupervisorOutputs.groups)."""
         self._groups = tuple((index, start, start + size) for index, start, size in groups)
+
+    def call_on_stop(self, callback) -> None:
+        """Algorithm1Supervisor.call_on_stop."""
+        self._on_stop = callback
 
     def connect_steering(self, alpha_index: int):
         """The steering sampler's update callback for the alpha group ``alpha_index``."""
@@ -45,6 +56,7 @@ class CompiledDecisions:
     def update(self, context, discrete_state):
         # The next state arrives initialised to the current one: the kernel updates it.
         state = discrete_state.get_mutable_value(self._state_index)
+        stopped = state[PHASE] >= _DONE
         shaft = self._shaft.Eval(context)[0] if self._shaft.HasValue(context) else math.nan
         changed = self._update_entry(state, self._port.Eval(context), self._from_filter,
                                      context.get_time(), shaft, self._params,
@@ -53,6 +65,9 @@ class CompiledDecisions:
             for bit, (index, start, end) in enumerate(self._groups):
                 if changed >> bit & 1:
                     discrete_state.set_value(index, state[start:end])
+            if (changed >> _PHASE_GROUP & 1 and state[PHASE] >= _DONE and not stopped
+                    and self._on_stop is not None):
+                self._on_stop()
 
     def steer(self, context, discrete_state):
         # Only the alpha group written; nothing evaluated while the deadband holds.

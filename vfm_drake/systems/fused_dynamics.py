@@ -107,7 +107,7 @@ class FusedVfmDynamics(LeafSystem):
         # microsecond less than a DiscreteStateIndex (three calls at every block).
         self._state_index, self._object_index, self._measured_index = (
             int(state_index), int(object_index), int(measured_index))
-        self._outline = outline
+        self._outline, self._on_drop = outline, None
         # 1 where the run ends at a drop (end_on_drop), else 0.
         self._end_on_drop_index = self.DeclareNumericParameter(BasicVector([0.0]))
         self._steering_port = self.DeclareVectorInputPort("steering_angle_command", 1)
@@ -139,6 +139,15 @@ class FusedVfmDynamics(LeafSystem):
         if self._outline is None:
             raise ValueError("FusedVfmDynamics.end_on_drop needs the object's outline")
         context.get_mutable_numeric_parameter(self._end_on_drop_index).SetAtIndex(0, 1.0)
+
+    def call_on_drop(self, callback) -> None:
+        """Has each block update whose block ends with the contact outside the outline call
+        ``callback()`` (a run arms its monitor there, trial.RunMonitor: Drake calls it at
+        the end of that step, where a monitor called after every step finds the drop);
+        ValueError without an outline."""
+        if self._outline is None:
+            raise ValueError("FusedVfmDynamics.call_on_drop needs the object's outline")
+        self._on_drop = callback
 
     def object_state_view(self, context) -> np.ndarray:
         """The ``object_state`` output in ``context`` (this system's) as a read-only numpy
@@ -183,6 +192,8 @@ class FusedVfmDynamics(LeafSystem):
                               self._steps, self._compiled_params, self._compiled_averaged)
         if reading != READING_UNCHANGED:
             self._write_reading(discrete_state, reading, motor)
+        if self._on_drop is not None and not object_has_contact(outline, object_state):
+            self._on_drop()
         return None
 
     def _update_python(self, context, discrete_state):
@@ -199,6 +210,8 @@ class FusedVfmDynamics(LeafSystem):
             self._write_reading(discrete_state, reading, motor)
         discrete_state.set_value(self._state_index, state)
         discrete_state.set_value(self._object_index, object_state)
+        if self._on_drop is not None and not object_has_contact(self._outline, object_state):
+            self._on_drop()
         return None
 
     def _write_reading(self, discrete_state, reading: float, motor) -> None:
