@@ -46,10 +46,10 @@ def test_the_supervisor_s_sampler_commands_what_a_separate_steering_frame_does()
     diagram, controller, frame, params = _closed_loop_with_a_separate_steering_frame()
     simulator = Simulator(diagram)
     root = simulator.get_mutable_context()
-    merged = controller.lead_limit.GetOutputPort("steering_angle_command")
+    merged = controller.steering_angle_command
     separate = frame.GetOutputPort("steering_angle_command")
     phase = controller.supervisor.GetOutputPort("phase")
-    merged_context = controller.lead_limit.GetMyContextFromRoot(root)
+    merged_context = merged.get_system().GetMyContextFromRoot(root)
     separate_context = frame.GetMyContextFromRoot(root)
     supervisor_context = controller.supervisor.GetMyContextFromRoot(root)
     phases, commands = set(), []

@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import dataclasses as dc
 
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, OutputPort
 from pydrake.systems.primitives import ConstantVectorSource
 
 from vfm_drake.config import ControllerParams
-from vfm_drake.control.steering_frame import LeadLimit
+from vfm_drake.control.steering_frame import add_lead_limit
 from vfm_drake.control.supervisor import Algorithm1Supervisor
 from vfm_drake.estimation.pose_filter import PoseFilter, PoseFilterParams, pose_filter_params
 
@@ -20,27 +20,28 @@ _MEASURED = ("estimated_state", "measurement_valid", "measurement_time")
 
 @dc.dataclass
 class Controller:
-    """The controller's systems, for logging their ports."""
+    """The controller's systems, for logging their ports; ``steering_angle_command`` is the
+    lead limit's output the station takes (its primitives added to the builder itself)."""
 
     supervisor: Algorithm1Supervisor
     pose_filter: PoseFilter
-    lead_limit: LeadLimit
+    steering_angle_command: OutputPort
     goal: ConstantVectorSource
 
 
 def make_controller(builder: DiagramBuilder, *, station, estimator, params: ControllerParams,
                     goal, camera=None, erm=None, drift_speed=None,
                     kernels: str = "compiled") -> Controller:
-    """Adds a PoseFilter, the Algorithm1Supervisor and a LeadLimit to ``builder`` and
-    connects them:
+    """Adds a PoseFilter, the Algorithm1Supervisor and a lead limit (LeadLimit's primitives,
+    steering_frame.add_lead_limit) to ``builder`` and connects them:
 
     - from ``estimator``: ``estimated_state``, ``measurement_valid`` and
       ``measurement_time`` to the PoseFilter, whose estimate (pose, rates, valid) the
       supervisor decides and steers by, predicting it itself from the filter's
       ``filter_state`` (the same numbers as the filter's ``estimate`` output, without a
       callback of the filter each time);
-    - from ``station``: ``steering_angle_measured`` (to the LeadLimit, the supervisor and
-      the PoseFilter); to ``station``: ``steering_angle_command`` (the LeadLimit's, of the
+    - from ``station``: ``steering_angle_measured`` (to the lead limit, the supervisor and
+      the PoseFilter); to ``station``: ``steering_angle_command`` (the lead limit's, of the
       supervisor's ``steering_alpha``: its aim sampled as a SteeringFrame would, in the
       supervisor's own callback) and ``motor_command`` (the supervisor's, which the
       PoseFilter also takes: the drive is its known input).
@@ -67,21 +68,19 @@ def make_controller(builder: DiagramBuilder, *, station, estimator, params: Cont
     supervisor = builder.AddNamedSystem("algorithm1_supervisor",
                                         Algorithm1Supervisor(params, pose_filter,
                                                              kernels=kernels))
-    lead = builder.AddNamedSystem("lead_limit", LeadLimit(params.steering_max_lead_rad))
+    lead = add_lead_limit(builder, params.steering_max_lead_rad, "lead_limit_")
     goal_source = builder.AddNamedSystem("goal", ConstantVectorSource(list(goal)))
     for name in _MEASURED:
         builder.Connect(estimator.GetOutputPort(name), pose_filter.GetInputPort(name))
     builder.Connect(pose_filter.GetOutputPort("filter_state"),
                     supervisor.GetInputPort("filter_state"))
     builder.Connect(goal_source.get_output_port(), supervisor.GetInputPort("goal"))
-    builder.Connect(supervisor.GetOutputPort("steering_alpha"), lead.GetInputPort("alpha"))
-    for sink in (lead.GetInputPort("steering_angle_measured"),
-                 supervisor.GetInputPort("steering_angle_measured"),
+    builder.Connect(supervisor.GetOutputPort("steering_alpha"), lead.alpha)
+    for sink in (*lead.measured, supervisor.GetInputPort("steering_angle_measured"),
                  pose_filter.GetInputPort("steering_angle_measured")):
         builder.Connect(station.GetOutputPort("steering_angle_measured"), sink)
-    builder.Connect(lead.GetOutputPort("steering_angle_command"),
-                    station.GetInputPort("steering_angle_command"))
+    builder.Connect(lead.command, station.GetInputPort("steering_angle_command"))
     for sink in (station.GetInputPort("motor_command"),
                  pose_filter.GetInputPort("motor_command")):
         builder.Connect(supervisor.GetOutputPort("motor_command"), sink)
-    return Controller(supervisor, pose_filter, lead, goal_source)
+    return Controller(supervisor, pose_filter, lead.command, goal_source)

@@ -4,8 +4,16 @@ lead limit."""
 from __future__ import annotations
 
 import math
+import typing
 
-from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import (
+    BasicVector,
+    Diagram,
+    DiagramBuilder,
+    InputPort,
+    LeafSystem,
+    OutputPort,
+)
 from pydrake.systems.primitives import Adder, Gain, Saturation
 
 from vfm_drake.physics.jit import jitable
@@ -90,19 +98,40 @@ class LeadLimit(Diagram):
     def __init__(self, max_lead_rad: float = math.inf):
         Diagram.__init__(self)
         builder = DiagramBuilder()
-        negated = builder.AddNamedSystem("negated_measured", Gain(-1.0, 1))
-        ahead = builder.AddNamedSystem("lead_wanted", Adder(2, 1))
-        lead = builder.AddNamedSystem("lead", Saturation([-max_lead_rad], [max_lead_rad]))
-        command = builder.AddNamedSystem("command", Adder(2, 1))
-        builder.ExportInput(ahead.get_input_port(0), "alpha")
-        builder.Connect(negated.get_output_port(), ahead.get_input_port(1))
-        builder.Connect(ahead.get_output_port(), lead.get_input_port())
-        builder.Connect(lead.get_output_port(), command.get_input_port(1))
+        ports = add_lead_limit(builder, max_lead_rad)
+        builder.ExportInput(ports.alpha, "alpha")
         measured = "steering_angle_measured"
-        builder.ExportInput(negated.get_input_port(), measured)
-        builder.ConnectInput(measured, command.get_input_port(0))
-        builder.ExportOutput(command.get_output_port(), "steering_angle_command")
+        builder.ExportInput(ports.measured[0], measured)
+        builder.ConnectInput(measured, ports.measured[1])
+        builder.ExportOutput(ports.command, "steering_angle_command")
         builder.BuildInto(self)
+
+
+class LeadLimitPorts(typing.NamedTuple):
+    """The lead limit's ports in the builder add_lead_limit added it to: ``alpha`` and the
+    two ``measured`` inputs (both to be given the encoder angle), the ``command`` output."""
+
+    alpha: InputPort
+    measured: tuple
+    command: OutputPort
+
+
+def add_lead_limit(builder: DiagramBuilder, max_lead_rad: float,
+                   prefix: str = "") -> LeadLimitPorts:
+    """Adds LeadLimit's four primitives to ``builder`` itself (names ``prefix`` + theirs),
+    not inside a diagram of their own: the closed loop's command then costs no exported
+    port's lookup at every block (make_controller)."""
+    negated = builder.AddNamedSystem(prefix + "negated_measured", Gain(-1.0, 1))
+    ahead = builder.AddNamedSystem(prefix + "lead_wanted", Adder(2, 1))
+    lead = builder.AddNamedSystem(prefix + "lead",
+                                  Saturation([-max_lead_rad], [max_lead_rad]))
+    command = builder.AddNamedSystem(prefix + "command", Adder(2, 1))
+    builder.Connect(negated.get_output_port(), ahead.get_input_port(1))
+    builder.Connect(ahead.get_output_port(), lead.get_input_port())
+    builder.Connect(lead.get_output_port(), command.get_input_port(1))
+    return LeadLimitPorts(ahead.get_input_port(0),
+                          (negated.get_input_port(), command.get_input_port(0)),
+                          command.get_output_port())
 
 
 @jitable
