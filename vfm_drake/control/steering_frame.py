@@ -56,7 +56,7 @@ class SteeringFrame(Diagram):
     the command before the lead limit; the command is held in between. The lead limit is
     a LeadLimit (Drake's primitives). The closed loop (control/controller.py) samples in
     the supervisor itself (supervisor_steering.py, the same branch_alpha) and uses the
-    LeadLimit alone: one Python callback a steering period instead of three.
+    lead limit alone (add_lead_limit): one Python callback a steering period, not three.
     """
 
     def __init__(self, period_s: float, max_lead_rad: float = math.inf):
