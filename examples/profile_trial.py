@@ -22,15 +22,17 @@ from pydrake.systems.framework import LeafSystem
 
 import vfm_drake.trial as trial
 from vfm_drake.control.named_state import StateLayout
+from vfm_drake.control.supervisor_compiled import CompiledDecisions
 from vfm_drake.control.supervisor_ports import RecordCache, SupervisorInputs, SupervisorOutputs
 from vfm_drake.control.supervisor_steering import SupervisorSteering
 from vfm_drake.experiments.benchmark import closed_loop_run
 
 PACKAGES = ("vfm_drake.systems", "vfm_drake.estimation", "vfm_drake.control")
 # Classes whose methods are a system's callbacks, or the parts of one, though they are no
-# LeafSystem: their public methods timed too (the supervisor's reading, packing and
-# writing of its state).
-HELPERS = (SupervisorSteering, SupervisorInputs, SupervisorOutputs, RecordCache, StateLayout)
+# LeafSystem: their public methods timed too (the compiled supervisor's callbacks; the
+# python one's reading, packing and writing of its state).
+HELPERS = (CompiledDecisions, SupervisorSteering, SupervisorInputs, SupervisorOutputs,
+           RecordCache, StateLayout)
 
 
 def instrument(totals: dict, counts: collections.Counter) -> None:
