@@ -13,7 +13,8 @@ KERNELS = {"compiled", "python"}
 
 def test_a_tiny_run_has_every_figure():
     out = run_benchmark(cycle_seconds=0.05, averaged_seconds=0.5, repeats=1,
-                        open_loop_repeats=3, closed_loop_timeout_s=0.3, trials=2, workers=1,
+                        open_loop_repeats=3, closed_loop_repeats=3, closed_loop_timeout_s=0.3,
+                        trials=2, workers=1,
                         campaigns=(("averaged", "compiled"),), compile_time=False,
                         sil_seconds=0.2, sil_renderers=("sprite",))
     assert set(out) == {"machine", "targets", "compile", "open_loop", "closed_loop",
@@ -28,7 +29,10 @@ def test_a_tiny_run_has_every_figure():
             assert open_loop[kernels] == max(open_loop["samples"][kernels])
             assert open_loop["median"][kernels] == sorted(open_loop["samples"][kernels])[1]
         closed = out["closed_loop"][fidelity]
-        assert set(closed) == KERNELS | {"ratio"}
+        assert set(closed) == KERNELS | {"ratio", "median", "samples"}
+        for kernels in KERNELS:  # the fastest of the three runs kept whole, and the median
+            assert closed[kernels]["realtime_factor"] == max(closed["samples"][kernels])
+            assert closed["median"][kernels] == sorted(closed["samples"][kernels])[1]
         # The kernels do not change the trial's result.
         assert closed["compiled"]["position_error_mm"] == closed["python"]["position_error_mm"]
     assert out["campaign"]["cycle"] == {"compiled": None, "python": None}

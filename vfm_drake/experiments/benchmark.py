@@ -206,7 +206,8 @@ def peer_run(repeats: int) -> dict:
 # run_benchmark's options and their defaults.
 DEFAULTS = {
     "cycle_seconds": CYCLE_SECONDS, "averaged_seconds": AVERAGED_SECONDS,
-    "repeats": 3, "open_loop_repeats": 7,  # runs per figure (the best; the open loops' median)
+    "repeats": 3, "open_loop_repeats": 7,  # runs per figure (the best; the loops' median)
+    "closed_loop_repeats": 7,
     "closed_loop": True,
     "closed_loop_timeout_s": None,  # None: the scenario's
     "trials": 100, "workers": 2,    # the campaigns; 0 trials: none
@@ -220,8 +221,9 @@ DEFAULTS = {
 
 def run_benchmark(**options) -> dict:
     """All figures in one dict with fixed keys (a part not run is None); ``options`` as in
-    DEFAULTS. Real-time factors are the best of ``repeats`` runs (``open_loop_repeats``
-    for the open loops, whose median is given too), compiled and python in turn."""
+    DEFAULTS. Real-time factors are the best of ``repeats`` runs (``open_loop_repeats`` and
+    ``closed_loop_repeats`` for the open and closed loops, whose median is given too),
+    compiled and python in turn."""
     unknown = set(options) - set(DEFAULTS)
     if unknown:
         raise TypeError(f"run_benchmark: unknown options {sorted(unknown)}")
@@ -250,16 +252,20 @@ def run_benchmark(**options) -> dict:
     for fidelity in FIDELITIES:
         out["closed_loop"][fidelity] = None
         if o["closed_loop"]:
-            say(f"closed loop: the Quick start, {fidelity} model, {repeats} x each kernels ...")
-            runs = {}
-            for _ in range(repeats):  # the same trial each time: keep the fastest
+            say(f"closed loop: the Quick start, {fidelity} model, "
+                f"{o['closed_loop_repeats']} x each kernels ...")
+            runs, samples = {}, {k: [] for k in KERNELS}
+            for _ in range(o["closed_loop_repeats"]):  # the same trial: keep the fastest
                 for kernels in KERNELS:
                     run = closed_loop_run(fidelity, kernels, o["closed_loop_timeout_s"])
+                    samples[kernels].append(run["realtime_factor"])
                     if kernels not in runs or (run["realtime_factor"]
                                                > runs[kernels]["realtime_factor"]):
                         runs[kernels] = run
             runs["ratio"] = (runs["compiled"]["realtime_factor"]
                              / runs["python"]["realtime_factor"])
+            runs["median"] = {k: statistics.median(samples[k]) for k in KERNELS}
+            runs["samples"] = samples
             out["closed_loop"][fidelity] = runs
     if trials > 0:
         out["campaign"] = {"trials": trials, "workers": workers,
@@ -302,10 +308,13 @@ def format_benchmark(out: dict) -> str:
                     for k in KERNELS)
             lines.append(f"{part.replace('_', ' ') + ', ' + fidelity:<30}{c:>10.1f}{p:>10.1f}"
                          f"{row['ratio']:>8.1f}{out['targets'][part + '_' + fidelity]:>8.0f}")
-    for fidelity, row in out["open_loop"].items():
-        lines.append(f"open loop, {fidelity}, the median of {len(row['samples']['compiled'])} runs"
-                     f" (above: the best): {row['median']['compiled']:.1f} compiled, "
-                     f"{row['median']['python']:.1f} python")
+    for part in ("open_loop", "closed_loop"):
+        for fidelity, row in out[part].items():
+            if row:
+                lines.append(f"{part.replace('_', ' ')}, {fidelity}, the median of "
+                             f"{len(row['samples']['compiled'])} runs (above: the best): "
+                             f"{row['median']['compiled']:.1f} compiled, "
+                             f"{row['median']['python']:.1f} python")
     campaign = out["campaign"]
     if campaign:
         for fidelity in FIDELITIES:
