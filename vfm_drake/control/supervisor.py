@@ -129,10 +129,9 @@ class Algorithm1Supervisor(LeafSystem):
         self._inputs.read_goal_at_initialization(self, self._state_index, self._layout)
         self._aim_slots = operator.itemgetter(*(self._layout.index(f) for f in _AIM_FIELDS))
         self._record = RecordCache(self._layout)  # the update's record, tick to tick
-        self._compiled = (compile_decisions(params, self._inputs, self._state_index)
-                          if kernels == "compiled" else None)
+        self._compiled = compiled = (compile_decisions(params, self._inputs, self._state_index)
+                                     if kernels == "compiled" else None)
         self._on_stop = None
-        compiled = self._compiled
         self._aim_port = self.DeclareVectorOutputPort(
             "steering_aim", 1, self._calc_aim if compiled is None else compiled.calc_aim,
             prerequisites_of_calc={self.all_state_ticket()} | self._inputs.tickets())
@@ -156,8 +155,7 @@ class Algorithm1Supervisor(LeafSystem):
 
     @property
     def kernels(self) -> str:
-        """The decisions' kernels: "compiled", or "python" (asked for, or numba
-        unavailable)."""
+        """The decisions' kernels: "compiled", or "python" (asked for, or numba missing)."""
         return "python" if self._compiled is None else "compiled"
 
     def coast_deceleration(self, context) -> float:
