@@ -60,13 +60,14 @@ def test_the_averaged_model_without_resistance_integrates_eqs_11_to_13():
 
 
 def test_the_numba_cache_is_reused_by_the_next_process():
-    """The station's block loop, the pose filter's kernels and the supervisor's alike:
-    compiled in the first fresh process, loaded from the cache in the next, where loading
-    is faster than compiling."""
+    """The station's block loop, the camera frame's, the pose filter's and the supervisor's
+    kernels alike: compiled in the first fresh process, loaded from the cache in the next,
+    where loading is faster than compiling."""
     pytest.importorskip("numba")
     times = compile_times(("averaged",))
     assert times["from_cache"] is True
-    assert set(times["cold_seconds"]) == {"averaged", "pose filter", "supervisor"}
+    assert set(times["cold_seconds"]) == {"averaged", "camera frame", "pose filter",
+                                          "supervisor"}
     for part, cold in times["cold_seconds"].items():
         assert times["warm_seconds"][part] < cold
 

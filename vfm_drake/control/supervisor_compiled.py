@@ -26,13 +26,14 @@ _DONE = float(Phase.DONE)
 
 class CompiledDecisions:
     """The compiled callbacks of the supervisor whose state group is ``state_index``, its
-    inputs ``inputs`` (SupervisorInputs) and its ControllerParams ``params``; ``entries``:
+    inputs ``inputs`` (SupervisorInputs) and its parameters ``params`` (a
+    SupervisorKernelParams); ``entries``:
     the compiled (update, steer, aim). ``connect_outputs`` and ``connect_steering`` give it
     the output groups and the alpha group once the supervisor has declared them."""
 
     def __init__(self, entries, params, inputs, state_index: int):
         self._update_entry, self._steer_entry, self._aim_entry = entries
-        self._params = supervisor_kernel_params(params)
+        self._params = params
         self._port, self._from_filter, self._filter_params = inputs.estimate_source()
         self._shaft = inputs.shaft
         self._state_index = state_index
@@ -105,4 +106,4 @@ def compile_decisions(params, inputs, state_index: int) -> CompiledDecisions | N
                                     scratch), name="supervisor aim"))
     if None in entries:
         return None
-    return CompiledDecisions(entries, params, inputs, state_index)
+    return CompiledDecisions(entries, p, inputs, state_index)

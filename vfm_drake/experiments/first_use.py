@@ -10,12 +10,13 @@ import subprocess
 import sys
 import tempfile
 
-# Builds each fidelity's station (its block loop), a pose filter and a supervisor fed by
-# it (their kernels), then prints physics.jit.STATUS.
+# Builds each fidelity's station (its block loop), the pose-noise camera, a pose filter and
+# a supervisor fed by it (their kernels), then prints physics.jit.STATUS.
 COMPILE_PROGRAM = """
 import json, sys
 from vfm_drake.config import ControllerParams, load_scenario
 from vfm_drake.control.supervisor import Algorithm1Supervisor
+from vfm_drake.estimation.factory import make_pose_noise_estimator
 from vfm_drake.estimation.pose_filter import PoseFilter
 from vfm_drake.estimation.pose_filter_params import PoseFilterParams
 from vfm_drake.physics import jit
@@ -24,12 +25,14 @@ for fidelity in sys.argv[1:]:
     scenario = load_scenario()
     scenario.simulation.fidelity = fidelity
     make_simulation_station(scenario)
+make_pose_noise_estimator(load_scenario())
 Algorithm1Supervisor(ControllerParams(cyclic_radius_m=0.0114),
                      PoseFilter(PoseFilterParams(), 60.0))
 print(json.dumps(jit.STATUS))
 """
 # The kernels timed together, by part (physics/jit.py's names).
-PARTS = {"pose filter": ("pose filter update", "pose filter estimate",
+PARTS = {"camera frame": ("frame_pcg64_state", "pose noise update"),
+         "pose filter": ("pose filter update", "pose filter estimate",
                          "pose filter covariance"),
          "supervisor": ("supervisor update", "supervisor steering", "supervisor aim")}
 
